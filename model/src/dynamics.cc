@@ -1,7 +1,11 @@
 #include "seaice/model/dynamics.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "seaice/model/sph.h"
 
 namespace seaice {
 
@@ -15,6 +19,8 @@ MomentumEquation::MomentumEquation(const Scene& scene, const Rheology& rheology,
     : physics_(scene.physics),
       kernel_(Kernel::fromName(scene.numerics.kernel, scene.numerics.sph_length)),
       corrected_gradient_(scene.numerics.gradient == "corrected"),
+      linear_interpolation_(scene.numerics.stress_point_interpolation == "linear"),
+      coast_lends_strength_(scene.physics.coast_lends_strength),
       stress_offset_(scene.numerics.stress_point_offset_fraction * scene.numerics.initial_spacing),
       stress_offset_fraction_(scene.numerics.stress_point_offset_fraction),
       initial_spacing_(scene.numerics.initial_spacing),
@@ -108,63 +114,52 @@ Eigen::Vector2d MomentumEquation::waterStress(const Eigen::Vector2d& current,
   return scale * (c * relative + s * perp(relative));
 }
 
-// SPH velocity gradient at (px, py) in difference form about cell i's own velocity (paper eq. 5),
-// together with the Shepard-interpolated thickness and compactness there.
-Eigen::Matrix2d MomentumEquation::velocityGradient(std::size_t i, double px, double py,
-                                                   double& h_at, double& a_at) const {
-  const auto list = neighbours_->of(i);
+double MomentumEquation::waterDragFactor(std::size_t i, double u, double v) const {
+  const double du = current_u_[i] - u, dv = current_v_[i] - v;  // m/s
+  return physics_.water_density * physics_.water_drag_coefficient * std::sqrt(du * du + dv * dv) *
+         (physics_.stresses_scaled_by_compactness ? pa_[i] : 1.0);
+}
+
+// SPH velocity gradient at cell i in difference form about its own velocity (paper eq. 5),
+// Bonet-Lok corrected with numerics.gradient = "corrected".
+Eigen::Matrix2d MomentumEquation::velocityGradient(std::size_t i) const {
+  const double px = px_[i], py = py_[i];
   const double ui = pu_[i], vi = pv_[i];
-  double gxx = 0, gxy = 0, gyx = 0, gyy = 0;  // 1/s
-  double mxx = 0, mxy = 0, myx = 0, myy = 0;  // 1, correction matrix
-  double wsum = 0, hsum = 0, asum = 0;
+  Eigen::Matrix2d grad = Eigen::Matrix2d::Zero(), moment = Eigen::Matrix2d::Zero();
   const Kernel& kernel = cellKernel(i);
-  for (const std::int32_t k : list) {
+  for (const std::int32_t k : neighbours_->of(i)) {
     const double dx = px - px_[k];
     const double dy = py - py_[k];
     double w, g;
     kernel.evaluate(dx * dx + dy * dy, w, g);
-    const double aw = parea_[k] * w;
-    wsum += aw;
-    hsum += aw * ph_[k];
-    asum += aw * pa_[k];
     const double ag = parea_[k] * g;  // grad_p W = g (p - r_k)
-    const double du = pu_[k] - ui, dv = pv_[k] - vi;
-    gxx += du * ag * dx;
-    gxy += du * ag * dy;
-    gyx += dv * ag * dx;
-    gyy += dv * ag * dy;
+    const Eigen::Vector2d grad_w(ag * dx, ag * dy);
+    grad += Eigen::Vector2d(pu_[k] - ui, pv_[k] - vi) * grad_w.transpose();
     if (corrected_gradient_) {
-      const double rx = px_[k] - px_[i], ry = py_[k] - py_[i];
-      mxx += rx * ag * dx;
-      mxy += rx * ag * dy;
-      myx += ry * ag * dx;
-      myy += ry * ag * dy;
+      moment += Eigen::Vector2d(px_[k] - px, py_[k] - py) * grad_w.transpose();
     }
   }
-  h_at = wsum > 0.0 ? hsum / wsum : 0.0;
-  a_at = wsum > 0.0 ? std::min(1.0, asum / wsum) : 0.0;
-  Eigen::Matrix2d grad;
-  grad << gxx, gxy, gyx, gyy;
-  if (corrected_gradient_) {
-    Eigen::Matrix2d m;
-    m << mxx, mxy, myx, myy;
-    const double det = m.determinant();
-    if (std::abs(det) > 1e-6) grad = grad * m.inverse();
-  }
+  Eigen::Matrix2d inverse;
+  if (corrected_gradient_ && invertMomentMatrix(moment, inverse)) grad = grad * inverse;
   return grad;
 }
 
 template <bool kCorrected, bool kGaussian>
-void MomentumEquation::stressPointGradients(std::size_t i, double d, Eigen::Matrix2d grad[4],
-                                            double h_at[4], double a_at[4]) const {
+void MomentumEquation::stressPointWeights(std::size_t i, double d, double* bx, double* by,
+                                          double h_at[4], double a_at[4]) const {
   const auto list = neighbours_->of(i);
+  const std::size_t len = list.size();
   const PackedParticle& self = packed_[i];
-  const double ui = self.u, vi = self.v;
   const double qx[4] = {self.x + d, self.x + -d, self.x + 0.0, self.x + 0.0};  // m
   const double qy[4] = {self.y + 0.0, self.y + 0.0, self.y + d, self.y + -d};  // m
-  double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};                   // 1/s
   double mxx[4] = {}, mxy[4] = {}, myx[4] = {}, myy[4] = {};  // 1, correction matrix
-  double wsum[4] = {}, hsum[4] = {}, asum[4] = {};
+  // Interpolation sums of h and A: sum a W, sum a W f and, for the linear correction, the first
+  // and second moments of a W about the stress point, sum a W f (r_k - q).
+  double w0[4] = {}, wh[4] = {}, wa[4] = {};
+  double w1x[4] = {}, w1y[4] = {}, w2xx[4] = {}, w2xy[4] = {}, w2yy[4] = {};
+  double whx[4] = {}, why[4] = {}, wax[4] = {}, way[4] = {};
+  double h_min = std::numeric_limits<double>::infinity(), h_max = -h_min;
+  double a_min = h_min, a_max = -h_min;
   // Gaussian: the stress point q = r_i + o has |q - r_k|^2 = |r_i - r_k|^2 + 2 o.(r_i - r_k) + d^2,
   // so W(q) = W0 exp(-/+ 2 d (x_i - x_k) / L^2) for o = (+-d, 0) (same in y) with
   // W0 = norm exp(-(|r_i - r_k|^2 + d^2) / L^2): three exponentials and two divisions instead of
@@ -173,10 +168,19 @@ void MomentumEquation::stressPointGradients(std::size_t i, double d, Eigen::Matr
   const double inv_l = 1.0 / kernel.smoothingLength();  // 1/m
   const double inv_l2 = inv_l * inv_l;                  // 1/m^2
   const double norm = kernel.value(0.0);                // 1/m^2, W(0)
-  for (const std::int32_t k : list) {
+  for (std::size_t j = 0; j < len; ++j) {
+    const std::int32_t k = list[j];
     const PackedParticle& nb = packed_[k];
-    const double du = nb.u - ui, dv = nb.v - vi;
     const double rx = nb.x - self.x, ry = nb.y - self.y;
+    // Coastal cells are the wall (velocity 0 in the strain rates); they lend no strength unless
+    // physics.coast_lends_strength (the paper's choice; docs/physics.md).
+    const bool strength_source = coast_lends_strength_ || static_cast<std::size_t>(k) < ice_count_;
+    if (strength_source) {
+      h_min = std::min(h_min, nb.h);
+      h_max = std::max(h_max, nb.h);
+      a_min = std::min(a_min, nb.a);
+      a_max = std::max(a_max, nb.a);
+    }
     double wp[4];
     bool factored = false;
     if constexpr (kGaussian) {
@@ -185,12 +189,12 @@ void MomentumEquation::stressPointGradients(std::size_t i, double d, Eigen::Matr
       const double sx = 2.0 * d * cx * inv_l2, sy = 2.0 * d * cy * inv_l2;
       // Keep every factor finite and normal (else fall back to the direct form).
       if (centre < 600.0 && std::abs(sx) < 300.0 && std::abs(sy) < 300.0) {
-        const double w0 = norm * std::exp(-centre);
+        const double w0f = norm * std::exp(-centre);
         const double ex = std::exp(sx), ey = std::exp(sy);
-        wp[0] = w0 / ex;
-        wp[1] = w0 * ex;
-        wp[2] = w0 / ey;
-        wp[3] = w0 * ey;
+        wp[0] = w0f / ex;
+        wp[1] = w0f * ex;
+        wp[2] = w0f / ey;
+        wp[3] = w0f * ey;
         factored = true;
       }
     }
@@ -204,15 +208,27 @@ void MomentumEquation::stressPointGradients(std::size_t i, double d, Eigen::Matr
       } else {
         kernel.evaluate(dx * dx + dy * dy, w, g);
       }
-      const double aw = nb.area * w;
-      wsum[p] += aw;
-      hsum[p] += aw * nb.h;
-      asum[p] += aw * nb.a;
+      if (strength_source) {
+        const double aw = nb.area * w;
+        w0[p] += aw;
+        wh[p] += aw * nb.h;
+        wa[p] += aw * nb.a;
+        if (linear_interpolation_) {
+          // r_k - q = -(dx, dy)
+          w1x[p] -= aw * dx;
+          w1y[p] -= aw * dy;
+          w2xx[p] += aw * dx * dx;
+          w2xy[p] += aw * dx * dy;
+          w2yy[p] += aw * dy * dy;
+          whx[p] -= aw * nb.h * dx;
+          why[p] -= aw * nb.h * dy;
+          wax[p] -= aw * nb.a * dx;
+          way[p] -= aw * nb.a * dy;
+        }
+      }
       const double ag = nb.area * g;  // grad_p W = g (p - r_k)
-      gxx[p] += du * ag * dx;
-      gxy[p] += du * ag * dy;
-      gyx[p] += dv * ag * dx;
-      gyy[p] += dv * ag * dy;
+      bx[p * len + j] = ag * dx;
+      by[p * len + j] = ag * dy;
       if constexpr (kCorrected) {
         mxx[p] += rx * ag * dx;
         mxy[p] += rx * ag * dy;
@@ -222,130 +238,236 @@ void MomentumEquation::stressPointGradients(std::size_t i, double d, Eigen::Matr
     }
   }
   for (int p = 0; p < 4; ++p) {
-    h_at[p] = wsum[p] > 0.0 ? hsum[p] / wsum[p] : 0.0;
-    a_at[p] = wsum[p] > 0.0 ? std::min(1.0, asum[p] / wsum[p]) : 0.0;
-    grad[p] << gxx[p], gxy[p], gyx[p], gyy[p];
+    double h = w0[p] > 0.0 ? wh[p] / w0[p] : 0.0;
+    double a = w0[p] > 0.0 ? wa[p] / w0[p] : 0.0;
+    if (linear_interpolation_ && w0[p] > 0.0) {
+      // Linearly corrected weights psi_k = a_k W_k (c0 + c1 . (r_k - q)) with sum psi_k = 1 and
+      // sum psi_k (r_k - q) = 0 (Liu et al. 1995), so that linear h and A are reproduced exactly:
+      // c1 = -c0 M2^-1 m1, c0 = 1 / (m0 - m1 . M2^-1 m1). Kept within the range of the
+      // contributing values, so that a one-sided stencil at a coast cannot invent strength.
+      Eigen::Matrix2d m2;
+      m2 << w2xx[p], w2xy[p], w2xy[p], w2yy[p];
+      Eigen::Matrix2d m2_inverse;
+      if (invertMomentMatrix(m2, m2_inverse)) {
+        const Eigen::Vector2d m1(w1x[p], w1y[p]);
+        const Eigen::Vector2d c = m2_inverse * m1;
+        const double denominator = w0[p] - m1.dot(c);
+        if (denominator > 1e-12 * w0[p]) {
+          h = (wh[p] - c.dot(Eigen::Vector2d(whx[p], why[p]))) / denominator;
+          a = (wa[p] - c.dot(Eigen::Vector2d(wax[p], way[p]))) / denominator;
+          h = std::clamp(h, h_min, h_max);
+          a = std::clamp(a, a_min, a_max);
+        }
+      }
+    }
+    h_at[p] = h;
+    a_at[p] = std::min(1.0, a);
     if constexpr (kCorrected) {
       Eigen::Matrix2d m;
       m << mxx[p], mxy[p], myx[p], myy[p];
-      const double det = m.determinant();
-      if (std::abs(det) > 1e-6) grad[p] = grad[p] * m.inverse();
+      Eigen::Matrix2d mi;
+      if (invertMomentMatrix(m, mi)) {
+        // G = B M^-1: each weight vector b becomes M^-T b.
+        double* bxp = bx + p * len;
+        double* byp = by + p * len;
+        for (std::size_t j = 0; j < len; ++j) {
+          const double x = bxp[j], y = byp[j];
+          bxp[j] = x * mi(0, 0) + y * mi(1, 0);
+          byp[j] = x * mi(0, 1) + y * mi(1, 1);
+        }
+      }
     }
+  }
+}
+
+void MomentumEquation::stressPointWeightsDispatch(std::size_t i, double d, double* bx, double* by,
+                                                  double h_at[4], double a_at[4]) const {
+  if (kernel_.type() == KernelType::kGaussian) {
+    if (corrected_gradient_) {
+      stressPointWeights<true, true>(i, d, bx, by, h_at, a_at);
+    } else {
+      stressPointWeights<false, true>(i, d, bx, by, h_at, a_at);
+    }
+  } else if (corrected_gradient_) {
+    stressPointWeights<true, false>(i, d, bx, by, h_at, a_at);
+  } else {
+    stressPointWeights<false, false>(i, d, bx, by, h_at, a_at);
+  }
+}
+
+void MomentumEquation::stressPointGradients(std::size_t i, const double* bx, const double* by,
+                                            Eigen::Matrix2d grad[4]) const {
+  const auto list = neighbours_->of(i);
+  const std::size_t len = list.size();
+  const double ui = packed_[i].u, vi = packed_[i].v;
+  for (int p = 0; p < 4; ++p) {
+    double gxx = 0, gxy = 0, gyx = 0, gyy = 0;  // 1/s
+    const double* bxp = bx + p * len;
+    const double* byp = by + p * len;
+    for (std::size_t j = 0; j < len; ++j) {
+      const PackedParticle& nb = packed_[list[j]];
+      const double du = nb.u - ui, dv = nb.v - vi;
+      gxx += du * bxp[j];
+      gxy += du * byp[j];
+      gyx += dv * bxp[j];
+      gyy += dv * byp[j];
+    }
+    grad[p] << gxx, gxy, gyx, gyy;
+  }
+}
+
+Eigen::Vector2d MomentumEquation::stressDivergence(const StressTensor s[4], double offset) {
+  // Centred differences of the stresses at (+d, 0), (-d, 0), (0, +d), (0, -d).
+  const double inv2d = 0.5 / offset;
+  return {(s[0].xx - s[1].xx) * inv2d + (s[2].xy - s[3].xy) * inv2d,
+          (s[0].xy - s[1].xy) * inv2d + (s[2].yy - s[3].yy) * inv2d};
+}
+
+void MomentumEquation::packParticles() {
+  const std::size_t total = px_.size();
+  packed_.resize(total);
+  for (std::size_t k = 0; k < total; ++k) {
+    packed_[k] = {px_[k], py_[k], pu_[k], pv_[k], parea_[k], ph_[k], pa_[k], 0.0};
+  }
+}
+
+void MomentumEquation::sampleForcing(double t) {
+  const bool refresh_wind = !(wind_cached_ && wind_.isSteady());
+  const bool refresh_current = !(current_cached_ && current_.isSteady());
+  auto sample = [&](const VectorField& field, std::vector<double>& fu, std::vector<double>& fv) {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
+    auto at = [&](std::ptrdiff_t ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const Eigen::Vector2d value = field.at(px_[i], py_[i], t);
+      fu[i] = value.x();
+      fv[i] = value.y();
+    };
+    // Fields that may not be sampled from several threads (PROJ contexts) are sampled serially.
+    if (field.isThreadSafe()) {
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t ii = 0; ii < n; ++ii) at(ii);
+    } else {
+      for (std::ptrdiff_t ii = 0; ii < n; ++ii) at(ii);
+    }
+  };
+  if (refresh_wind) sample(wind_, wind_u_, wind_v_);
+  if (refresh_current) sample(current_, current_u_, current_v_);
+  wind_cached_ = true;
+  current_cached_ = true;
+}
+
+// Repulsive coastal force from the nearest coastal cell among the neighbours: magnitude
+// F_coast exp(-r / L_coast), directed away from it.
+Eigen::Vector2d MomentumEquation::coastalForce(std::size_t i) const {
+  if (!(physics_.coastal_force > 0.0) || !has_coast_[i]) return Eigen::Vector2d::Zero();
+  const double x = px_[i], y = py_[i];
+  double best = std::numeric_limits<double>::infinity();
+  std::int32_t nearest = -1;
+  for (const std::int32_t k : neighbours_->of(i)) {
+    if (static_cast<std::size_t>(k) < ice_count_) continue;
+    const double r2 = (px_[k] - x) * (px_[k] - x) + (py_[k] - y) * (py_[k] - y);
+    if (r2 < best) {
+      best = r2;
+      nearest = k;
+    }
+  }
+  if (nearest < 0 || !(best > 0.0)) return Eigen::Vector2d::Zero();
+  const double r = std::sqrt(best);
+  const double magnitude = physics_.coastal_force * std::exp(-r / physics_.coastal_force_length);
+  return {magnitude * (x - px_[nearest]) / r, magnitude * (y - py_[nearest]) / r};
+}
+
+void MomentumEquation::velocityIndependentForces(double t, const double* y, std::span<double> fx,
+                                                 std::span<double> fy) {
+  loadPositions(y);
+  sampleForcing(t);
+  const bool tilt = physics_.sea_surface_tilt == "geostrophic";
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastalForce(i);
+    // -m g grad H = m f k x U_w
+    if (tilt) force += mass_[i] * coriolis_[i] * perp({current_u_[i], current_v_[i]});
+    fx[i] = force.x();
+    fy[i] = force.y();
+  }
+}
+
+void MomentumEquation::buildStressPointOperator(const double* y, StressPointOperator& op) {
+  loadPositions(y);
+  packParticles();
+  const NeighbourLists& lists = *neighbours_;
+  op.offsets.assign(lists.offsets.begin(), lists.offsets.end());
+  const std::size_t total = 4 * static_cast<std::size_t>(lists.offsets[ice_count_]);
+  op.bx.resize(total);
+  op.by.resize(total);
+  op.strength.resize(4 * ice_count_);
+  op.offset.resize(ice_count_);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const double d = stressOffset(i);
+    const std::size_t base = 4 * static_cast<std::size_t>(lists.offsets[i]);
+    double h_at[4], a_at[4];
+    stressPointWeightsDispatch(i, d, op.bx.data() + base, op.by.data() + base, h_at, a_at);
+    for (int p = 0; p < 4; ++p) op.strength[4 * i + p] = rheology_.strength(h_at[p], a_at[p]);
+    op.offset[i] = d;
   }
 }
 
 void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   ++evaluations_;
   loadPositions(y);
+  sampleForcing(t);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
-  bool refresh_wind = !(wind_cached_ && wind_.isSteady());
-  bool refresh_current = !(current_cached_ && current_.isSteady());
-  // Fields that may not be sampled from several threads (PROJ contexts) are sampled here, serially.
-  auto sample_serially = [&](const VectorField& field, std::vector<double>& fu,
-                             std::vector<double>& fv) {
-    for (std::size_t i = 0; i < ice_count_; ++i) {
-      const Eigen::Vector2d value = field.at(px_[i], py_[i], t);
-      fu[i] = value.x();
-      fv[i] = value.y();
-    }
-  };
-  if (refresh_wind && !wind_.isThreadSafe()) {
-    sample_serially(wind_, wind_u_, wind_v_);
-    refresh_wind = false;
-  }
-  if (refresh_current && !current_.isThreadSafe()) {
-    sample_serially(current_, current_u_, current_v_);
-    refresh_current = false;
-  }
   const bool with_stress = rheology_.active();
   const bool tilt = physics_.sea_surface_tilt == "geostrophic";
-  const bool gaussian = kernel_.type() == KernelType::kGaussian;
   // Pack the particles for the neighbour loops: one cache line per neighbour load.
-  const std::size_t total = px_.size();
-  packed_.resize(total);
-  for (std::size_t k = 0; k < total; ++k) {
-    packed_[k] = {px_[k], py_[k], pu_[k], pv_[k], parea_[k], ph_[k], pa_[k], 0.0};
-  }
+  packParticles();
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < ice_count_; ++i)
+    longest = std::max(longest, neighbours_->of(i).size());
 
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    const double x = px_[i], yy = py_[i];
-    const Eigen::Vector2d velocity(pu_[i], pv_[i]);
-    if (refresh_wind) {
-      const Eigen::Vector2d w = wind_.at(x, yy, t);
-      wind_u_[i] = w.x();
-      wind_v_[i] = w.y();
-    }
-    if (refresh_current) {
-      const Eigen::Vector2d c = current_.at(x, yy, t);
-      current_u_[i] = c.x();
-      current_v_[i] = c.y();
-    }
-    const Eigen::Vector2d current(current_u_[i], current_v_[i]);
-    const double compactness = pa_[i];
-    Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, compactness) +
-                            waterStress(current, velocity, compactness);  // N/m^2
+#pragma omp parallel
+  {
+    std::vector<double> bx(4 * longest), by(4 * longest);  // this thread's stress-point weights
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const Eigen::Vector2d velocity(pu_[i], pv_[i]);
+      const Eigen::Vector2d current(current_u_[i], current_v_[i]);
+      const double compactness = pa_[i];
+      Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, compactness) +
+                              waterStress(current, velocity, compactness) +
+                              coastalForce(i);  // N/m^2
 
-    if (with_stress) {
-      // Stress at the four points (+d, 0), (-d, 0), (0, +d), (0, -d) (paper: "Stress gradients"),
-      // d a quarter of the cell's local initial spacing.
-      const double d = cell_offsets_.empty() ? stress_offset_ : cell_offsets_[i];
-      StressTensor s[4];
-      Eigen::Matrix2d grad[4];
-      double h_at[4], a_at[4];
-      if (gaussian) {
-        if (corrected_gradient_) {
-          stressPointGradients<true, true>(i, d, grad, h_at, a_at);
-        } else {
-          stressPointGradients<false, true>(i, d, grad, h_at, a_at);
+      if (with_stress) {
+        // Stress at the four points (+d, 0), (-d, 0), (0, +d), (0, -d) (paper: "Stress
+        // gradients"), d a quarter of the cell's local initial spacing.
+        const double d = stressOffset(i);
+        StressTensor s[4];
+        Eigen::Matrix2d grad[4];
+        double h_at[4], a_at[4];
+        stressPointWeightsDispatch(i, d, bx.data(), by.data(), h_at, a_at);
+        stressPointGradients(i, bx.data(), by.data(), grad);
+        for (int p = 0; p < 4; ++p) {
+          s[p] = rheology_.stress(grad[p], rheology_.strength(h_at[p], a_at[p]));
         }
-      } else if (corrected_gradient_) {
-        stressPointGradients<true, false>(i, d, grad, h_at, a_at);
-      } else {
-        stressPointGradients<false, false>(i, d, grad, h_at, a_at);
+        force += stressDivergence(s, d);
       }
-      for (int p = 0; p < 4; ++p) {
-        s[p] = rheology_.stress(grad[p], rheology_.strength(h_at[p], a_at[p]));
-      }
-      const double inv2d = 0.5 / d;
-      force.x() += (s[0].xx - s[1].xx) * inv2d + (s[2].xy - s[3].xy) * inv2d;
-      force.y() += (s[0].xy - s[1].xy) * inv2d + (s[2].yy - s[3].yy) * inv2d;
-    }
 
-    // Repulsive coastal force from the nearest coastal cell among the neighbours: magnitude
-    // F_coast exp(-r / L_coast), directed away from it.
-    if (physics_.coastal_force > 0.0 && has_coast_[i]) {
-      double best = std::numeric_limits<double>::infinity();
-      std::int32_t nearest = -1;
-      for (const std::int32_t k : neighbours_->of(i)) {
-        if (static_cast<std::size_t>(k) < ice_count_) continue;
-        const double r2 = (px_[k] - x) * (px_[k] - x) + (py_[k] - yy) * (py_[k] - yy);
-        if (r2 < best) {
-          best = r2;
-          nearest = k;
-        }
-      }
-      if (nearest >= 0 && best > 0.0) {
-        const double r = std::sqrt(best);
-        const double magnitude =
-            physics_.coastal_force * std::exp(-r / physics_.coastal_force_length);
-        force.x() += magnitude * (x - px_[nearest]) / r;
-        force.y() += magnitude * (yy - py_[nearest]) / r;
-      }
+      const double m = mass_[i];
+      const double f = coriolis_[i];
+      Eigen::Vector2d accel = force / m + f * Eigen::Vector2d(velocity.y(), -velocity.x());
+      if (tilt) accel += f * perp(current);  // -g grad H = f k x U_w
+      dydt[4 * i] = velocity.x();
+      dydt[4 * i + 1] = velocity.y();
+      dydt[4 * i + 2] = accel.x();
+      dydt[4 * i + 3] = accel.y();
     }
-
-    const double m = mass_[i];
-    const double f = coriolis_[i];
-    Eigen::Vector2d accel = force / m + f * Eigen::Vector2d(velocity.y(), -velocity.x());
-    if (tilt) accel += f * perp(current);  // -g grad H = f k x U_w
-    dydt[4 * i] = velocity.x();
-    dydt[4 * i + 1] = velocity.y();
-    dydt[4 * i + 2] = accel.x();
-    dydt[4 * i + 3] = accel.y();
   }
-  wind_cached_ = true;
-  current_cached_ = true;
 }
 
 void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {
@@ -367,8 +489,7 @@ void MomentumEquation::divergence(const double* y, std::span<double> div) {
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
-    double h_at, a_at;
-    const Eigen::Matrix2d grad = velocityGradient(i, px_[i], py_[i], h_at, a_at);
+    const Eigen::Matrix2d grad = velocityGradient(i);
     div[i] = grad(0, 0) + grad(1, 1);
   }
 }

@@ -28,7 +28,11 @@ Model::Model(const Scene& scene) : scene_(scene) {
     coast_.y.push_back(p.y());
   }
   coast_.thickness = scene_.physics.coast_thickness;
-  coast_.area = scene_.physics.coast_cell_area;
+  // A coastal cell stands for one coast spacing of wall one lattice row deep, unless the scene sets
+  // its area (the paper: 2500 km^2, which is this rule at 25 km and 100 km).
+  coast_.area = scene_.physics.coast_cell_area > 0.0
+                    ? scene_.physics.coast_cell_area
+                    : scene_.numerics.coast_spacing * scene_.numerics.initial_spacing;
   initialiseCells();
   volume_start_ = iceVolume();
 }
@@ -79,12 +83,7 @@ void Model::buildProcesses() {
   thermo.table_path = scene_.physics.growth_table_file;
   thermodynamics_ = makeThermodynamics(scene_.physics.thermodynamics, thermo);
   equation_ = std::make_unique<MomentumEquation>(scene_, *rheology_, *wind_, *current_);
-  AdaptiveIntegrator::Options o;
-  o.stepper = scene_.numerics.integrator;
-  o.position_tolerance = scene_.numerics.position_tolerance;
-  o.velocity_tolerance = scene_.numerics.velocity_tolerance;
-  o.max_substeps = scene_.numerics.max_substeps_per_full_step;
-  integrator_ = std::make_unique<AdaptiveIntegrator>(o);
+  solver_ = makeStressSolver(scene_);
 }
 
 // Initial cells on a square lattice of `initial_spacing` over the water of the domain (paper: "The
@@ -241,18 +240,45 @@ std::vector<double> Model::coriolisAtCells() const {
   return std::vector<double>(cells_.size(), f);
 }
 
+// Each ice cell's list: itself and its N nearest ice cells, then (numerics.coast_neighbours > 0)
+// its nearest coastal cells, so that a coast cannot crowd ice cells out of the SPH sums. With
+// numerics.coast_neighbours = 0 ice and coastal cells compete for the N places (the paper).
 void Model::rebuildNeighbours() {
   const std::size_t n = cells_.size();
-  std::vector<double> x(cells_.x), y(cells_.y);
-  x.insert(x.end(), coast_.x.begin(), coast_.x.end());
-  y.insert(y.end(), coast_.y.begin(), coast_.y.end());
-  if (x.empty()) {
+  const int ice_neighbours = scene_.numerics.neighbours + 1;  // self + N_neibs
+  const int coast_neighbours = scene_.numerics.coast_neighbours;
+  const std::span<const double> qx(cells_.x.data(), n), qy(cells_.y.data(), n);
+  if (n == 0) {
     neighbours_ = NeighbourLists{{0}, {}};
+  } else if (coast_neighbours == 0 || coast_.size() == 0) {
+    std::vector<double> x(cells_.x), y(cells_.y);
+    x.insert(x.end(), coast_.x.begin(), coast_.x.end());
+    y.insert(y.end(), coast_.y.begin(), coast_.y.end());
+    neighbours_ = NeighbourSearch(x, y).nearestLists(qx, qy, ice_neighbours);
   } else {
-    NeighbourSearch search(x, y);
-    neighbours_ = search.nearestLists(std::span<const double>(cells_.x.data(), n),
-                                      std::span<const double>(cells_.y.data(), n),
-                                      scene_.numerics.neighbours + 1);  // self + N_neibs
+    const NeighbourLists ice =
+        NeighbourSearch(cells_.x, cells_.y).nearestLists(qx, qy, ice_neighbours);
+    const NeighbourLists coast =
+        NeighbourSearch(coast_.x, coast_.y).nearestLists(qx, qy, coast_neighbours);
+    // Only coastal cells that matter: within the reach of the cell's farthest ice neighbour plus
+    // one SPH length (beyond that the kernel weight is below e^-1 of the farthest ice one's).
+    const double reach = scene_.numerics.sph_length;  // m
+    NeighbourLists merged;
+    merged.offsets.reserve(n + 1);
+    merged.offsets.push_back(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto own = ice.of(i);
+      merged.indices.insert(merged.indices.end(), own.begin(), own.end());
+      const std::int32_t far = own.back();
+      const double limit =
+          std::hypot(cells_.x[far] - cells_.x[i], cells_.y[far] - cells_.y[i]) + reach;
+      for (const std::int32_t k : coast.of(i)) {
+        if (std::hypot(coast_.x[k] - cells_.x[i], coast_.y[k] - cells_.y[i]) > limit) break;
+        merged.indices.push_back(static_cast<std::int32_t>(n) + k);
+      }
+      merged.offsets.push_back(static_cast<std::int32_t>(merged.indices.size()));
+    }
+    neighbours_ = std::move(merged);
   }
   neighbours_built_time_ = time_;
   neighbours_valid_ = true;
@@ -284,10 +310,12 @@ void Model::integrateFullStep() {
   };
   double t = time_;
   const long long evaluations_before = equation_->evaluations();
-  const IntegrationStats stats =
-      integrator_->integrate(*equation_, t, t_end, y, substep_, after_step);
-  counters_.substeps_accepted += stats.accepted;
+  const StressSolverStats stats = solver_->advance(*equation_, t, t_end, y, substep_, after_step);
+  counters_.substeps_accepted += stats.steps;
   counters_.substeps_rejected += stats.rejected;
+  counters_.mevp_subcycles += stats.subcycles;
+  counters_.mevp_residual_max = std::max(counters_.mevp_residual_max, stats.residual_max);
+  counters_.mevp_residual_sum += stats.residual_sum;
   counters_.rhs_evaluations += equation_->evaluations() - evaluations_before;
   for (std::size_t i = 0; i < n; ++i) {
     cells_.x[i] = y[4 * i];

@@ -1,4 +1,4 @@
-// Restart files (NetCDF-4). Layout, format_version 1:
+// Restart files (NetCDF-4). Layout, format_version 2:
 //   /            attributes: format_version, title, every scalar of RestartState (NC_DOUBLE or
 //   NC_INT64
 //                attributes: IEEE doubles stored as they are, so the round trip is bit for bit),
@@ -23,7 +23,7 @@
 namespace seaice {
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: mEVP counters
 
 static_assert(sizeof(long long) == sizeof(std::int64_t));
 
@@ -61,6 +61,9 @@ void visitScalars(S& s, F&& f) {
   f("counter_cells_left_domain", s.counters.cells_left_domain);
   f("counter_cells_on_land", s.counters.cells_on_land);
   f("counter_max_speed", s.counters.max_speed);
+  f("counter_mevp_subcycles", s.counters.mevp_subcycles);
+  f("counter_mevp_residual_max", s.counters.mevp_residual_max);
+  f("counter_mevp_residual_sum", s.counters.mevp_residual_sum);
 }
 
 template <class C, class F>

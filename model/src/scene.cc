@@ -353,6 +353,7 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   p.coastal_force = r.num("physics.coastal_force_n_per_m2");
   p.coast_thickness = r.num("physics.coast_thickness_m");
   p.coast_cell_area = r.num("physics.coast_cell_area_km2") * 1.0e6;
+  p.coast_lends_strength = r.flag("physics.coast_lends_strength");
   p.rheology = r.str("physics.rheology");
   p.thermodynamics = r.str("physics.thermodynamics");
   p.growth_table_file = r.str("physics.growth_table_file");
@@ -376,6 +377,14 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   n.kernel = r.str("numerics.kernel");
   n.gradient = r.str("numerics.gradient");
   n.integrator = r.str("numerics.integrator");
+  n.coast_neighbours = static_cast<int>(r.integer("numerics.coast_neighbours"));
+  n.stress_point_interpolation = r.str("numerics.stress_point_interpolation");
+  n.stress_solver = r.str("numerics.stress_solver");
+  n.mevp_outer_step = r.num("numerics.mevp_outer_step_s");
+  n.mevp_subcycles = static_cast<int>(r.integer("numerics.mevp_subcycles"));
+  n.mevp_alpha = r.num("numerics.mevp_alpha");
+  n.mevp_beta = r.num("numerics.mevp_beta");
+  n.mevp_stability_factor = r.num("numerics.mevp_stability_factor");
   n.position_tolerance = r.num("numerics.position_tolerance_m");
   n.velocity_tolerance = r.num("numerics.velocity_tolerance_m_per_s");
   n.full_step = r.num("numerics.full_step_days") * kDay;

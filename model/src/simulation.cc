@@ -192,6 +192,16 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   budget["residual_m3"] = model->iceVolume() - volume_start - booked;
   j["volume_budget"] = budget;
   j["max_speed_m_per_s"] = c.max_speed;
+  j["stress_solver"] = scene.numerics.stress_solver;
+  j["mevp_subcycles"] = c.mevp_subcycles - counters_start.mevp_subcycles;
+  j["mevp_residual_max"] = c.mevp_residual_max;
+  {
+    const long long outer = c.substeps_accepted - counters_start.substeps_accepted;
+    j["mevp_residual_mean"] =
+        scene.numerics.stress_solver == "mevp" && outer > 0
+            ? (c.mevp_residual_sum - counters_start.mevp_residual_sum) / static_cast<double>(outer)
+            : 0.0;
+  }
   nlohmann::ordered_json gates = nlohmann::ordered_json::object();
   for (const auto& g : model->gateTransports()) {
     gates[g.name] = {{"ice_area_m2", g.area}, {"ice_volume_m3", g.volume}};

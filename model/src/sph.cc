@@ -65,15 +65,20 @@ Eigen::Matrix2d sphVelocityGradientCorrected(const Kernel& kernel, double px, do
                                              std::span<const double> u, std::span<const double> v) {
   const GradientSums sums =
       gradientSums(kernel, px, py, u_ref, v_ref, neighbours, particles, u, v, true);
+  Eigen::Matrix2d inverse;
+  if (!invertMomentMatrix(sums.moment_sum, inverse)) return sums.velocity_sum;
+  // For u = u_ref + G (r - p): B = G M, hence B M^-1 = G exactly.
+  return sums.velocity_sum * inverse;
+}
+
+bool invertMomentMatrix(const Eigen::Matrix2d& moment, Eigen::Matrix2d& inverse) {
   // M is symmetric positive semi-definite for kernels with dW/dr <= 0; it is singular when the
   // neighbours are fewer than three or collinear. Compare det M with its scale, |M|^2.
-  const double det = sums.moment_sum.determinant();
-  const double scale = sums.moment_sum.squaredNorm();
-  if (!(scale > 0.0) || !(std::abs(det) > 1e-10 * scale) || !std::isfinite(det)) {
-    return sums.velocity_sum;
-  }
-  // For u = u_ref + G (r - p): B = G M, hence B M^-1 = G exactly.
-  return sums.velocity_sum * sums.moment_sum.inverse();
+  const double det = moment.determinant();
+  const double scale = moment.squaredNorm();
+  if (!(scale > 0.0) || !(std::abs(det) > 1e-10 * scale) || !std::isfinite(det)) return false;
+  inverse = moment.inverse();
+  return true;
 }
 
 }  // namespace seaice

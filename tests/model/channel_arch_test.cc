@@ -1,8 +1,8 @@
 // Ice arch in a channel (experiments/scenes/channel-arch.toml, docs/scenes.md): a 100 km long pack
 // upstream of a 60 km gap between two headlands, wind along the channel. For weak wind the pack
 // jams in the funnel and no ice passes the gap; for strong wind the arch breaks and ice streams
-// through. Measured as the ice volume past the constriction after 3 days, relative to the volume
-// free drift would carry through the gap in that time.
+// through. Measured as the ice volume more than one cell spacing past the constriction after 3
+// days, relative to the volume free drift would carry through the gap in that time.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,7 +30,8 @@ double passedOverFreeDriftFlux(double wind_speed /* m/s */) {
   double speed = 0.0;   // m/s, mean over those cells
   int n = 0;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.x[i] <= scene.domain.constriction_x) continue;
+    // Past the throat by more than a cell spacing: the cells of a holding arch sit in the throat.
+    if (c.x[i] <= scene.domain.constriction_x + scene.numerics.initial_spacing) continue;
     passed += c.ice_volume[i];
     speed += std::hypot(c.u[i], c.v[i]);
     ++n;

@@ -163,20 +163,43 @@ std::vector<double> referenceRhs(const TestState& s, const NeighbourLists& lists
   const Eigen::Vector2d current(s.scene.current.u, s.scene.current.v);
   auto kcross = [](const Eigen::Vector2d& a) { return Eigen::Vector2d(-a.y(), a.x()); };
 
-  // Velocity gradient G(r, c) = sum_k a_k (u_k - u_i)_r dW/dp_c (eq. 5), h and A by Shepard.
+  // Velocity gradient G(r, c) = sum_k a_k (u_k - u_i)_r dW/dp_c (eq. 5). h and A by Shepard or,
+  // with "linear" interpolation, as the constant term c0 of the weighted least-squares fit
+  // f_k ~ c0 + c1 . (r_k - p) with weights a_k W (an independent form of the linearly corrected
+  // weights), kept within the range of the values; coastal cells contribute only when they lend
+  // strength.
   auto gradientAt = [&](std::size_t i, const Eigen::Vector2d& p, double& h, double& a) {
     Eigen::Matrix2d g = Eigen::Matrix2d::Zero(), m = Eigen::Matrix2d::Zero();
     double ws = 0, hs = 0, as = 0;
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs_h = Eigen::Vector3d::Zero(), rhs_a = Eigen::Vector3d::Zero();
+    double h_lo = 1e300, h_hi = -1e300, a_lo = 1e300, a_hi = -1e300;
     for (const std::int32_t k : lists.of(i)) {
       const KernelValue kv = referenceKernel(nu.kernel, p, position(k), nu.sph_length);
-      ws += area(k) * kv.w;
-      hs += area(k) * kv.w * thick(k);
-      as += area(k) * kv.w * compact(k);
+      const bool source = ph.coast_lends_strength || static_cast<std::size_t>(k) < n;
+      if (source) {
+        ws += area(k) * kv.w;
+        hs += area(k) * kv.w * thick(k);
+        as += area(k) * kv.w * compact(k);
+        const Eigen::Vector3d basis(1.0, position(k).x() - p.x(), position(k).y() - p.y());
+        normal += area(k) * kv.w * basis * basis.transpose();
+        rhs_h += area(k) * kv.w * thick(k) * basis;
+        rhs_a += area(k) * kv.w * compact(k) * basis;
+        h_lo = std::min(h_lo, thick(k));
+        h_hi = std::max(h_hi, thick(k));
+        a_lo = std::min(a_lo, compact(k));
+        a_hi = std::max(a_hi, compact(k));
+      }
       g += area(k) * (velocity(k) - velocity(i)) * kv.grad.transpose();
       m += area(k) * (position(k) - position(i)) * kv.grad.transpose();
     }
     h = hs / ws;
-    a = std::min(1.0, as / ws);
+    a = as / ws;
+    if (nu.stress_point_interpolation == "linear") {
+      h = std::clamp(normal.fullPivLu().solve(rhs_h)(0), h_lo, h_hi);
+      a = std::clamp(normal.fullPivLu().solve(rhs_a)(0), a_lo, a_hi);
+    }
+    a = std::min(1.0, a);
     if (nu.gradient == "corrected") g = g * m.inverse();
     return g;
   };
@@ -293,12 +316,21 @@ double relativeError(const std::vector<double>& a, const std::vector<double>& b,
 
 struct Variant {
   std::string kernel, gradient;
+  std::string interpolation = "linear";
+  bool coast_lends_strength = false;
 };
+
+TestState makeState(const Variant& v) {
+  TestState s = makeState(v.kernel, v.gradient);
+  s.scene.physics.coast_lends_strength = v.coast_lends_strength;
+  s.scene.numerics.stress_point_interpolation = v.interpolation;
+  return s;
+}
 
 class DynamicsReference : public ::testing::TestWithParam<Variant> {};
 
 TEST_P(DynamicsReference, RhsMatchesBruteForceReference) {
-  const TestState s = makeState(GetParam().kernel, GetParam().gradient);
+  const TestState s = makeState(GetParam());
   ASSERT_EQ(s.cells.size(), 100u);
   ASSERT_GT(s.coast.size(), 0u);
   Equation e = makeEquation(s);
@@ -356,7 +388,7 @@ TEST_P(DynamicsReference, RhsMatchesBruteForceReference) {
 }
 
 TEST_P(DynamicsReference, OneAndTwoThreadsBitIdentical) {
-  const TestState s = makeState(GetParam().kernel, GetParam().gradient);
+  const TestState s = makeState(GetParam());
   const std::vector<double> y = stateVector(s.cells);
   const int threads_before = omp_get_max_threads();
   std::vector<std::vector<double>> rhs(2, std::vector<double>(y.size()));
@@ -373,11 +405,14 @@ TEST_P(DynamicsReference, OneAndTwoThreadsBitIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, DynamicsReference,
-                         ::testing::Values(Variant{"gaussian", "standard"},
+                         ::testing::Values(Variant{"gaussian", "standard", "shepard", true},
                                            Variant{"gaussian", "corrected"},
+                                           Variant{"gaussian", "corrected", "shepard", false},
                                            Variant{"wendland-c2", "standard"}),
                          [](const auto& info) {
-                           std::string name = info.param.kernel + "_" + info.param.gradient;
+                           std::string name = info.param.kernel + "_" + info.param.gradient + "_" +
+                                              info.param.interpolation +
+                                              (info.param.coast_lends_strength ? "_paper" : "");
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });

@@ -154,6 +154,7 @@ TEST(Model, Rkf45ErrorFallsAsToleranceTightens) {
     pu << "numerics.velocity_tolerance_m_per_s=" << 1e-4 * factor;
     const std::vector<std::string> o = {px.str(),
                                         pu.str(),
+                                        "numerics.stress_solver=\"explicit\"",
                                         "domain.west=\"open\"",
                                         "domain.east=\"open\"",
                                         "domain.south=\"open\"",

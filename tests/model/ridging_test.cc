@@ -93,12 +93,9 @@ TEST(Ridging1D, AnalyticProfileIsAtRestInTheInterior) {
               checked);
 }
 
-// With the paper's 20 neighbours the list of a cell holds the Gaussian only out to ~1.7 L, and the
-// Shepard interpolation of h at the stress points (over cell i's list, not the point's own) is
-// pulled toward h_i: the pressure gradient comes out ~15% low and the analytic profile is not at
-// rest. This is why ridging-1d.toml sets numerics.neighbours = 40 (docs/scenes.md).
-TEST(Ridging1D, TwentyNeighboursUnderestimateThePressureGradient) {
-  const Scene scene = loadScene(kScene, {"numerics.neighbours=20"});
+// Mean net force / tau_a over the interior of the analytic profile: 1 - (model pressure force /
+// tau_a), zero when the pressure gradient is exact.
+double meanInteriorImbalance(const Scene& scene) {
   const double tau = airStress(scene);
   const double slope = 2.0 * tau / scene.physics.ice_strength_pstar;
   const int nx = 40, ny = 20;
@@ -112,10 +109,25 @@ TEST(Ridging1D, TwentyNeighboursUnderestimateThePressureGradient) {
     sum += lattice.force_x[k] / tau;
     ++checked;
   }
-  const double mean = sum / checked;  // 1 - (model pressure force / tau_a)
-  std::printf("20 neighbours: mean interior net force / tau_a = %.4f\n", mean);
-  EXPECT_GT(mean, 0.10);
-  EXPECT_LT(mean, 0.20);
+  EXPECT_GT(checked, 50);
+  return sum / checked;
+}
+
+// With the paper's 20 neighbours and Shepard interpolation of h at the stress points, the list of
+// a cell holds the Gaussian only out to ~1.7 L and the interpolation (over cell i's list, not the
+// point's own) is pulled toward h_i: the pressure gradient comes out ~15% low and the analytic
+// profile is not at rest. The linearly corrected interpolation (the default) reproduces the
+// linear profile exactly, so 20 neighbours suffice (docs/numerics-sph.md).
+TEST(Ridging1D, TwentyNeighboursWithShepardUnderestimateThePressureGradient) {
+  const double shepard = meanInteriorImbalance(
+      loadScene(kScene, {"numerics.neighbours=20", "numerics.stress_point_interpolation=shepard"}));
+  const double linear = meanInteriorImbalance(
+      loadScene(kScene, {"numerics.neighbours=20", "numerics.stress_point_interpolation=linear"}));
+  std::printf("20 neighbours: mean interior net force / tau_a = %.4f (Shepard), %.2e (linear)\n",
+              shepard, linear);
+  EXPECT_GT(shepard, 0.10);
+  EXPECT_LT(shepard, 0.20);
+  EXPECT_LT(std::abs(linear), 0.01);
 }
 
 // The same lattice with twice the analytic slope is pushed back against the wind by tau_a: the

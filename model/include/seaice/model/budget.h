@@ -30,7 +30,10 @@ struct RunCounters {
   long long cells_created = 0;
   long long cells_left_domain = 0;
   long long cells_on_land = 0;
-  double max_speed = 0.0;  // m/s, largest cell speed seen at any full step
+  double max_speed = 0.0;          // m/s, largest cell speed seen at any full step
+  long long mevp_subcycles = 0;    // mEVP pseudo-time subcycles (stress_solver.h)
+  double mevp_residual_max = 0.0;  // 1, largest relative VP residual after an mEVP outer step
+  double mevp_residual_sum = 0.0;  // 1, sum over the outer steps of that residual
 };
 
 }  // namespace seaice

@@ -1,6 +1,7 @@
 #pragma once
 // The momentum equation of the ice cells (paper section 2), as the right-hand side of the ODE
-// system d[x, y, u, v]/dt integrated by the adaptive Runge-Kutta steppers:
+// system d[x, y, u, v]/dt integrated by the adaptive Runge-Kutta steppers, and as the pieces the
+// mEVP solver treats implicitly (stress_solver.h):
 //
 //   dx/dt = u
 //   m du/dt = -m f k x u + tau_a + tau_w + div(sigma) + F_coast [+ sea-surface tilt]
@@ -9,9 +10,12 @@
 //   tau_a = rho_a C_g |G| (G cos alpha + k x G sin alpha)                   (air stress)
 //   tau_w = rho_w C_w |U_w - u| ((U_w - u) cos beta + k x (U_w - u) sin beta) (water stress)
 // and div(sigma) by centred differences of the stress at four points +-d off each cell
-// (d = stress_point_offset_fraction x initial spacing), where the strain rate comes from the SPH
-// velocity gradient in difference form (paper eq. 5) over the cell's neighbours (coastal cells
-// included, velocity 0) and h and A are SPH-interpolated there (coastal cells included).
+// (d = stress_point_offset_fraction x initial spacing). The strain rate there comes from the SPH
+// velocity gradient in difference form (paper eq. 5) about the cell's own velocity over its
+// neighbours, coastal cells included at velocity 0 (they are the wall), Bonet-Lok corrected by
+// default so that linear velocity fields give their exact gradient. h and A at the stress points
+// are interpolated from the ice cells with linearly corrected weights (exact for linear fields);
+// coastal cells lend no strength unless physics.coast_lends_strength (the paper's choice).
 //
 // Within a full step the neighbour lists and each cell's area, thickness and compactness are fixed
 // between accepted substeps; the model updates them from the SPH divergence after each accepted
@@ -28,6 +32,18 @@
 #include "seaice/model/scene.h"
 
 namespace seaice {
+
+// The stress-point velocity gradients as a linear operator of the velocities, for fixed positions:
+// at stress point p of cell i, G(r, c) = sum_j (u_r[k_j] - u_r[i]) b_c[i, p, j] over the cell's
+// neighbour list k_j (kernel-gradient weights, Bonet-Lok corrected when numerics.gradient says so),
+// together with the ice strength there. The mEVP solver builds it once per outer step and applies
+// it at every subcycle (kernel weights and strengths cached for the outer step).
+struct StressPointOperator {
+  std::vector<std::int32_t> offsets;  // per cell: start of its weights / 4 (the neighbour offsets)
+  std::vector<double> bx, by;         // 1/m: weight [4 * offsets[i] + p * len_i + j]
+  std::vector<double> strength;       // N/m, P at the 4 stress points of each cell
+  std::vector<double> offset;         // m, each cell's stress-point offset d
+};
 
 class MomentumEquation {
  public:
@@ -47,6 +63,7 @@ class MomentumEquation {
 
   std::size_t iceCount() const { return ice_count_; }
   std::size_t dimension() const { return 4 * ice_count_; }
+  std::size_t particleCount() const { return px_.size(); }  // ice then coastal cells
 
   // dydt = f(t, y), y = [x0, y0, u0, v0, x1, ...] (m, m, m/s, m/s). Thread-parallel over cells,
   // each writing only its own entries, so results do not depend on the thread count.
@@ -54,10 +71,29 @@ class MomentumEquation {
   // SPH velocity divergence (1/s) at each ice cell for state y.
   void divergence(const double* y, std::span<double> divergence);
 
+  // --- Pieces of the equation for solvers that treat some terms implicitly (mevp_solver.h) ---
+  // Samples wind and current at time t at the positions of y and returns, per ice cell, the forces
+  // that do not depend on the ice velocity (N/m^2): air stress, coastal force and sea-surface tilt.
+  void velocityIndependentForces(double t, const double* y, std::span<double> fx,
+                                 std::span<double> fy);
+  // Ocean current at each ice cell from the last sampling (m/s).
+  std::span<const double> currentU() const { return current_u_; }
+  std::span<const double> currentV() const { return current_v_; }
+  // Inertia m = rho_i max(h, h_min) + rho_s h_s (kg/m^2) and Coriolis parameter (1/s) per cell.
+  std::span<const double> mass() const { return mass_; }
+  std::span<const double> coriolis() const { return coriolis_; }
+  // The factor c in tau_w = c R_beta (U_w - u): rho_w C_w |U_w - u| (x A when stresses are scaled
+  // by compactness), kg/(m^2 s), for cell i at velocity (u, v).
+  double waterDragFactor(std::size_t i, double u, double v) const;
+  // The stress-point operator for the positions of y (velocities of y are not used).
+  void buildStressPointOperator(const double* y, StressPointOperator& op);
+  // The stress divergence (N/m^2) of cell i from the stresses at its four stress points.
+  static Eigen::Vector2d stressDivergence(const StressTensor s[4], double offset);
+  const NeighbourLists& neighbourLists() const { return *neighbours_; }
+  const Rheology& rheology() const { return rheology_; }
+  const PhysicsParameters& physics() const { return physics_; }
+
   long long evaluations() const { return evaluations_; }
-  // Wind at each ice cell from the last evaluation (m/s), for output.
-  std::span<const double> windU() const { return wind_u_; }
-  std::span<const double> windV() const { return wind_v_; }
 
   // Air stress (N/m^2) on a cell of compactness A moving at u under wind G (all model-plane).
   Eigen::Vector2d airStress(const Eigen::Vector2d& wind, double compactness) const;
@@ -67,14 +103,26 @@ class MomentumEquation {
 
  private:
   void loadPositions(const double* y);
-  Eigen::Matrix2d velocityGradient(std::size_t i, double px, double py, double& h_at,
-                                   double& a_at) const;
-  // The velocity gradients and interpolated h and A at cell i's four stress points (+d, 0),
-  // (-d, 0), (0, +d), (0, -d), in one pass over its neighbour list (each neighbour loaded once);
-  // the same arithmetic as four velocityGradient calls.
+  void packParticles();
+  void sampleForcing(double t);
+  Eigen::Vector2d coastalForce(std::size_t i) const;  // N/m^2
+  double stressOffset(std::size_t i) const {
+    return cell_offsets_.empty() ? stress_offset_ : cell_offsets_[i];
+  }
+  // SPH velocity gradient at cell i's own position (for the divergence), paper eq. 5 (corrected
+  // when numerics.gradient says so).
+  Eigen::Matrix2d velocityGradient(std::size_t i) const;
+  // The kernel-gradient weights b of cell i's four stress points (+d, 0), (-d, 0), (0, +d),
+  // (0, -d), in one pass over its neighbour list, so that G_p = sum_j (u_j - u_i) b[p, j]
+  // (bx, by of length 4 x list length, point-major), and the interpolated h and A there.
   template <bool kCorrected, bool kGaussian>
-  void stressPointGradients(std::size_t i, double d, Eigen::Matrix2d grad[4], double h_at[4],
-                            double a_at[4]) const;
+  void stressPointWeights(std::size_t i, double d, double* bx, double* by, double h_at[4],
+                          double a_at[4]) const;
+  void stressPointWeightsDispatch(std::size_t i, double d, double* bx, double* by, double h_at[4],
+                                  double a_at[4]) const;
+  // The velocity gradients at the four stress points from their weights.
+  void stressPointGradients(std::size_t i, const double* bx, const double* by,
+                            Eigen::Matrix2d grad[4]) const;
 
   // One particle's data packed into one cache line for the neighbour loops (ice then coast).
   struct PackedParticle {
@@ -93,6 +141,8 @@ class MomentumEquation {
   }
   const Kernel kernel_;
   const bool corrected_gradient_;
+  const bool linear_interpolation_;      // h and A at stress points with linearly corrected weights
+  const bool coast_lends_strength_;      // coastal h and A enter that interpolation (paper)
   const double stress_offset_;           // m
   const double stress_offset_fraction_;  // 1
   const double initial_spacing_;         // m

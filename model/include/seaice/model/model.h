@@ -31,6 +31,7 @@
 #include "seaice/model/rheology.h"
 #include "seaice/model/scene.h"
 #include "seaice/model/shore.h"
+#include "seaice/model/stress_solver.h"
 #include "seaice/model/thermodynamics.h"
 
 namespace seaice {
@@ -80,9 +81,9 @@ class Model {
   void smoothFields();
   void applyThermodynamics();
   void manageCells();
-  double timeOfYear() const;            // s since Jan 1 00:00 UTC of the current model year
-  int month() const;                    // 1..12, calendar month of the current model time
-  std::vector<Point2> lattice() const;  // initial/creation lattice, refinements included
+  double timeOfYear() const;                  // s since Jan 1 00:00 UTC of the current model year
+  int month() const;                          // 1..12, calendar month of the current model time
+  std::vector<Point2> lattice() const;        // initial/creation lattice, refinements included
   std::vector<double> localSpacings() const;  // m, each cell's local initial spacing
   void bookGateCrossings(const std::vector<double>& x0, const std::vector<double>& y0);
   std::vector<double> coriolisAtCells() const;
@@ -95,7 +96,7 @@ class Model {
   std::unique_ptr<VectorField> wind_, current_;
   std::unique_ptr<Thermodynamics> thermodynamics_;
   std::unique_ptr<MomentumEquation> equation_;
-  std::unique_ptr<AdaptiveIntegrator> integrator_;
+  std::unique_ptr<StressSolver> solver_;
 
   double time_ = 0.0;  // s
   IceCells cells_;

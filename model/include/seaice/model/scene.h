@@ -31,12 +31,13 @@ struct PhysicsParameters {
   double ice_strength_c = 20.0;                     // 1, C in P = P* h exp(-C (1 - A))
   double ellipse_aspect_ratio = 2.0;                // 1, e
   double viscosity_cap = 2.5e8;                     // s, zeta_max = viscosity_cap * P (Hibler 1979)
-  bool replacement_pressure = false;            // Hibler 1979 uses -P/2; Hunke (2001) replaces it
-  double new_ice_thickness = 0.1;               // m, h0
-  double coastal_force_length = 25.0e3;         // m, L_coast
-  double coastal_force = 0.1;                   // N/m^2, F_coast
-  double coast_thickness = 10.0;                // m, thickness of the fixed coastal cells
-  double coast_cell_area = 2.5e9;               // m^2, area of the fixed coastal cells
+  bool replacement_pressure = false;     // Hibler 1979 uses -P/2; Hunke (2001) replaces it
+  double new_ice_thickness = 0.1;        // m, h0
+  double coastal_force_length = 25.0e3;  // m, L_coast
+  double coastal_force = 0.1;            // N/m^2, F_coast
+  double coast_thickness = 10.0;         // m, thickness of the fixed coastal cells
+  double coast_cell_area = 0.0;  // m^2, area of the fixed coastal cells; 0 = coast x ice spacing
+  bool coast_lends_strength = false;  // paper: coastal h, A enter the stress-point interpolation
   std::string rheology = "viscous-plastic";     // "viscous-plastic" | "none"
   std::string thermodynamics = "growth-table";  // "growth-table" | "none"
   std::string growth_table_file;                // empty: the shipped default table
@@ -53,18 +54,26 @@ struct PhysicsParameters {
 };
 
 struct NumericsParameters {
-  double initial_spacing = 100.0e3;            // m, Delta x
-  double coast_spacing = 25.0e3;               // m
-  int neighbours = 20;                         // N_neibs
-  double sph_length = 150.0e3;                 // m, L
-  double smoothing_length = 100.0e3;           // m, L_smth (0 = off)
-  std::string kernel = "gaussian";             // "gaussian" | "wendland-c2" | "cubic-spline"
-  std::string gradient = "standard";           // "standard" (paper eq. 5) | "corrected"
-  std::string integrator = "rkf45";            // "rkf45" | "rk2" | "rk4" | "rkck" | "rk8pd"
-  double position_tolerance = 25.0;            // m, e_x
-  double velocity_tolerance = 1.0e-4;          // m/s, e_u
-  double full_step = 43200.0;                  // s, Delta t = 0.5 day
-  double neighbour_update = 86400.0;           // s
+  double initial_spacing = 100.0e3;    // m, Delta x
+  double coast_spacing = 25.0e3;       // m
+  int neighbours = 20;                 // N_neibs
+  double sph_length = 150.0e3;         // m, L
+  double smoothing_length = 100.0e3;   // m, L_smth (0 = off)
+  std::string kernel = "gaussian";     // "gaussian" | "wendland-c2" | "cubic-spline"
+  std::string gradient = "corrected";  // "corrected" | "standard" (paper eq. 5)
+  std::string integrator = "rkf45";    // "rkf45" | "rk2" | "rk4" | "rkck" | "rk8pd"
+  int coast_neighbours = 8;  // coastal cells per list after the N ice neighbours (0: shared)
+  std::string stress_point_interpolation = "linear";  // "linear" | "shepard" (paper)
+  std::string stress_solver = "mevp";                 // "mevp" | "explicit" (paper)
+  double mevp_outer_step = 7200.0;                    // s, longest outer step
+  int mevp_subcycles = 120;                           // 1
+  double mevp_alpha = 1.0;                            // 1, smallest alpha
+  double mevp_beta = 1.0;                             // 1, smallest beta
+  double mevp_stability_factor = 1.0;                 // 1, c in alpha = beta = sqrt(c gamma)
+  double position_tolerance = 25.0;                   // m, e_x
+  double velocity_tolerance = 1.0e-4;                 // m/s, e_u
+  double full_step = 43200.0;                         // s, Delta t = 0.5 day
+  double neighbour_update = 86400.0;                  // s
   bool adaptive_sph_length = false;            // SPH length follows the local spacing (refinements)
   double stress_point_offset_fraction = 0.25;  // of initial_spacing (paper: 1/4)
   double initial_substep = 60.0;               // s, first trial step of the adaptive integrator

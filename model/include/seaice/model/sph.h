@@ -42,4 +42,9 @@ Eigen::Matrix2d sphVelocityGradientCorrected(const Kernel& kernel, double px, do
                                              const ParticleView& particles,
                                              std::span<const double> u, std::span<const double> v);
 
+// The inverse of a Bonet-Lok moment matrix M, or false when M is singular (fewer than three
+// non-collinear neighbours): |det M| <= 1e-10 |M|^2, or not finite. One test for every corrected
+// sum (dynamics, smoothing, observation operators).
+bool invertMomentMatrix(const Eigen::Matrix2d& moment, Eigen::Matrix2d& inverse);
+
 }  // namespace seaice

@@ -1,0 +1,258 @@
+// The stress solvers (stress_solver.h): the modified EVP solver on the particles' stress points,
+// the explicit adaptive Runge-Kutta reference, and the factory that picks one by name.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "seaice/model/stress_solver.h"
+
+namespace seaice {
+
+bool MevpStressSolver::Options::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(outer_step > 0.0)) return fail("numerics.mevp_outer_step_s must be > 0");
+  if (subcycles < 1) return fail("numerics.mevp_subcycles must be >= 1");
+  if (!(alpha >= 1.0) || !(beta >= 1.0)) return fail("numerics.mevp_alpha and _beta must be >= 1");
+  if (!(stability_factor > 0.0)) return fail("numerics.mevp_stability_factor must be > 0");
+  return true;
+}
+
+MevpStressSolver::MevpStressSolver(const Options& options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("mEVP solver: " + error);
+}
+
+StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& t, double t_end,
+                                            std::vector<double>& y, double& /*step*/,
+                                            const AfterStep& after_step) {
+  StressSolverStats stats;
+  const std::size_t n = equation.iceCount();
+  if (n == 0 || !(t_end > t)) {
+    t = t_end;
+    return stats;
+  }
+  const std::size_t particles = equation.particleCount();
+  const NeighbourLists& lists = equation.neighbourLists();
+  const Rheology& rheology = equation.rheology();
+  const bool with_stress = rheology.active();
+  const PhysicsParameters& physics = equation.physics();
+  const double cos_w = std::cos(physics.water_turning_angle);
+  const double sin_w = std::sin(physics.water_turning_angle);
+  const std::span<const double> mass = equation.mass();
+  const std::span<const double> coriolis = equation.coriolis();
+  const std::span<const double> current_u = equation.currentU();
+  const std::span<const double> current_v = equation.currentV();
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
+
+  const int outer_steps =
+      std::max(1, static_cast<int>(std::ceil((t_end - t) / options_.outer_step - 1e-9)));
+  const double dt = (t_end - t) / outer_steps;  // s
+  fx_.resize(n);
+  fy_.resize(n);
+  u_.assign(particles, 0.0);  // coastal cells stay at rest
+  v_.assign(particles, 0.0);
+  u_next_.resize(n);
+  v_next_.resize(n);
+  u_old_.resize(n);
+  v_old_.resize(n);
+  relaxation_.resize(2 * n);
+  stiffness_.resize(n);
+  stress_.resize(4 * n);
+  div_x_.resize(n);
+  div_y_.resize(n);
+
+  // The stresses sigma_VP(u) and their divergence for the current iterate u_, v_ (N/m^2); with
+  // `relax`, the stored stresses are relaxed toward them by 1/alpha instead of replaced.
+  auto stress_divergence = [&](bool relax) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const auto list = lists.of(i);
+      const std::size_t len = list.size();
+      const std::size_t base = 4 * static_cast<std::size_t>(operator_.offsets[i]);
+      const double ui = u_[i], vi = v_[i];
+      StressTensor s[4];
+      Eigen::Matrix2d grads[4];
+      for (int p = 0; p < 4; ++p) {
+        const double* bx = operator_.bx.data() + base + p * len;
+        const double* by = operator_.by.data() + base + p * len;
+        double gxx = 0, gxy = 0, gyx = 0, gyy = 0;  // 1/s
+        for (std::size_t j = 0; j < len; ++j) {
+          const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
+          gxx += du * bx[j];
+          gxy += du * by[j];
+          gyx += dv * bx[j];
+          gyy += dv * by[j];
+        }
+        grads[p] << gxx, gxy, gyx, gyy;
+      }
+      if (relax) {
+        // alpha = beta = max(scene's, sqrt(c gamma)) from the cell's current stiffest point
+        // (Kimmritz et al. 2016), so that alpha beta > gamma wherever the ice is stiff.
+        double zeta = 0.0;  // kg/s
+        for (int p = 0; p < 4; ++p) {
+          zeta = std::max(zeta, rheology.bulkViscosity(grads[p], operator_.strength[4 * i + p]));
+        }
+        const double adaptive = std::sqrt(options_.stability_factor * zeta * stiffness_[i]);
+        relaxation_[2 * i] = std::max(options_.alpha, adaptive);
+        relaxation_[2 * i + 1] = std::max(options_.beta, adaptive);
+      }
+      for (int p = 0; p < 4; ++p) {
+        const StressTensor target = rheology.stress(grads[p], operator_.strength[4 * i + p]);
+        StressTensor& stored = stress_[4 * i + p];
+        if (relax) {
+          const double inv_alpha = 1.0 / relaxation_[2 * i];
+          stored.xx += (target.xx - stored.xx) * inv_alpha;
+          stored.yy += (target.yy - stored.yy) * inv_alpha;
+          stored.xy += (target.xy - stored.xy) * inv_alpha;
+        } else {
+          stored = target;
+        }
+        s[p] = stored;
+      }
+      const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
+      div_x_[i] = div.x();
+      div_y_[i] = div.y();
+    }
+  };
+
+  for (int outer = 0; outer < outer_steps; ++outer) {
+    const double t_next = outer + 1 == outer_steps ? t_end : t + dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      u_old_[i] = u_[i] = y[4 * i + 2];
+      v_old_[i] = v_[i] = y[4 * i + 3];
+    }
+    // Forces of the outer step at its end (backward Euler) and at its start positions.
+    equation.velocityIndependentForces(t_next, y.data(), fx_, fy_);
+    if (with_stress) {
+      equation.buildStressPointOperator(y.data(), operator_);
+      // The stiffness weight of each cell, w_i / (m_i d_i) with w_i = max_p sum_j |b_pj| (1/m):
+      // gamma_i = zeta_i dt w_i / (m_i d_i) for the cell's current bulk viscosity zeta_i.
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto len = lists.of(i).size();
+        const std::size_t base = 4 * static_cast<std::size_t>(operator_.offsets[i]);
+        double weight = 0.0;
+        for (int p = 0; p < 4; ++p) {
+          double sum = 0.0;
+          for (std::size_t j = 0; j < len; ++j) {
+            sum += std::hypot(operator_.bx[base + p * len + j], operator_.by[base + p * len + j]);
+          }
+          weight = std::max(weight, sum);
+        }
+        stiffness_[i] = dt * weight / (mass[i] * operator_.offset[i]);
+      }
+      if (outer == 0) stress_divergence(false);  // the stresses start from sigma_VP(u^n)
+    } else {
+      for (std::size_t i = 0; i < n; ++i) relaxation_[2 * i + 1] = options_.beta;
+      std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
+      std::fill(div_x_.begin(), div_x_.end(), 0.0);
+      std::fill(div_y_.begin(), div_y_.end(), 0.0);
+    }
+
+    for (int cycle = 0; cycle < options_.subcycles; ++cycle) {
+      if (with_stress) stress_divergence(true);
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        const double m = mass[i];                                    // kg/m^2
+        const double beta = relaxation_[2 * i + 1];                  // 1
+        const double c = equation.waterDragFactor(i, u_[i], v_[i]);  // kg/(m^2 s)
+        const double mf = m * coriolis[i];                           // kg/(m^2 s)
+        const double diagonal = (beta + 1.0) * m / dt + c * cos_w;
+        const double off = c * sin_w + mf;  // [[d, -off], [off, d]]
+        const double rhs_x = m / dt * (beta * u_[i] + u_old_[i]) + div_x_[i] + fx_[i] +
+                             c * (cos_w * current_u[i] - sin_w * current_v[i]);
+        const double rhs_y = m / dt * (beta * v_[i] + v_old_[i]) + div_y_[i] + fy_[i] +
+                             c * (cos_w * current_v[i] + sin_w * current_u[i]);
+        const double det = diagonal * diagonal + off * off;
+        u_next_[i] = (diagonal * rhs_x + off * rhs_y) / det;
+        v_next_[i] = (diagonal * rhs_y - off * rhs_x) / det;
+      }
+      std::copy(u_next_.begin(), u_next_.end(), u_.begin());
+      std::copy(v_next_.begin(), v_next_.end(), v_.begin());
+      ++stats.subcycles;
+    }
+
+    // The convergence check: the residual of the backward-Euler VP equation at u^{n+1}, relative
+    // to the size of the forces in the balance.
+    if (with_stress) stress_divergence(false);
+    double residual2 = 0.0, scale2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double m = mass[i];
+      const double c = equation.waterDragFactor(i, u_[i], v_[i]);
+      const double rx = current_u[i] - u_[i], ry = current_v[i] - v_[i];
+      const double water_x = c * (cos_w * rx - sin_w * ry);
+      const double water_y = c * (cos_w * ry + sin_w * rx);
+      const double force_x = fx_[i] + water_x + m * coriolis[i] * v_[i] + div_x_[i];
+      const double force_y = fy_[i] + water_y - m * coriolis[i] * u_[i] + div_y_[i];
+      const double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
+      const double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
+      residual2 += res_x * res_x + res_y * res_y;
+      scale2 += fx_[i] * fx_[i] + fy_[i] * fy_[i] + water_x * water_x + water_y * water_y +
+                div_x_[i] * div_x_[i] + div_y_[i] * div_y_[i];
+    }
+    const double relative = scale2 > 0.0 ? std::sqrt(residual2 / scale2) : 0.0;
+    if (!std::isfinite(relative) || !std::isfinite(residual2) || !std::isfinite(scale2)) {
+      std::ostringstream msg;
+      msg << "mEVP solver diverged at t = " << t << " s (outer step " << dt
+          << " s): non-finite velocities; lower numerics.mevp_outer_step_s or raise "
+             "numerics.mevp_alpha / mevp_beta";
+      throw std::runtime_error(msg.str());
+    }
+    stats.residual_max = std::max(stats.residual_max, relative);
+    stats.residual_sum += relative;
+
+    for (std::size_t i = 0; i < n; ++i) {
+      y[4 * i] += 0.5 * dt * (u_old_[i] + u_[i]);
+      y[4 * i + 1] += 0.5 * dt * (v_old_[i] + v_[i]);
+      y[4 * i + 2] = u_[i];
+      y[4 * i + 3] = v_[i];
+    }
+    t = t_next;
+    ++stats.steps;
+    if (after_step) after_step(t, dt, y.data());
+  }
+  return stats;
+}
+
+ExplicitStressSolver::ExplicitStressSolver(const AdaptiveIntegrator::Options& options)
+    : integrator_(options) {}
+
+StressSolverStats ExplicitStressSolver::advance(MomentumEquation& equation, double& t, double t_end,
+                                                std::vector<double>& y, double& step,
+                                                const AfterStep& after_step) {
+  const IntegrationStats s = integrator_.integrate(equation, t, t_end, y, step, after_step);
+  StressSolverStats stats;
+  stats.steps = s.accepted;
+  stats.rejected = s.rejected;
+  return stats;
+}
+
+std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene) {
+  const auto& n = scene.numerics;
+  if (n.stress_solver == "explicit") {
+    AdaptiveIntegrator::Options o;
+    o.stepper = n.integrator;
+    o.position_tolerance = n.position_tolerance;
+    o.velocity_tolerance = n.velocity_tolerance;
+    o.max_substeps = n.max_substeps_per_full_step;
+    return std::make_unique<ExplicitStressSolver>(o);
+  }
+  if (n.stress_solver == "mevp") {
+    MevpStressSolver::Options o;
+    o.outer_step = n.mevp_outer_step;
+    o.subcycles = n.mevp_subcycles;
+    o.alpha = n.mevp_alpha;
+    o.beta = n.mevp_beta;
+    o.stability_factor = n.mevp_stability_factor;
+    return std::make_unique<MevpStressSolver>(o);
+  }
+  throw SceneError("numerics.stress_solver = \"" + n.stress_solver +
+                   "\" is not one of: mevp, explicit");
+}
+
+}  // namespace seaice

@@ -1,0 +1,138 @@
+// The modified-EVP stress solver (stress_solver.h): implicit drag and Coriolis in free drift,
+// convergence toward the viscous-plastic solution with the subcycles, agreement with the explicit
+// reference on the Hunke (2001) box, and thread-count independence.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "seaice/model/model.h"
+#include "seaice/model/scene.h"
+
+namespace seaice {
+namespace {
+
+double meanSpeed(const IceCells& c) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) sum += std::hypot(c.u[i], c.v[i]);
+  return c.size() > 0 ? sum / static_cast<double>(c.size()) : 0.0;
+}
+
+Model runDays(const Scene& scene, double days) {
+  Model model(scene);
+  while (model.time() < days * 86400.0 - 1.0) model.step();
+  return model;
+}
+
+// Steady free drift of 1 cm ice under a 20 m/s wind: the water-drag time scale rho h / (rho_w C_w
+// |u|) is about 10 s, yet the implicit update is stable at one-hour steps and its steady state is
+// the analytic balance (backward Euler has the exact steady state). The balance is solved by the
+// scene's own forces: the residual of the explicit right-hand side at the mEVP velocity.
+TEST(Mevp, ThinIceFreeDriftIsStableAtHourStepsAndBalanced) {
+  const std::vector<std::string> settings = {"scene.duration_days=2",
+                                             "initial.thickness_m=0.01",
+                                             "forcing.wind.u_m_per_s=20",
+                                             "forcing.wind.v_m_per_s=0",
+                                             "physics.minimum_inertial_thickness_m=0.001",
+                                             "numerics.stress_solver=mevp",
+                                             "numerics.mevp_outer_step_s=3600"};
+  const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/free-drift.toml", settings);
+  const Model model = runDays(scene, 2.0);
+  const auto& c = model.cells();
+  ASSERT_GT(c.size(), 10u);
+  // 24 outer steps a day, whatever the drag time scale.
+  EXPECT_EQ(model.counters().substeps_accepted, 48);
+  // The explicit tendency at the final state is the net force: zero at the balance.
+  auto wind = makeWindField(scene, nullptr);
+  auto current = makeCurrentField(scene, nullptr);
+  auto rheology = makeRheology(scene.physics);
+  MomentumEquation equation(scene, *rheology, *wind, *current);
+  NeighbourLists lists;
+  lists.offsets.push_back(0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    lists.indices.push_back(static_cast<std::int32_t>(i));
+    lists.offsets.push_back(static_cast<std::int32_t>(i + 1));
+  }
+  const double f = 2.0 * 7.2921e-5 * std::sin(scene.physics.coriolis_latitude);
+  std::vector<double> coriolis(c.size(), f);
+  equation.setCells(c, model.coast(), lists, coriolis);
+  std::vector<double> y(4 * c.size()), dydt(4 * c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    y[4 * i] = c.x[i];
+    y[4 * i + 1] = c.y[i];
+    y[4 * i + 2] = c.u[i];
+    y[4 * i + 3] = c.v[i];
+  }
+  equation.evaluate(model.time(), y.data(), dydt.data());
+  double worst_acceleration = 0.0;  // m/s^2
+  int interior = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    // Interior cells only: at the open edges the Voronoi reset after the last integration changed
+    // the cells' area, hence their mass and the Coriolis term of the balance.
+    const auto& d = scene.domain;
+    const double margin = 2.0 * scene.numerics.initial_spacing;  // m
+    if (c.x[i] < d.x_min + margin || c.x[i] > d.x_max - margin || c.y[i] < d.y_min + margin ||
+        c.y[i] > d.y_max - margin) {
+      continue;
+    }
+    ++interior;
+    worst_acceleration = std::max(worst_acceleration, std::hypot(dydt[4 * i + 2], dydt[4 * i + 3]));
+  }
+  const double speed = meanSpeed(c);
+  std::printf("thin-ice free drift: %.4f m/s, worst residual acceleration %.2e m/s^2\n", speed,
+              worst_acceleration);
+  EXPECT_GT(interior, 50);
+  EXPECT_GT(speed, 0.2);  // about 2% of the wind for thin ice
+  // A residual of 1e-7 m/s^2 would change the velocity by 1 mm/s in 3 hours: balanced.
+  EXPECT_LT(worst_acceleration, 1e-7);
+}
+
+// The coarse Hunke box: more subcycles bring the outer step closer to the backward-Euler VP
+// solution (the residual falls), and the solution agrees with the explicit reference.
+Scene coarseHunkeBox(const std::vector<std::string>& extra) {
+  std::vector<std::string> settings = {"numerics.initial_spacing_km=64",
+                                       "numerics.coast_spacing_km=32", "numerics.sph_length_km=96",
+                                       "numerics.smoothing_length_km=64"};
+  settings.insert(settings.end(), extra.begin(), extra.end());
+  return loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/hunke2001-box.toml", settings);
+}
+
+TEST(Mevp, ResidualFallsWithSubcyclesAndMatchesExplicitReference) {
+  const Model few = runDays(coarseHunkeBox({"numerics.mevp_subcycles=20"}), 2.0);
+  const Model many = runDays(coarseHunkeBox({"numerics.mevp_subcycles=400"}), 2.0);
+  const Model reference = runDays(
+      coarseHunkeBox({"numerics.stress_solver=explicit", "numerics.velocity_tolerance_m_per_s=1e-5",
+                      "numerics.position_tolerance_m=5"}),
+      2.0);
+  auto mean_residual = [](const Model& m) {
+    return m.counters().mevp_residual_sum / static_cast<double>(m.counters().substeps_accepted);
+  };
+  const double r_few = mean_residual(few), r_many = mean_residual(many);
+  const double s_many = meanSpeed(many.cells()), s_ref = meanSpeed(reference.cells());
+  std::printf(
+      "mean residual %.3e (20 subcycles) -> %.3e (400); mean speed %.4f mEVP, %.4f explicit\n",
+      r_few, r_many, s_many, s_ref);
+  EXPECT_LT(r_many, 0.5 * r_few);
+  EXPECT_LT(r_many, 0.05);
+  EXPECT_NEAR(s_many / s_ref, 1.0, 0.10);
+}
+
+TEST(Mevp, ResultsDoNotDependOnTheThreadCount) {
+  const Scene scene = coarseHunkeBox({});
+  omp_set_num_threads(1);
+  const Model one = runDays(scene, 1.0);
+  omp_set_num_threads(2);
+  const Model two = runDays(scene, 1.0);
+  ASSERT_EQ(one.cells().size(), two.cells().size());
+  for (std::size_t i = 0; i < one.cells().size(); ++i) {
+    ASSERT_EQ(std::memcmp(&one.cells().u[i], &two.cells().u[i], sizeof(double)), 0) << i;
+    ASSERT_EQ(std::memcmp(&one.cells().x[i], &two.cells().x[i], sizeof(double)), 0) << i;
+  }
+}
+
+}  // namespace
+}  // namespace seaice
