@@ -7,6 +7,8 @@
 //                snow_volume (double), tracer (int)
 //   /coast       dimension coast; variables x, y (double); attributes thickness, area, compactness
 //   /neighbours  dimensions neighbour_offset, neighbour_index; variables offsets, indices (int)
+//   /output_anchors  dimension anchor; variables id (int64), x, y, time (double): the start of each
+//                live cell's current cells.nc interval (optional when reading: absent = none)
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
@@ -241,6 +243,13 @@ void writeContents(RestartFile& file, const RestartState& state) {
       file.dimension(neighbours, "neighbour_index", state.neighbours.indices.size());
   file.defineArray<std::int32_t>(neighbours, "offsets", offset_dim);
   file.defineArray<std::int32_t>(neighbours, "indices", index_dim);
+
+  const IntervalAnchors& anchors = state.output_anchors;
+  const int anchor_group = file.group("output_anchors");
+  const int anchor_dim = file.dimension(anchor_group, "anchor", anchors.size());
+  file.defineArray<std::int64_t>(anchor_group, "id", anchor_dim);
+  for (const char* name : {"x", "y", "time"})
+    file.defineArray<double>(anchor_group, name, anchor_dim);
   file.enddef();
 
   visitCellArrays(state.cells, [&](const char* name, const auto& values) {
@@ -250,12 +259,21 @@ void writeContents(RestartFile& file, const RestartState& state) {
   file.putArray(coast, "y", state.coast.y);
   file.putArray(neighbours, "offsets", state.neighbours.offsets);
   file.putArray(neighbours, "indices", state.neighbours.indices);
+  file.putArray(anchor_group, "id", anchors.id);
+  file.putArray(anchor_group, "x", anchors.x);
+  file.putArray(anchor_group, "y", anchors.y);
+  file.putArray(anchor_group, "time", anchors.time);
 }
 
 }  // namespace
 
 void writeRestart(const std::string& path, const RestartState& state) {
   requireCellArrayLengths(path, state.cells);
+  const IntervalAnchors& anchors = state.output_anchors;
+  if (anchors.x.size() != anchors.size() || anchors.y.size() != anchors.size() ||
+      anchors.time.size() != anchors.size())
+    throw std::invalid_argument("restart file " + path +
+                                ": output_anchors id, x, y and time differ in length");
   if (state.coast.x.size() != state.coast.y.size())
     throw std::invalid_argument("restart file " + path + ": coast.x and coast.y differ in length");
   const std::string tmp_path = path + ".tmp";
@@ -319,6 +337,17 @@ RestartState readRestart(const std::string& path) {
                 state.neighbours.offsets);
   file.getArray(neighbours, "neighbours", "indices", index_dim, index_count,
                 state.neighbours.indices);
+  int anchor_group;
+  if (nc_inq_ncid(root, "output_anchors", &anchor_group) == NC_NOERR) {
+    int anchor_dim;
+    const std::size_t anchor_count =
+        file.dimensionLength(anchor_group, "output_anchors", "anchor", &anchor_dim);
+    IntervalAnchors& anchors = state.output_anchors;
+    file.getArray(anchor_group, "output_anchors", "id", anchor_dim, anchor_count, anchors.id);
+    file.getArray(anchor_group, "output_anchors", "x", anchor_dim, anchor_count, anchors.x);
+    file.getArray(anchor_group, "output_anchors", "y", anchor_dim, anchor_count, anchors.y);
+    file.getArray(anchor_group, "output_anchors", "time", anchor_dim, anchor_count, anchors.time);
+  }
   file.close();
 
   // The compressed-row lists must describe exactly the stored indices.

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "seaice/model/interval_velocity.h"
 #include "seaice/model/model.h"
 #include "seaice/model/restart.h"
 #include "seaice/model/time_utils.h"
@@ -33,12 +34,16 @@ void writeFileAtomically(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-void appendRecord(TrajectoryWriter& writer, const Model& model) {
-  std::vector<double> wu, wv, lon, lat;
+void appendRecord(TrajectoryWriter& writer, const Model& model, IntervalVelocityTracker& tracker) {
+  std::vector<double> wu, wv, lon, lat, u_mean, v_mean, interval;
   model.windAtCells(wu, wv);
+  tracker.record(model.time(), model.cells(), u_mean, v_mean, interval);
   TrajectoryExtras extras;
   extras.wind_u = wu;
   extras.wind_v = wv;
+  extras.u_mean = u_mean;
+  extras.v_mean = v_mean;
+  extras.mean_velocity_interval = interval;
   if (model.projection() != nullptr) {
     model.lonLatAtCells(lon, lat);
     extras.lon = lon;
@@ -85,10 +90,13 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   fs::remove(dir / "summary.json", ec);
 
   std::unique_ptr<Model> model;
+  IntervalVelocityTracker tracker;  // cells.nc's mean velocities over the output interval
   if (options.restart_file.empty()) {
     model = std::make_unique<Model>(scene);
   } else {
-    model = std::make_unique<Model>(scene, readRestart(options.restart_file));
+    const RestartState restart = readRestart(options.restart_file);
+    tracker.restore(restart.output_anchors);
+    model = std::make_unique<Model>(scene, restart);
   }
   writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
 
@@ -115,7 +123,8 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     writer = TrajectoryWriter::reopen(cells_path.string());
   } else {
     writer = std::make_unique<TrajectoryWriter>(cells_path.string(), out);
-    appendRecord(*writer, *model);
+    tracker = IntervalVelocityTracker{};  // a new file: its first record has no previous one
+    appendRecord(*writer, *model, tracker);
   }
   // Output and restart times are multiples of their intervals from the scene start.
   auto next_multiple = [&](double interval) {
@@ -132,13 +141,15 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   while (model->time() < end_time - eps) {
     model->step();
     const double t = model->time();
+    tracker.observe(t, model->cells());  // anchors the cells born in this step
     if (t >= next_output - eps) {
-      appendRecord(*writer, *model);
+      appendRecord(*writer, *model, tracker);
       while (next_output <= t + eps) next_output += scene.output.interval;
     }
     if (t >= next_restart - eps && t < end_time - eps) {
       RestartState r = model->restartState();
       r.next_output_time = next_output;
+      r.output_anchors = tracker.anchors(model->cells());
       writeRestart((dir / ("restart_" + fileTimeStamp(scene.info.start_date, t) + ".nc")).string(),
                    r);
       while (next_restart <= t + eps) next_restart += scene.output.restart_interval;
@@ -150,6 +161,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   progress.finish();
   RestartState final_state = model->restartState();
   final_state.next_output_time = next_output;
+  final_state.output_anchors = tracker.anchors(model->cells());
   writeRestart(
       (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string(),
       final_state);

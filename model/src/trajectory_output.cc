@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "seaice/model/interval_velocity.h"
+
 namespace seaice {
 namespace {
 
@@ -71,6 +73,12 @@ const double* computed(ColumnBuffer& buffer, std::size_t n, auto&& value_of) {
   return buffer.real.data();
 }
 
+// A column that may be absent from the extras: absent, every value is missing.
+const double* optionalColumn(std::span<const double> values, std::size_t n, ColumnBuffer& buffer) {
+  if (!values.empty()) return values.data();
+  return computed(buffer, n, [](std::size_t) { return IntervalVelocityTracker::kMissing; });
+}
+
 // The table of fields of cells.nc, in file order. The time units depend on the start date.
 std::vector<FieldSpec> fieldTable(const TrajectoryOutputOptions& options) {
   std::vector<FieldSpec> fields = {
@@ -89,12 +97,37 @@ std::vector<FieldSpec> fieldTable(const TrajectoryOutputOptions& options) {
       {"y", "m", "cell position, y coordinate in the model plane", "projection_y_coordinate",
        NC_DOUBLE, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.y.data(); }},
-      {"u", "m s-1", "ice velocity, x component in the model plane", "sea_ice_x_velocity",
-       NC_DOUBLE, false,
+      {"u", "m s-1",
+       "instantaneous ice velocity at the record time (after the step's smoothing and cell "
+       "management), x component in the model plane",
+       "sea_ice_x_velocity", NC_DOUBLE, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.u.data(); }},
-      {"v", "m s-1", "ice velocity, y component in the model plane", "sea_ice_y_velocity",
-       NC_DOUBLE, false,
+      {"v", "m s-1",
+       "instantaneous ice velocity at the record time (after the step's smoothing and cell "
+       "management), y component in the model plane",
+       "sea_ice_y_velocity", NC_DOUBLE, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.v.data(); }},
+      {"u_mean", "m s-1",
+       "mean ice velocity over the preceding output interval (displacement since the cell's "
+       "previous record, or its birth, / mean_velocity_interval), x component in the model plane",
+       "sea_ice_x_velocity", NC_DOUBLE, false,
+       [](const RecordView& r, ColumnBuffer& b) -> const void* {
+         return optionalColumn(r.extras.u_mean, r.cells.size(), b);
+       }},
+      {"v_mean", "m s-1",
+       "mean ice velocity over the preceding output interval (displacement since the cell's "
+       "previous record, or its birth, / mean_velocity_interval), y component in the model plane",
+       "sea_ice_y_velocity", NC_DOUBLE, false,
+       [](const RecordView& r, ColumnBuffer& b) -> const void* {
+         return optionalColumn(r.extras.v_mean, r.cells.size(), b);
+       }},
+      {"mean_velocity_interval", "s",
+       "time over which u_mean and v_mean are averaged (since the cell's previous record, or its "
+       "birth)",
+       "", NC_DOUBLE, false,
+       [](const RecordView& r, ColumnBuffer& b) -> const void* {
+         return optionalColumn(r.extras.mean_velocity_interval, r.cells.size(), b);
+       }},
       // CF's sea_ice_thickness is the thickness over the ice-covered area; h = volume / cell area
       // is the grid-box mean (CMIP5 style), so no standard name is claimed for it.
       {"thickness", "m", "mean ice thickness (ice volume per cell area)", "", NC_DOUBLE, false,
@@ -128,6 +161,16 @@ std::vector<FieldSpec> fieldTable(const TrajectoryOutputOptions& options) {
          [](const RecordView& r, ColumnBuffer&) -> const void* { return r.extras.lat.data(); }});
   }
   return fields;
+}
+
+// Fields that can be missing (CF _FillValue) and their CF cell_methods (instantaneous or mean).
+bool hasFillValue(const std::string& name) {
+  return name == "u_mean" || name == "v_mean" || name == "mean_velocity_interval";
+}
+const char* cellMethods(const std::string& name) {
+  if (name == "u" || name == "v") return "time: point";
+  if (name == "u_mean" || name == "v_mean") return "time: mean";
+  return nullptr;
 }
 
 bool isCoordinate(const std::string& name) {
@@ -214,6 +257,13 @@ struct TrajectoryWriter::Impl {
       if (!field.standard_name.empty())
         putText(varid, "standard_name", field.standard_name, field.name);
       if (field.name == "time") putText(varid, "calendar", "standard", field.name);
+      if (hasFillValue(field.name)) {
+        const double fill = IntervalVelocityTracker::kMissing;
+        check(nc_put_att_double(ncid, varid, "_FillValue", NC_DOUBLE, 1, &fill),
+              "writing attribute _FillValue", field.name);
+      }
+      if (const char* methods = cellMethods(field.name))
+        putText(varid, "cell_methods", methods, field.name);
       if (field.name == "trajectory_index")
         putText(varid, "instance_dimension", kTrajectoryDim, field.name);
       if (!isCoordinate(field.name)) {
@@ -293,6 +343,10 @@ struct TrajectoryWriter::Impl {
     requireSize(cells.tracer.size(), n, "tracer");
     requireSize(extras.wind_u.size(), n, "wind_u");
     requireSize(extras.wind_v.size(), n, "wind_v");
+    if (!extras.u_mean.empty()) requireSize(extras.u_mean.size(), n, "u_mean");
+    if (!extras.v_mean.empty()) requireSize(extras.v_mean.size(), n, "v_mean");
+    if (!extras.mean_velocity_interval.empty())
+      requireSize(extras.mean_velocity_interval.size(), n, "mean_velocity_interval");
     if (options.geographic) {
       requireSize(extras.lon.size(), n, "lon");
       requireSize(extras.lat.size(), n, "lat");

@@ -281,7 +281,7 @@ TEST_F(TrajectoryOutputTest, CfAttributesOnEveryVariableAndGlobally) {
   const std::set<std::string> without_units = {"cell_id", "trajectory_index", "trajectory_id",
                                                "tracer"};
   const auto names = file.variableNames();
-  EXPECT_EQ(names.size(), 15u);
+  EXPECT_EQ(names.size(), 18u);  // with u_mean, v_mean, mean_velocity_interval
   for (const std::string& name : names) {
     EXPECT_FALSE(file.text(name, "long_name").empty()) << name << " has no long_name";
     if (!without_units.count(name)) {
@@ -293,6 +293,9 @@ TEST_F(TrajectoryOutputTest, CfAttributesOnEveryVariableAndGlobally) {
                                                     {"y", "m"},
                                                     {"u", "m s-1"},
                                                     {"v", "m s-1"},
+                                                    {"u_mean", "m s-1"},
+                                                    {"v_mean", "m s-1"},
+                                                    {"mean_velocity_interval", "s"},
                                                     {"thickness", "m"},
                                                     {"compactness", "1"},
                                                     {"area", "m2"},

@@ -5,6 +5,7 @@
 
 #include "seaice/model/budget.h"
 #include "seaice/model/cell_state.h"
+#include "seaice/model/interval_velocity.h"
 #include "seaice/model/neighbours.h"
 
 namespace seaice {
@@ -23,6 +24,9 @@ struct RestartState {
   RunCounters counters;
   double next_output_time = 0.0;   // s since the scene start
   double next_restart_time = 0.0;  // s since the scene start
+  // The Simulation's cells.nc bookkeeping: where each live cell's current output interval starts
+  // (interval_velocity.h). Optional in a file (older files lack it: empty).
+  IntervalAnchors output_anchors;
 };
 
 // Writes `path` atomically (to path + ".tmp", then renamed). Throws std::runtime_error naming the

@@ -23,6 +23,10 @@ struct TrajectoryOutputOptions {
 struct TrajectoryExtras {
   std::span<const double> wind_u, wind_v;  // m/s, forcing wind at the cells, model-plane components
   std::span<const double> lon, lat;        // degrees; used only when options.geographic
+  // Mean velocity over the preceding output interval (displacement / interval, m/s) and the
+  // length of that interval (s), interval_velocity.h; IntervalVelocityTracker::kMissing where
+  // undefined. Empty: every value is written as missing.
+  std::span<const double> u_mean, v_mean, mean_velocity_interval;
 };
 
 class TrajectoryWriter {
