@@ -105,7 +105,7 @@ void writeCells(const fs::path& dir, const SyntheticRun& run, bool polar) {
         lat[k] = geographic.lat_deg;
       }
     }
-    writer.append(time, cells, {wind, wind, lon, lat});
+    writer.append(time, cells, {wind, wind, lon, lat, {}, {}, {}});
   }
   writer.close();
 }

@@ -66,7 +66,7 @@ CellValues valuesOf(std::int64_t id, int record) {
 struct Record {
   IceCells cells;
   std::vector<double> wind_u, wind_v, lon, lat;
-  TrajectoryExtras extras() const { return {wind_u, wind_v, lon, lat}; }
+  TrajectoryExtras extras() const { return {wind_u, wind_v, lon, lat, {}, {}, {}}; }
 };
 Record makeRecord(const std::vector<std::int64_t>& ids, int record) {
   Record rec;
