@@ -1,5 +1,5 @@
 // `seaice validate --run RUNDIR --buoys PATH --output DIR [--exclude-buoys LIST] [--from DATE --to
-// DATE]`
+// DATE] [--model-velocity displacement|instantaneous]`
 #include <sstream>
 
 #include "commands.h"
@@ -25,7 +25,13 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--interpolation-length-km", options->model_operator.interpolation_length,
                   "SPH length of the model-to-buoy operator (km)")
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e3); });
-  cmd->callback([options, exclude, &exit_code] {
+  auto velocity = std::make_shared<std::string>("displacement");
+  cmd->add_option("--model-velocity", *velocity,
+                  "model velocity compared with the buoys' daily displacement: displacement "
+                  "(cells.nc u_mean/v_mean, default) or instantaneous (u/v)")
+      ->check(CLI::IsMember({"displacement", "instantaneous"}));
+  cmd->callback([options, exclude, velocity, &exit_code] {
+    options->model_velocity = modelVelocityKindFromString(*velocity);
     std::stringstream ss(*exclude);
     std::string id;
     while (std::getline(ss, id, ',')) {

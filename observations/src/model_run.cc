@@ -5,35 +5,60 @@
 #include <filesystem>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "netcdf_util.h"
-#include "seaice/model/sph.h"
 #include "seaice/observations/time.h"
 
 namespace seaice {
 
-ModelRun ModelRun::read(const std::string& run_directory) {
+const char* toString(ModelVelocityKind kind) {
+  return kind == ModelVelocityKind::kDisplacement ? "displacement" : "instantaneous";
+}
+
+ModelVelocityKind modelVelocityKindFromString(const std::string& name) {
+  if (name == "displacement") return ModelVelocityKind::kDisplacement;
+  if (name == "instantaneous") return ModelVelocityKind::kInstantaneous;
+  throw std::invalid_argument("model velocity '" + name +
+                              "' is not one of: displacement, instantaneous");
+}
+
+ModelRun ModelRun::read(const std::string& run_directory, ModelVelocityKind kind) {
   const std::string path = (std::filesystem::path(run_directory) / "cells.nc").string();
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file (model run)");
   netcdf::File file(path, NC_NOWRITE, false);
   ModelRun run;
   run.directory_ = run_directory;
+  run.kind_ = kind;
   run.projection_ = file.textAttribute(NC_GLOBAL, "projection").value_or("EPSG:3413");
-  std::vector<double> time = netcdf::readCfTimes(file, path);
+  const std::vector<double> time = netcdf::readCfTimes(file, path);
   const auto cell = file.readInt64("cell_id");
   const auto x = file.readDoubles("x");
   const auto y = file.readDoubles("y");
-  const auto u = file.readDoubles("u");
-  const auto v = file.readDoubles("v");
   const std::size_t n = time.size();
   auto optional = [&](const char* name, double fallback) {
-    auto values = file.variable(name) ? file.readDoubles(name) : std::vector<double>(n, fallback);
-    return values;
+    return file.variable(name) ? file.readDoubles(name) : std::vector<double>(n, fallback);
   };
+  std::vector<double> u, v, interval;
+  if (kind == ModelVelocityKind::kDisplacement) {
+    for (const char* name : {"u_mean", "v_mean", "mean_velocity_interval"})
+      if (!file.variable(name))
+        throw std::runtime_error(path + ": missing variable '" + name +
+                                 "' (the displacement velocity; this file predates it: validate "
+                                 "with --model-velocity instantaneous, or rerun the model)");
+    u = file.readDoubles("u_mean");
+    v = file.readDoubles("v_mean");
+    interval = file.readDoubles("mean_velocity_interval");
+  } else {
+    u = file.readDoubles("u");
+    v = file.readDoubles("v");
+    interval.assign(n, 0.0);
+  }
   const auto area = optional("area", 1.0);  // Shepard normalisation makes a uniform weight harmless
   const auto wind_u = optional("wind_u", std::nan(""));
   const auto wind_v = optional("wind_v", std::nan(""));
-  for (const auto* column : {&x, &y, &u, &v, &area, &wind_u, &wind_v}) {
+  for (const std::vector<double>* column : std::initializer_list<const std::vector<double>*>{
+           &x, &y, &u, &v, &interval, &area, &wind_u, &wind_v}) {
     if (column->size() != n)
       throw std::runtime_error(path + ": variables differ in length from time");
   }
@@ -52,45 +77,80 @@ ModelRun ModelRun::read(const std::string& run_directory) {
     }
     run.output_interval_ = spacing > 0.0 ? spacing : kSecondsPerDay;
   }
-  const long per_day = std::max(1L, std::lround(kSecondsPerDay / run.output_interval_));
-  std::map<long, long> times_per_day;
-  for (double t : output_times) ++times_per_day[dayIndex(t)];
+  const double dt = run.output_interval_;
+  const long per_day = std::lround(kSecondsPerDay / dt);
+  if (per_day < 1 || std::abs(per_day * dt - kSecondsPerDay) > 1e-6)
+    throw std::runtime_error(path +
+                             ": attribute 'output_interval_seconds' = " + std::to_string(dt) +
+                             " s does not divide a day (daily velocities need a record at 00 UTC "
+                             "of every day)");
 
-  // Accumulate per (day, cell).
-  struct Sum {
-    int count = 0;
-    double x = 0, y = 0, area = 0, u = 0, v = 0, wu = 0, wv = 0;
-  };
-  std::map<long, std::map<long long, Sum>> sums;
+  // Each cell's records in time order, as (output step = time / dt, record index).
+  std::unordered_map<long long, std::vector<std::pair<long long, std::size_t>>> records;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(u[i]) ||
-        !std::isfinite(v[i]))
-      continue;
-    const long d = dayIndex(time[i]);
-    if (times_per_day[d] < per_day) continue;
-    Sum& s = sums[d][cell[i]];
-    ++s.count;
-    s.x += x[i];
-    s.y += y[i];
-    s.area += area[i];
-    s.u += u[i];
-    s.v += v[i];
-    s.wu += wind_u[i];
-    s.wv += wind_v[i];
+    if (!std::isfinite(time[i])) continue;
+    const double steps = time[i] / dt;
+    const long long step = std::llround(steps);
+    if (std::abs(steps - static_cast<double>(step)) > 1e-6) continue;  // not on the output grid
+    records[cell[i]].emplace_back(step, i);
   }
-  for (const auto& [d, cells] : sums) {
+  struct Entry {
+    long long id;
+    double x, y, area, u, v, wu, wv;
+  };
+  std::map<long, std::vector<Entry>> entries;
+  for (auto& [id, list] : records) {
+    std::sort(list.begin(), list.end());
+    for (std::size_t r = 0; r + per_day < list.size(); ++r) {
+      const long long first = list[r].first;
+      if (first % per_day != 0) continue;                        // the day starts at 00 UTC
+      if (list[r + per_day].first != first + per_day) continue;  // a record missing in the day
+      Entry e{id, 0, 0, 0, 0, 0, 0, 0};
+      bool ok = true;
+      double covered = 0.0;  // s of the day the displacement velocities span
+      for (long j = 0; j <= per_day && ok; ++j) {
+        const std::size_t i = list[r + j].second;
+        // Trapezoidal weights over [00 UTC of d, 00 UTC of d+1].
+        const double w = (j == 0 || j == per_day ? 0.5 : 1.0) / static_cast<double>(per_day);
+        if (!std::isfinite(x[i]) || !std::isfinite(y[i])) ok = false;
+        e.x += w * x[i];
+        e.y += w * y[i];
+        e.area += w * area[i];
+        e.wu += w * wind_u[i];
+        e.wv += w * wind_v[i];
+        if (kind == ModelVelocityKind::kInstantaneous) {
+          if (!std::isfinite(u[i]) || !std::isfinite(v[i])) ok = false;
+          e.u += w * u[i];
+          e.v += w * v[i];
+        } else if (j > 0) {
+          // Records after 00 UTC: their mean over the interval since the previous record.
+          if (!std::isfinite(u[i]) || !std::isfinite(v[i]) || !std::isfinite(interval[i]))
+            ok = false;
+          e.u += u[i] * interval[i] / kSecondsPerDay;
+          e.v += v[i] * interval[i] / kSecondsPerDay;
+          covered += interval[i];
+        }
+      }
+      // The displacement velocities must span the whole day (1 s of slack for rounding).
+      if (kind == ModelVelocityKind::kDisplacement && std::abs(covered - kSecondsPerDay) > 1.0)
+        ok = false;
+      if (!ok) continue;
+      entries[dayIndex(static_cast<double>(first) * dt)].push_back(e);
+    }
+  }
+  for (auto& [d, list] : entries) {
+    std::sort(list.begin(), list.end(), [](const Entry& a, const Entry& b) { return a.id < b.id; });
     DailyModelField field;
     field.day = d;
-    for (const auto& [id, s] : cells) {
-      const double k = 1.0 / s.count;
-      field.cell_id.push_back(id);
-      field.x.push_back(s.x * k);
-      field.y.push_back(s.y * k);
-      field.area.push_back(s.area * k);
-      field.u.push_back(s.u * k);
-      field.v.push_back(s.v * k);
-      field.wind_u.push_back(s.wu * k);
-      field.wind_v.push_back(s.wv * k);
+    for (const Entry& e : list) {
+      field.cell_id.push_back(e.id);
+      field.x.push_back(e.x);
+      field.y.push_back(e.y);
+      field.area.push_back(e.area);
+      field.u.push_back(e.u);
+      field.v.push_back(e.v);
+      field.wind_u.push_back(e.wu);
+      field.wind_v.push_back(e.wv);
     }
     run.days_.emplace(d, std::move(field));
   }
@@ -102,47 +162,36 @@ const DailyModelField* ModelRun::day(long day_index) const {
   return it == days_.end() ? nullptr : &it->second;
 }
 
-bool ModelOperatorSettings::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error) *error = message;
-    return false;
-  };
-  try {
-    Kernel::fromName(kernel, 1.0);
-  } catch (const std::exception& e) {
-    return fail(std::string("operator.kernel: ") + e.what());
-  }
-  if (!(interpolation_length > 0.0)) return fail("operator.interpolation_length must be > 0 m");
-  if (!(coverage_radius > 0.0)) return fail("operator.coverage_radius must be > 0 m");
-  return true;
-}
-
 ModelVelocityOperator::ModelVelocityOperator(const ModelRun& run,
                                              const ModelOperatorSettings& settings)
-    : run_(run),
-      settings_(settings),
-      kernel_(Kernel::fromName(settings.kernel, settings.interpolation_length)) {}
-
-ModelVelocityOperator::~ModelVelocityOperator() = default;
+    : run_(run), operator_(settings, SnapshotVelocity::kInstantaneous) {
+  for (const auto& [day, field] : run.days()) {
+    CellSnapshot s;
+    s.time = static_cast<double>(day) * kSecondsPerDay + 0.5 * kSecondsPerDay;
+    s.id.assign(field.cell_id.begin(), field.cell_id.end());
+    s.x = field.x;
+    s.y = field.y;
+    s.u = field.u;
+    s.v = field.v;
+    s.area = field.area;
+    snapshot_of_day_[day] = operator_.size();
+    operator_.add(std::move(s));
+  }
+}
 
 ModelSample ModelVelocityOperator::at(long day, double x, double y) const {
   ModelSample sample;
-  const DailyModelField* field = run_.day(day);
-  if (!field || field->size() == 0) return sample;
-  auto& search = searches_[day];
-  if (!search) search = std::make_unique<NeighbourSearch>(field->x, field->y);
-  const std::vector<std::int32_t> nearest = search->nearest(x, y, 1);
-  if (nearest.empty()) return sample;
-  const double dx = field->x[nearest[0]] - x, dy = field->y[nearest[0]] - y;
-  if (dx * dx + dy * dy > settings_.coverage_radius * settings_.coverage_radius) return sample;
-  const std::vector<std::int32_t> neighbours = search->withinRadius(x, y, kernel_.supportRadius());
-  const ParticleView particles{field->x, field->y, field->area};
-  const double nan = std::nan("");
-  sample.u = sphInterpolate(kernel_, x, y, neighbours, particles, field->u, nan);
-  sample.v = sphInterpolate(kernel_, x, y, neighbours, particles, field->v, nan);
-  sample.wind_u = sphInterpolate(kernel_, x, y, neighbours, particles, field->wind_u, nan);
-  sample.wind_v = sphInterpolate(kernel_, x, y, neighbours, particles, field->wind_v, nan);
-  sample.valid = std::isfinite(sample.u) && std::isfinite(sample.v);
+  const auto it = snapshot_of_day_.find(day);
+  if (it == snapshot_of_day_.end()) return sample;
+  const std::size_t k = it->second;
+  const PointVelocity velocity = operator_.velocityAt(k, x, y);
+  if (!velocity.valid) return sample;
+  const DailyModelField& field = *run_.day(day);
+  sample.u = velocity.u;
+  sample.v = velocity.v;
+  sample.wind_u = operator_.interpolate(k, x, y, field.wind_u);
+  sample.wind_v = operator_.interpolate(k, x, y, field.wind_v);
+  sample.valid = true;
   return sample;
 }
 

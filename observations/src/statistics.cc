@@ -108,11 +108,14 @@ SkillMetrics computeSkill(const std::vector<VelocityPair>& pairs, const SkillSet
   s.n_observations = static_cast<long>(pairs.size());
   if (pairs.empty()) {
     s.mean_buoy_speed = s.mean_model_speed = s.speed_bias_fraction = s.angle_bias_deg = kNaN;
+    s.angle_bias_speed_weighted_deg = s.angle_bias_vector_deg = kNaN;
     s.rms_vector_difference = s.vector_correlation = s.median_binned_r2 = kNaN;
     return s;
   }
   std::vector<Complex> b, m;
   double sum_b = 0.0, sum_m = 0.0, sum_d2 = 0.0, sum_angle = 0.0;
+  double sum_weighted_angle = 0.0, sum_angle_weight = 0.0;
+  Complex cross = 0.0;  // sum conj(b) m
   for (const auto& p : pairs) {
     b.push_back(buoyOf(p));
     m.push_back(modelOf(p));
@@ -121,15 +124,23 @@ SkillMetrics computeSkill(const std::vector<VelocityPair>& pairs, const SkillSet
     sum_m += sm;
     sum_d2 += std::norm(m.back() - b.back());
     if (sb >= settings.angle_min_speed && sm >= settings.angle_min_speed && sb > 0.0 && sm > 0.0) {
-      sum_angle += std::arg(m.back() / b.back());  // (-pi, pi], counter-clockwise positive
+      const double angle = std::arg(m.back() / b.back());  // (-pi, pi], counter-clockwise +
+      sum_angle += angle;
+      sum_weighted_angle += sb * angle;
+      sum_angle_weight += sb;
       ++s.n_angles;
     }
+    cross += std::conj(b.back()) * m.back();
   }
   const double n = static_cast<double>(pairs.size());
   s.mean_buoy_speed = sum_b / n;
   s.mean_model_speed = sum_m / n;
   s.speed_bias_fraction = sum_b > 0.0 ? (sum_m - sum_b) / sum_b : kNaN;
-  s.angle_bias_deg = s.n_angles ? sum_angle / s.n_angles * 180.0 / std::numbers::pi : kNaN;
+  constexpr double kDegrees = 180.0 / std::numbers::pi;
+  s.angle_bias_deg = s.n_angles ? sum_angle / s.n_angles * kDegrees : kNaN;
+  s.angle_bias_speed_weighted_deg =
+      sum_angle_weight > 0.0 ? sum_weighted_angle / sum_angle_weight * kDegrees : kNaN;
+  s.angle_bias_vector_deg = std::abs(cross) > 0.0 ? std::arg(cross) * kDegrees : kNaN;
   s.rms_vector_difference = std::sqrt(sum_d2 / n);
   s.vector_correlation = vectorCorrelation(b, m);
 

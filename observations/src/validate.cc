@@ -82,6 +82,8 @@ json metricsJson(const SkillMetrics& s) {
           {"mean_model_speed_m_per_s", number(s.mean_model_speed)},
           {"speed_bias_fraction", number(s.speed_bias_fraction)},
           {"angle_bias_deg", number(s.angle_bias_deg)},
+          {"angle_bias_speed_weighted_deg", number(s.angle_bias_speed_weighted_deg)},
+          {"angle_bias_vector_deg", number(s.angle_bias_vector_deg)},
           {"n_angles", s.n_angles},
           {"rms_vector_difference_m_per_s", number(s.rms_vector_difference)},
           {"vector_correlation", number(s.vector_correlation)},
@@ -115,14 +117,16 @@ std::string tableRow(const std::string& name, const SkillMetrics& s) {
   return "| " + name + " | " + std::to_string(s.n_observations) + " | " +
          cell(s.mean_buoy_speed, 3) + " | " + cell(s.mean_model_speed, 3) + " | " +
          cell(s.speed_bias_fraction, 3) + " | " + cell(s.angle_bias_deg, 1) + " | " +
-         cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) + " | " +
+         cell(s.angle_bias_speed_weighted_deg, 1) + " | " + cell(s.angle_bias_vector_deg, 1) +
+         " | " + cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) + " | " +
          cell(s.median_binned_r2, 3) + " | " + std::to_string(s.n_bins) + " |\n";
 }
 
 const char* kTableHeader =
     "| run | n | mean buoy speed (m/s) | mean model speed (m/s) | mean speed bias (fraction of "
-    "mean) | mean angle bias (deg) | RMS difference (m/s) | vector correlation | median R^2 | "
-    "bins |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    "mean) | mean angle bias (deg) | angle bias, buoy-speed weighted (deg) | angle bias, vector "
+    "phase (deg) | RMS difference (m/s) | vector correlation | median R^2 | "
+    "bins |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 struct Observation {
   DailyVelocity buoy;
@@ -154,13 +158,15 @@ std::vector<VelocityPair> pairsFrom(
 
 std::string breakdownTable(const std::map<std::string, SkillMetrics>& groups) {
   std::string out =
-      "| group | n | speed bias | angle bias (deg) | RMS (m/s) | vector correlation | median R^2 | "
-      "bins |\n|---|---|---|---|---|---|---|---|\n";
+      "| group | n | speed bias | angle bias (deg) | weighted angle bias (deg) | vector phase "
+      "(deg) | RMS (m/s) | vector correlation | median R^2 | bins |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, s] : groups) {
     out += "| " + key + " | " + std::to_string(s.n_observations) + " | " +
            cell(s.speed_bias_fraction, 3) + " | " + cell(s.angle_bias_deg, 1) + " | " +
-           cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) + " | " +
-           cell(s.median_binned_r2, 3) + " | " + std::to_string(s.n_bins) + " |\n";
+           cell(s.angle_bias_speed_weighted_deg, 1) + " | " + cell(s.angle_bias_vector_deg, 1) +
+           " | " + cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) +
+           " | " + cell(s.median_binned_r2, 3) + " | " + std::to_string(s.n_bins) + " |\n";
   }
   return out;
 }
@@ -169,6 +175,14 @@ json breakdownJson(const std::map<std::string, SkillMetrics>& groups) {
   json out = json::object();
   for (const auto& [key, s] : groups) out[key] = metricsJson(s);
   return out;
+}
+
+std::string modelVelocityDescription(ModelVelocityKind kind) {
+  return kind == ModelVelocityKind::kDisplacement
+             ? "each cell's displacement from 00 UTC of the day to 00 UTC of the next over one "
+               "day, from cells.nc u_mean/v_mean"
+             : "the time mean from 00 UTC of the day to 00 UTC of the next of the instantaneous "
+               "cells.nc u/v, trapezoidal over the output records";
 }
 
 bool pythonHasMatplotlib(const std::string& python) {
@@ -210,9 +224,11 @@ int runValidation(const ValidateOptions& options) {
 
     // Runs.
     std::vector<ModelRun> runs;
-    for (const auto& dir : options.runs) runs.push_back(ModelRun::read(dir));
+    for (const auto& dir : options.runs)
+      runs.push_back(ModelRun::read(dir, options.model_velocity));
     std::optional<ModelRun> free_drift;
-    if (!options.free_drift_run.empty()) free_drift = ModelRun::read(options.free_drift_run);
+    if (!options.free_drift_run.empty())
+      free_drift = ModelRun::read(options.free_drift_run, options.model_velocity);
     for (const ModelRun* run : [&] {
            std::vector<const ModelRun*> all;
            for (const auto& r : runs) all.push_back(&r);
@@ -336,6 +352,9 @@ int runValidation(const ValidateOptions& options) {
 
     // metrics.json
     json metrics;
+    metrics["model_velocity"] = toString(options.model_velocity);
+    metrics["model_velocity_description"] = modelVelocityDescription(options.model_velocity);
+    metrics["angle_bias_in_paper_tables"] = "angle_bias_deg (unweighted mean)";
     metrics["n_observations"] = observations.size();
     metrics["n_buoys"] = used_buoys.size();
     metrics["model"] = metricsJson(run_skill[0]);
@@ -361,6 +380,7 @@ int runValidation(const ValidateOptions& options) {
                             {"region", breakdownJson(skillByRegion(run_pairs[0], options.skill))}};
     metrics["settings"] = {{"interpolation_length_m", options.model_operator.interpolation_length},
                            {"kernel", options.model_operator.kernel},
+                           {"model_velocity", toString(options.model_velocity)},
                            {"coverage_radius_m", options.model_operator.coverage_radius},
                            {"bin_size_m", options.skill.bin_size},
                            {"min_bin_count", options.skill.min_bin_count},
@@ -472,12 +492,16 @@ int runValidation(const ValidateOptions& options) {
       md << ", days " << (options.from.empty() ? "(start)" : options.from) << " to "
          << (options.to.empty() ? "(end)" : options.to);
     }
-    md << ". Model velocity at a buoy: the daily-mean model velocity interpolated to the buoy's "
-          "12 UTC position by SPH ("
-       << options.model_operator.kernel << " kernel, length "
-       << options.model_operator.interpolation_length / 1000.0
-       << " km); buoy velocity: the centred 24 h difference of 00 UTC positions. Every row below "
-          "is scored on the same buoy-days. Definitions: docs/validation-methods.md.\n\n";
+    md << ".\n\n**Model velocity: " << toString(options.model_velocity) << "** ("
+       << modelVelocityDescription(options.model_velocity)
+       << "), interpolated to the buoy's 12 UTC position by SPH (" << options.model_operator.kernel
+       << " kernel, length " << options.model_operator.interpolation_length / 1000.0
+       << " km). Buoy velocity: its displacement from 00 UTC to 00 UTC of the next day over one "
+          "day, the same interval. Every row below is scored on the same buoy-days. Angle biases "
+          "(positive: the model turned counter-clockwise of the buoy): the unweighted mean of the "
+          "daily angle differences (the paper's \"mean angle bias\" of Tables 2 and 3), the mean "
+          "weighted by buoy speed, and the phase of the complex vector correlation "
+          "arg(sum conj(buoy) model). Definitions: docs/validation-methods.md.\n\n";
     md << "## Model against buoys (layout of the paper's Tables 2 and 3)\n\n" << kTableHeader;
     for (std::size_t r = 0; r < runs.size(); ++r)
       md << tableRow("`" + options.runs[r] + "`", run_skill[r]);

@@ -4,6 +4,7 @@
 #include <netcdf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
@@ -18,7 +19,12 @@ struct CellRecord {
   double x, y, u, v;                  // m, m/s
   double area = 1e10;                 // m^2
   double wind_u = 0.0, wind_v = 0.0;  // m/s
+  // Mean velocity over the preceding interval (m/s) and its length (s); NaN = missing (written as
+  // the _FillValue).
+  double u_mean = NAN, v_mean = NAN, mean_velocity_interval = NAN;
 };
+
+constexpr double kCellsFill = 9.9692099683868690e+36;  // NetCDF's default double fill
 
 inline void ncCheck(int status, const char* what) {
   if (status != NC_NOERR) throw std::runtime_error(std::string(what) + ": " + nc_strerror(status));
@@ -26,7 +32,8 @@ inline void ncCheck(int status, const char* what) {
 
 inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecord>& records,
                          const std::string& reference = "2024-01-01 00:00:00",
-                         double output_interval = 43200.0, bool with_wind = true) {
+                         double output_interval = 43200.0, bool with_wind = true,
+                         bool with_mean_velocity = true) {
   std::filesystem::create_directories(run_dir);
   const std::string path = run_dir + "/cells.nc";
   int nc;
@@ -60,9 +67,14 @@ inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecor
     names.push_back("wind_u");
     names.push_back("wind_v");
   }
+  if (with_mean_velocity) {
+    for (const char* name : {"u_mean", "v_mean", "mean_velocity_interval"}) names.push_back(name);
+  }
   std::vector<int> vars(names.size());
   for (std::size_t k = 0; k < names.size(); ++k) {
     ncCheck(nc_def_var(nc, names[k].c_str(), NC_DOUBLE, 1, &obs, &vars[k]), names[k].c_str());
+    if (names[k] == "u_mean" || names[k] == "v_mean" || names[k] == "mean_velocity_interval")
+      ncCheck(nc_put_att_double(nc, vars[k], "_FillValue", NC_DOUBLE, 1, &kCellsFill), "fill");
   }
   ncCheck(nc_enddef(nc), "enddef");
   const std::size_t n = records.size();
@@ -75,7 +87,17 @@ inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecor
     t[i] = r.time;
     cell[i] = r.cell_id;
     index[i] = static_cast<int>(std::find(ids.begin(), ids.end(), r.cell_id) - ids.begin());
-    const double values[] = {r.x, r.y, r.u, r.v, 2.0, 1.0, r.area, r.wind_u, r.wind_v};
+    auto fill = [](double value) { return std::isnan(value) ? kCellsFill : value; };
+    std::vector<double> values = {r.x, r.y, r.u, r.v, 2.0, 1.0, r.area};
+    if (with_wind) {
+      values.push_back(r.wind_u);
+      values.push_back(r.wind_v);
+    }
+    if (with_mean_velocity) {
+      values.push_back(fill(r.u_mean));
+      values.push_back(fill(r.v_mean));
+      values.push_back(fill(r.mean_velocity_interval));
+    }
     for (std::size_t k = 0; k < names.size(); ++k) columns[k][i] = values[k];
   }
   const std::size_t start = 0;

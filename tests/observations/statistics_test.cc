@@ -56,6 +56,48 @@ TEST(Statistics, ModelRotatedTenDegreesCounterClockwiseGivesAngleBiasTen) {
   EXPECT_NEAR(computeSkill(cw, SkillSettings{}).angle_bias_deg, -25.0, 1e-10);
 }
 
+// Three buoy-days, by hand: a fast one turned +30 deg, a slow one turned -60 deg, and one below
+// the angle threshold (left out of the two angle means, in the vector phase with weight ~0).
+//   unweighted      (30 - 60) / 2 = -15 deg
+//   speed weighted  (0.2 * 30 + 0.02 * (-60)) / 0.22 = 4.8 / 0.22 = 21.8181... deg
+//   vector phase    arg(0.2 * 0.2 e^{i30} + 0.02 * 0.01 e^{-i60} + 0.002 * 0.002 e^{i90})
+TEST(Statistics, ThreeAngleBiasesMatchHandComputedValues) {
+  auto pair = [](std::complex<double> b, std::complex<double> m) {
+    VelocityPair p;
+    p.time = unixTime({2024, 3, 1});
+    p.buoy_u = b.real();
+    p.buoy_v = b.imag();
+    p.model_u = m.real();
+    p.model_v = m.imag();
+    return p;
+  };
+  const std::complex<double> b1 = std::polar(0.2, 10.0 * kDeg), b2 = std::polar(0.02, 100.0 * kDeg),
+                             b3 = std::polar(0.002, 0.0);
+  const std::vector<VelocityPair> pairs = {
+      pair(b1, std::polar(0.2, 40.0 * kDeg)), pair(b2, std::polar(0.01, 40.0 * kDeg)),
+      pair(b3, std::polar(0.002, 90.0 * kDeg))};  // 0.002 m/s < angle_min_speed (0.005 m/s)
+  const SkillMetrics s = computeSkill(pairs, SkillSettings{});
+  EXPECT_EQ(s.n_angles, 2);
+  EXPECT_NEAR(s.angle_bias_deg, -15.0, 1e-12);
+  EXPECT_NEAR(s.angle_bias_speed_weighted_deg, 4.8 / 0.22, 1e-12);
+  const double re = 0.04 * std::cos(30.0 * kDeg) + 0.0002 * std::cos(-60.0 * kDeg) + 0.0,
+               im = 0.04 * std::sin(30.0 * kDeg) + 0.0002 * std::sin(-60.0 * kDeg) + 0.000004;
+  EXPECT_NEAR(s.angle_bias_vector_deg, std::atan2(im, re) / kDeg, 1e-12);
+  EXPECT_NEAR(s.angle_bias_vector_deg, 29.7185, 1e-4);  // the value, to read in the test
+  // A pure rotation: all three agree.
+  const auto rotated =
+      pairsInOneBin(30, [](std::complex<double> b) { return std::polar(0.8, -12.0 * kDeg) * b; });
+  const SkillMetrics r = computeSkill(rotated, SkillSettings{});
+  EXPECT_NEAR(r.angle_bias_deg, -12.0, 1e-10);
+  EXPECT_NEAR(r.angle_bias_speed_weighted_deg, -12.0, 1e-10);
+  EXPECT_NEAR(r.angle_bias_vector_deg, -12.0, 1e-10);
+  // No model motion: all three undefined.
+  const SkillMetrics z = computeSkill(
+      pairsInOneBin(5, [](std::complex<double>) { return std::complex<double>(0.0); }), {});
+  EXPECT_TRUE(std::isnan(z.angle_bias_speed_weighted_deg));
+  EXPECT_TRUE(std::isnan(z.angle_bias_vector_deg));
+}
+
 TEST(Statistics, ModelTenPercentFasterGivesSpeedBiasPointOneAndKnownRms) {
   const auto pairs = pairsInOneBin(40, [](std::complex<double> b) { return 1.1 * b; });
   const SkillMetrics s = computeSkill(pairs, SkillSettings{});

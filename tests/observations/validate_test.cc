@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "model_run_writer.h"
+#include "seaice/model/interval_velocity.h"
+#include "seaice/model/trajectory_output.h"
 #include "seaice/observations/time.h"
 #include "validation_case.h"
 
@@ -25,31 +27,122 @@ nlohmann::json readJson(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
-TEST(ModelRun, DailyMeansOverCompleteDaysOnly) {
+// Cell 7 accelerates, x(t) = 1000 m + c t + a t^2 / 2 (c = 0.1 m/s, a = 1e-6 m/s^2), and its
+// written instantaneous velocity is half the true one (as smoothing near a coast makes it).
+// Records every 12 h from Jan 1 00 UTC to Jan 3 00 UTC. By hand, for Jan 1 (t from 0 to 1 day):
+//   displacement   (x(24 h) - x(0)) / 1 day = c + a 12 h = 0.1432 m/s
+//                  = (u_mean(12 h) + u_mean(24 h)) / 2 = (0.1216 + 0.1648) / 2
+//   instantaneous  (u(0) + 2 u(12 h) + u(24 h)) / 4 = (0.05 + 0.1432 + 0.0932) / 4 = 0.0716 m/s
+//                  (the old mean of the 00 and 12 UTC records would give 0.0608, centred at 06 UTC)
+//   position       (x(0) + 2 x(12 h) + x(24 h)) / 4 = (1000 + 12506.24 + 13372.48) / 4 = 6719.68 m
+// and for Jan 2: displacement (0.208 + 0.2512) / 2 = 0.2296 m/s, instantaneous
+// (0.0932 + 0.2296 + 0.1364) / 4 = 0.1148 m/s. Cell 8 is born at 30 h (first record at 36 h, mean
+// over 6 h): it covers no whole day. Cell 9 lacks the mean velocity at 24 h (its file restarted):
+// only the instantaneous field has it on Jan 1.
+std::vector<CellRecord> acceleratingRecords() {
+  const double c = 0.1, a = 1e-6;
+  auto x = [&](double t) { return 1000.0 + c * t + 0.5 * a * t * t; };
+  std::vector<CellRecord> records;
+  for (int k = 0; k <= 4; ++k) {
+    const double t = k * 43200.0;
+    CellRecord r{.time = t, .cell_id = 7, .x = x(t), .y = 2000.0, .u = 0.5 * (c + a * t), .v = 0.0};
+    r.area = k == 1 ? 7e9 : 5e9;
+    r.wind_u = 1.0;
+    r.wind_v = k == 1 ? 4.0 : 2.0;
+    if (k > 0) {
+      r.u_mean = (x(t) - x(t - 43200.0)) / 43200.0;
+      r.v_mean = 0.0;
+      r.mean_velocity_interval = 43200.0;
+    }
+    records.push_back(r);
+    if (k <= 2) {
+      CellRecord still{.time = t, .cell_id = 9, .x = 90000.0, .y = 2000.0, .u = 0.0, .v = 0.0};
+      if (k == 1) {
+        still.u_mean = still.v_mean = 0.0;
+        still.mean_velocity_interval = 43200.0;
+      }
+      records.push_back(still);
+    }
+    if (k >= 3) {
+      CellRecord born{.time = t,
+                      .cell_id = 8,
+                      .x = 50000.0 + 0.3 * (t - 108000.0),
+                      .y = 0.0,
+                      .u = 0.3,
+                      .v = 0.0};
+      born.u_mean = 0.3;
+      born.v_mean = 0.0;
+      born.mean_velocity_interval = k == 3 ? 21600.0 : 43200.0;
+      records.push_back(born);
+    }
+  }
+  return records;
+}
+
+TEST(ModelRun, DailyVelocityCoversZeroToTwentyFourUtcAsTheBuoys) {
   const fs::path dir = fs::temp_directory_path() / "seaice_model_run_test";
   fs::remove_all(dir);
-  std::vector<CellRecord> records;
-  // Cell 7 at 00 and 12 UTC of Jan 1 moving 1 km; Jan 2 only at 00 UTC (incomplete day).
-  records.push_back({0.0, 7, 1000.0, 2000.0, 0.1, 0.2, 5e9, 1.0, 2.0});
-  records.push_back({43200.0, 7, 2000.0, 2000.0, 0.3, 0.0, 7e9, 3.0, 4.0});
-  records.push_back({86400.0, 7, 3000.0, 2000.0, 0.3, 0.0, 7e9, 3.0, 4.0});
-  testing::writeCellsNc(dir.string(), records);
-  const ModelRun run = ModelRun::read(dir.string());
-  EXPECT_EQ(run.projection(), "EPSG:3413");
-  EXPECT_DOUBLE_EQ(run.outputInterval(), 43200.0);
-  ASSERT_EQ(run.days().size(), 1u);
-  const long day = dayIndex(unixTime({2024, 1, 1}));
-  const DailyModelField* field = run.day(day);
-  ASSERT_NE(field, nullptr);
-  ASSERT_EQ(field->size(), 1u);
-  EXPECT_DOUBLE_EQ(field->x[0], 1500.0);
-  EXPECT_DOUBLE_EQ(field->u[0], 0.2);
-  EXPECT_DOUBLE_EQ(field->v[0], 0.1);
-  EXPECT_DOUBLE_EQ(field->area[0], 6e9);
-  EXPECT_DOUBLE_EQ(field->wind_v[0], 3.0);
-  EXPECT_EQ(run.day(day + 1), nullptr);
+  testing::writeCellsNc(dir.string(), acceleratingRecords());
+  const long jan1 = dayIndex(unixTime({2024, 1, 1}));
+
+  const ModelRun displacement = ModelRun::read(dir.string());
+  EXPECT_EQ(displacement.velocityKind(), ModelVelocityKind::kDisplacement);
+  EXPECT_EQ(displacement.projection(), "EPSG:3413");
+  EXPECT_DOUBLE_EQ(displacement.outputInterval(), 43200.0);
+  ASSERT_EQ(displacement.days().size(), 2u);  // Jan 1 and 2; Jan 3 has only its 00 UTC record
+  const DailyModelField* day1 = displacement.day(jan1);
+  ASSERT_NE(day1, nullptr);
+  ASSERT_EQ(day1->size(), 1u);  // cell 9 has no mean velocity at 24 h
+  EXPECT_EQ(day1->cell_id[0], 7);
+  EXPECT_NEAR(day1->u[0], 0.1432, 1e-14);
+  EXPECT_EQ(day1->v[0], 0.0);
+  EXPECT_NEAR(day1->x[0], 6719.68, 1e-9);
+  EXPECT_DOUBLE_EQ(day1->area[0], 6e9);
+  EXPECT_DOUBLE_EQ(day1->wind_v[0], 3.0);
+  const DailyModelField* day2 = displacement.day(jan1 + 1);
+  ASSERT_NE(day2, nullptr);
+  ASSERT_EQ(day2->size(), 1u);  // cell 8, born at 30 h, does not cover the day
+  EXPECT_NEAR(day2->u[0], 0.2296, 1e-14);
+  EXPECT_EQ(displacement.day(jan1 + 2), nullptr);
+
+  const ModelRun instantaneous = ModelRun::read(dir.string(), ModelVelocityKind::kInstantaneous);
+  const DailyModelField* inst1 = instantaneous.day(jan1);
+  ASSERT_NE(inst1, nullptr);
+  ASSERT_EQ(inst1->size(), 2u);  // cells 7 and 9
+  EXPECT_EQ(inst1->cell_id[0], 7);
+  EXPECT_NEAR(inst1->u[0], 0.0716, 1e-14);
+  EXPECT_NEAR(inst1->x[0], 6719.68, 1e-9);
+  EXPECT_EQ(inst1->cell_id[1], 9);
+  EXPECT_NEAR(instantaneous.day(jan1 + 1)->u[0], 0.1148, 1e-14);
+
+  EXPECT_EQ(modelVelocityKindFromString("instantaneous"), ModelVelocityKind::kInstantaneous);
+  EXPECT_THROW(modelVelocityKindFromString("daily-mean"), std::invalid_argument);
   fs::remove_all(dir);
   EXPECT_THROW(ModelRun::read(dir.string()), std::runtime_error);
+}
+
+TEST(ModelRun, RefusesFilesWithoutMeanVelocityOrWithAnIntervalThatDoesNotDivideADay) {
+  const fs::path dir = fs::temp_directory_path() / "seaice_model_run_refusal_test";
+  fs::remove_all(dir);
+  testing::writeCellsNc(dir.string(), acceleratingRecords(), "2024-01-01 00:00:00", 43200.0, true,
+                        /*with_mean_velocity=*/false);
+  try {
+    ModelRun::read(dir.string());
+    FAIL() << "a file without u_mean was read for displacement velocities";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("cells.nc: missing variable 'u_mean'"), std::string::npos) << message;
+    EXPECT_NE(message.find("--model-velocity instantaneous"), std::string::npos) << message;
+  }
+  EXPECT_EQ(ModelRun::read(dir.string(), ModelVelocityKind::kInstantaneous).days().size(), 2u);
+  testing::writeCellsNc(dir.string(), acceleratingRecords(), "2024-01-01 00:00:00", 5 * 3600.0);
+  try {
+    ModelRun::read(dir.string());
+    FAIL() << "a 5 h output interval was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("output_interval_seconds"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 TEST(ModelOperator, ReproducesAUniformFieldAndRefusesUncoveredPoints) {
@@ -118,6 +211,108 @@ TEST_F(ValidateTest, MatchingModelScoresPerfectlyAndBaselinesAsExpected) {
                          std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| zero motion | 14 |"), std::string::npos);
   EXPECT_NE(text.find("free drift"), std::string::npos);
+}
+
+// An accelerating uniform ice field, p(t) = p0 + c t + a t^2 / 2 from Mar 1 00 UTC, written by the
+// model's own cells.nc writer and interval tracker, with the instantaneous velocity written at half
+// its true value (as the coastal smoothing does), and buoys that move exactly with the ice. The
+// buoys' daily velocity is c + a (t_d + 12 h); the displacement velocity is the same, exactly
+// (speed bias 0, RMS 0); the instantaneous velocity, time-averaged over the same day, is half of
+// it (speed bias -0.5, RMS half the mean buoy speed, as every day points the same way).
+const Eigen::Vector2d kStart(0.05, -0.03);        // m/s at Mar 1 00 UTC
+const Eigen::Vector2d kAcceleration(2e-7, 1e-7);  // m/s^2
+
+Eigen::Vector2d acceleratedShift(double seconds_since_march) {
+  return kStart * seconds_since_march +
+         0.5 * kAcceleration * seconds_since_march * seconds_since_march;
+}
+
+void writeAcceleratingRun(const std::string& dir) {
+  fs::create_directories(dir);
+  TrajectoryOutputOptions options;
+  options.start_date = "2024-03-01 00:00:00";
+  options.projection = "EPSG:3413";
+  options.output_interval = 43200.0;
+  TrajectoryWriter writer(dir + "/cells.nc", options);
+  IntervalVelocityTracker tracker;
+  for (int step = 0; step <= 28; ++step) {
+    const double t = step * 43200.0;
+    const Eigen::Vector2d shift = acceleratedShift(t), velocity = kStart + kAcceleration * t;
+    IceCells cells;
+    std::int64_t id = 0;
+    for (int i = -8; i <= 8; ++i)
+      for (int j = -8; j <= 8; ++j)
+        cells.push_back(id++, -1000e3 + i * 50e3 + shift.x(), 1000e3 + j * 50e3 + shift.y(),
+                        0.5 * velocity.x(), 0.5 * velocity.y(), 2.5e9, 5e9, 2.5e9, 0.0, 0);
+    std::vector<double> wind(cells.size(), 5.0), u_mean, v_mean, interval;
+    tracker.record(t, cells, u_mean, v_mean, interval);
+    TrajectoryExtras extras;
+    extras.wind_u = extras.wind_v = wind;
+    extras.u_mean = u_mean;
+    extras.v_mean = v_mean;
+    extras.mean_velocity_interval = interval;
+    writer.append(t, cells, extras);
+  }
+  writer.close();
+}
+
+Trajectory acceleratingBuoy(const std::string& id, double x0, double y0) {
+  const MapProjection projection;
+  Trajectory t;
+  t.id = id;
+  const double march = unixTime({2024, 3, 1});
+  for (int h = -24; h < 24 * 15; ++h) {
+    const Point2 p = Point2(x0, y0) + acceleratedShift(h * 3600.0);
+    const LonLat geographic = projection.inverse(p);
+    t.append(march + h * 3600.0, geographic.lat_deg, geographic.lon_deg);
+  }
+  return t;
+}
+
+TEST_F(ValidateTest, DisplacementVelocityMatchesTheBuoysDayAndInstantaneousIsHalf) {
+  writeAcceleratingRun((root_ / "accelerating").string());
+  writeTrajectoriesNetcdf(
+      (root_ / "accelerating_buoys.nc").string(),
+      {acceleratingBuoy("A", -1000e3, 1000e3), acceleratingBuoy("B", -980e3, 1020e3)});
+  ValidateOptions o = options();
+  o.runs = {(root_ / "accelerating").string()};
+  o.buoys = (root_ / "accelerating_buoys.nc").string();
+  o.climatology_directory.clear();
+  ASSERT_EQ(runValidation(o), 0);
+  auto metrics = readJson(root_ / "out" / "metrics.json");
+  EXPECT_EQ(metrics["model_velocity"], "displacement");
+  EXPECT_EQ(metrics["settings"]["model_velocity"], "displacement");
+  EXPECT_EQ(metrics["n_observations"], 14);
+  const double buoy_speed = metrics["model"]["mean_buoy_speed_m_per_s"].get<double>();
+  // Mean over Mar 2-8 of |c + a (t_d + 12 h)|, t_d = 1..7 days after Mar 1.
+  double expected_speed = 0.0;
+  for (int d = 1; d <= 7; ++d)
+    expected_speed += (kStart + kAcceleration * (d * 86400.0 + 43200.0)).norm() / 7.0;
+  EXPECT_NEAR(buoy_speed, expected_speed, 1e-9);
+  EXPECT_NEAR(metrics["model"]["speed_bias_fraction"].get<double>(), 0.0, 1e-7);
+  EXPECT_NEAR(metrics["model"]["rms_vector_difference_m_per_s"].get<double>(), 0.0, 1e-8);
+  EXPECT_NEAR(metrics["model"]["angle_bias_deg"].get<double>(), 0.0, 1e-5);
+  EXPECT_NEAR(metrics["model"]["angle_bias_speed_weighted_deg"].get<double>(), 0.0, 1e-5);
+  EXPECT_NEAR(metrics["model"]["angle_bias_vector_deg"].get<double>(), 0.0, 1e-5);
+  std::ifstream report(root_ / "out" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("**Model velocity: displacement**"), std::string::npos);
+  EXPECT_NE(text.find("the paper's \"mean angle bias\" of Tables 2 and 3"), std::string::npos);
+
+  o.model_velocity = ModelVelocityKind::kInstantaneous;
+  ASSERT_EQ(runValidation(o), 0);
+  metrics = readJson(root_ / "out" / "metrics.json");
+  EXPECT_EQ(metrics["model_velocity"], "instantaneous");
+  EXPECT_EQ(metrics["n_observations"], 14);
+  EXPECT_NEAR(metrics["model"]["speed_bias_fraction"].get<double>(), -0.5, 1e-7);
+  EXPECT_NEAR(metrics["model"]["mean_model_speed_m_per_s"].get<double>(), 0.5 * expected_speed,
+              1e-9);
+  EXPECT_NEAR(metrics["model"]["angle_bias_deg"].get<double>(), 0.0, 1e-5);
+  std::ifstream report2(root_ / "out" / "report.md");
+  const std::string text2((std::istreambuf_iterator<char>(report2)),
+                          std::istreambuf_iterator<char>());
+  EXPECT_NE(text2.find("**Model velocity: instantaneous**"), std::string::npos);
 }
 
 TEST_F(ValidateTest, WithoutFreeDriftTheBaselineIsNullAndSeveralRunsAreListed) {

@@ -21,22 +21,29 @@ using testing::CellRecord;
 inline const Eigen::Vector2d kIce(0.08, -0.05);  // m/s, uniform model-plane ice velocity
 inline const std::complex<double> kWindFactor = std::polar(0.02, -0.5);  // ice = factor * wind
 
-// Cells on a 50 km lattice around the buoys, still (so daily means are exact), records at 00 and
-// 12 UTC for Mar 1-14 2024, velocity `scale` x kIce.
+// Cells on a 50 km lattice around the buoys, moving at `scale` x kIce from their lattice positions
+// at Mar 1 00 UTC (so instantaneous and displacement velocities agree), records at 00 and 12 UTC
+// for Mar 1-14 2024, the first record without a mean velocity (as the model writes it).
 inline void writeUniformRun(const std::string& dir, double scale) {
   std::vector<CellRecord> records;
   const double day0 = 60.0 * 86400.0;  // Mar 1 from the Jan 1 reference (2024 is a leap year)
   for (int step = 0; step < 28; ++step) {
     long long id = 0;
+    const Eigen::Vector2d shift = scale * kIce * (step * 43200.0);
     for (int i = -8; i <= 8; ++i) {
       for (int j = -8; j <= 8; ++j) {
         CellRecord r;
         r.time = day0 + step * 43200.0;
         r.cell_id = id++;
-        r.x = -1000e3 + i * 50e3;
-        r.y = 1000e3 + j * 50e3;
+        r.x = -1000e3 + i * 50e3 + shift.x();
+        r.y = 1000e3 + j * 50e3 + shift.y();
         r.u = scale * kIce.x();
         r.v = scale * kIce.y();
+        if (step > 0) {
+          r.u_mean = r.u;
+          r.v_mean = r.v;
+          r.mean_velocity_interval = 43200.0;
+        }
         const std::complex<double> wind = std::complex<double>(kIce.x(), kIce.y()) / kWindFactor;
         r.wind_u = wind.real();
         r.wind_v = wind.imag();

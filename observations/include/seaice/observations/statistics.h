@@ -5,9 +5,12 @@
 //
 //  mean speeds           <|b|>, <|m|>
 //  speed bias fraction   (<|m|> - <|b|>) / <|b|>
-//  angle bias            mean of arg(m / b) in (-180, 180] deg, positive counter-clockwise
-//                        (model turned left of the buoy), over pairs with both speeds at least
-//                        angle_min_speed
+//  angle bias, three ways, each positive counter-clockwise (model turned left of the buoy):
+//   unweighted           mean of arg(m / b) in (-180, 180] deg over pairs with both speeds at
+//                        least angle_min_speed (the paper's "mean angle bias", Tables 2-3)
+//   buoy-speed weighted  sum |b| arg(m / b) / sum |b| over the same pairs
+//   vector (complex)     arg(sum conj(b) m) over all pairs: the phase of the uncentred complex
+//                        vector correlation, in which each pair counts with |b| |m|
 //  RMS vector difference sqrt(<|m - b|^2>)
 //  vector correlation    Kundu (1976) complex correlation magnitude
 //                        |sum (b - <b>) conj(m - <m>)| / sqrt(sum |b - <b>|^2 sum |m - <m>|^2)
@@ -44,7 +47,9 @@ struct SkillMetrics {
   double mean_buoy_speed = 0.0;      // m/s
   double mean_model_speed = 0.0;     // m/s
   double speed_bias_fraction = 0.0;  // 1
-  double angle_bias_deg = 0.0;       // degrees, NaN when no pair has a defined angle
+  double angle_bias_deg = 0.0;       // degrees, unweighted; NaN when no pair has a defined angle
+  double angle_bias_speed_weighted_deg = 0.0;  // degrees, weighted by buoy speed; NaN as above
+  double angle_bias_vector_deg = 0.0;          // degrees, arg(sum conj(b) m); NaN when the sum is 0
   long n_angles = 0;
   double rms_vector_difference = 0.0;  // m/s
   double vector_correlation = 0.0;     // 1, NaN when either series is constant

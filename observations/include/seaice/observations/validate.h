@@ -4,7 +4,8 @@
 //
 // Pipeline: read the buoys (trajectory.h) -> drop excluded ids -> quality control (qc.h) -> 00/12
 // UTC positions and daily velocities (positions.h) -> keep days within [from, to] -> the model's
-// daily-mean velocity at each buoy-day by SPH interpolation (model_run.h), for every run and the
+// daily velocity over the same 00-24 UTC interval at each buoy-day by SPH interpolation
+// (model_run.h; displacement or instantaneous velocity), for every run and the
 // free-drift run -> keep the buoy-days every run covers (so every run and baseline is scored on
 // exactly the same observations) -> statistics (statistics.h) for each run and for the baselines:
 // free drift (a run with rheology off), the linear geostrophic-wind model (fitted per 160 km x
@@ -34,6 +35,10 @@ struct ValidateOptions {
   std::string climatology_directory = MotionClimatology::defaultDirectory();
   std::string projection = "EPSG:3413";  // the runs' plane
   ModelOperatorSettings model_operator;  // SPH interpolation, 100 km
+  // The model velocity compared with the buoys (model_run.h): the displacement over the buoys'
+  // day (cells.nc u_mean, v_mean; default) or the written instantaneous velocity (u, v), both over
+  // 00 to 24 UTC.
+  ModelVelocityKind model_velocity = ModelVelocityKind::kDisplacement;
   QcSettings qc;
   FixedTimeSettings fixed_times;
   SkillSettings skill;
