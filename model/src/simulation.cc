@@ -126,6 +126,8 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     tracker = IntervalVelocityTracker{};  // a new file: its first record has no previous one
     appendRecord(*writer, *model, tracker);
   }
+  // Cells without an anchor (a restart file without them) start their interval now.
+  tracker.observe(model->time(), model->cells());
   // Output and restart times are multiples of their intervals from the scene start.
   auto next_multiple = [&](double interval) {
     return interval > 0.0 ? (std::floor(start_time / interval + 1e-9) + 1.0) * interval : INFINITY;

@@ -471,7 +471,9 @@ int runValidation(const ValidateOptions& options) {
       } else {
         const std::string command = "'" + options.python + "' '" + script + "' --output '" +
                                     out_dir.string() + "' --time-series-buoys " +
-                                    std::to_string(options.time_series_buoys);
+                                    std::to_string(options.time_series_buoys) + " --projection '" +
+                                    options.projection + "' --bin-size-km " +
+                                    std::to_string(options.skill.bin_size / 1000.0);
         if (std::system(command.c_str()) == 0) {
           figures_made = true;
         } else {
@@ -548,6 +550,7 @@ int runValidation(const ValidateOptions& options) {
       md << "![Speed scatter](figures/speed_scatter.png)\n\n"
          << "![Angle difference](figures/angle_histogram.png)\n\n"
          << "![RMS per bin](figures/rms_map.png)\n\n"
+         << "![Binned R^2](figures/r2_map.png)\n\n"
          << "![Time series](figures/time_series.png)\n\n"
          << "![Trajectories](figures/trajectories.png)\n";
     } else {

@@ -134,4 +134,13 @@ TEST(RunCli, SyntaxErrorNamesTheLine) {
   fs::remove_all(dir);
 }
 
+TEST(ValidateCli, UnknownModelVelocityIsRefusedByName) {
+  const fs::path out = scratch("validate_velocity");
+  const Result r = run("validate --run /nonexistent --buoys /nonexistent --output " + out.string() +
+                       " --model-velocity daily-mean");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--model-velocity"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+}
+
 }  // namespace

@@ -16,7 +16,7 @@ TEST_F(ValidateTest, FiguresAreDrawnWhenMatplotlibIsThere) {
   }
   ASSERT_EQ(runValidation(o), 0);
   for (const char* name :
-       {"speed_scatter", "angle_histogram", "rms_map", "time_series", "trajectories"}) {
+       {"speed_scatter", "angle_histogram", "rms_map", "r2_map", "time_series", "trajectories"}) {
     EXPECT_TRUE(fs::exists(root_ / "out" / "figures" / (std::string(name) + ".png"))) << name;
   }
 }
