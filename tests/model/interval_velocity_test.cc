@@ -27,6 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kMissing = IntervalVelocityTracker::kMissing;
 
+void expectSameBits(const std::vector<double>& a, const std::vector<double>& b, const char* name) {
+  ASSERT_EQ(a.size(), b.size()) << name;
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << name;
+}
+
 IceCells cellsAt(const std::vector<std::int64_t>& ids, const std::vector<double>& x,
                  const std::vector<double>& y) {
   IceCells cells;
@@ -100,6 +105,29 @@ TEST(IntervalVelocity, RestoreContinuesAndRefusesRepeatedIds) {
   }
   repeated.id = {3};
   EXPECT_THROW(b.restore(repeated), std::invalid_argument);
+}
+
+TEST(IntervalVelocity, AnchorsRoundTripThroughARestartFileBitForBit) {
+  const fs::path dir = fs::temp_directory_path() / ("seaice_anchor_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "restart.nc").string();
+  RestartState state;
+  state.output_anchors.id = {5, -2, 1LL << 40};
+  state.output_anchors.x = {0.1, -1e300, 5e-324};  // a subnormal survives too
+  state.output_anchors.y = {-0.0, 3.0, 1.0 / 3.0};
+  state.output_anchors.time = {43200.0, 0.0, 86400.5};
+  writeRestart(path, state);
+  const IntervalAnchors back = readRestart(path).output_anchors;
+  EXPECT_EQ(back.id, state.output_anchors.id);
+  expectSameBits(back.x, state.output_anchors.x, "x");
+  expectSameBits(back.y, state.output_anchors.y, "y");
+  expectSameBits(back.time, state.output_anchors.time, "time");
+  state.output_anchors.time.pop_back();
+  EXPECT_THROW(writeRestart(path, state), std::invalid_argument);
+  state.output_anchors = {};
+  writeRestart(path, state);
+  EXPECT_EQ(readRestart(path).output_anchors.size(), 0u);
+  fs::remove_all(dir);
 }
 
 // --- reading cells.nc back ---
@@ -210,12 +238,6 @@ south = "wall"
 north = "wall"
 )";
 
-void expectSameBits(const std::vector<double>& a, const std::vector<double>& b,
-                    const std::string& name) {
-  ASSERT_EQ(a.size(), b.size()) << name;
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << name;
-}
-
 TEST(IntervalVelocity, RunMatchesItsTrajectoryAndContinuesBitForBitThroughARestart) {
   const fs::path base =
       fs::temp_directory_path() / ("seaice_interval_run_" + std::to_string(getpid()));
@@ -242,7 +264,7 @@ TEST(IntervalVelocity, RunMatchesItsTrajectoryAndContinuesBitForBitThroughAResta
   const CellsFile a = readCells((base / "whole" / "cells.nc").string());
   const CellsFile b = readCells((base / "split" / "cells.nc").string());
   ASSERT_EQ(a.id, b.id);
-  for (const auto& [name, values] : a.real) expectSameBits(values, b.real.at(name), name);
+  for (const auto& [name, values] : a.real) expectSameBits(values, b.real.at(name), name.c_str());
 
   // Against the file's own trajectory: the displacement since the cell's previous record over the
   // time since then; a first record at t = 0 is missing; a first record later is a cell born
