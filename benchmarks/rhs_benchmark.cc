@@ -170,13 +170,15 @@ BENCHMARK(BM_Divergence)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// One full step (0.5 day) of the model at the paper's tolerances: neighbour lists, the adaptive
-// RKF45 integration, boundaries, Voronoi, smoothing, cell management. The model starts at rest
-// under the wind, so the first step is the spin-up; the counters report its substeps and RHS.
+// One full step (0.5 day) of the model: neighbour lists, the stress solver (explicit: the adaptive
+// RKF45 at the paper's tolerances; mevp: 6 outer steps of 120 subcycles), boundaries, Voronoi,
+// smoothing, cell management. The model starts at rest under the wind, so the first step is the
+// spin-up; the counters report its substeps (outer steps), RHS evaluations and subcycles.
 void BM_ModelFullStep(benchmark::State& state) {
   const ThreadCount threads(static_cast<int>(state.range(1)));
   const Scene scene = parseScene(
-      sceneText(state.range(0), state.range(2) ? "viscous-plastic" : "none"), "rhs_benchmark");
+      sceneText(state.range(0), state.range(2) ? "viscous-plastic" : "none"), "rhs_benchmark",
+      {std::string("numerics.stress_solver=") + (state.range(3) ? "mevp" : "explicit")});
   Model model(scene);
   RunCounters before = model.counters();
   for (auto _ : state) {
@@ -188,12 +190,15 @@ void BM_ModelFullStep(benchmark::State& state) {
       static_cast<double>(after.substeps_accepted - before.substeps_accepted) / steps;
   state.counters["rhs"] =
       static_cast<double>(after.rhs_evaluations - before.rhs_evaluations) / steps;
+  state.counters["subcycles"] =
+      static_cast<double>(after.mevp_subcycles - before.mevp_subcycles) / steps;
   state.counters["cells"] = static_cast<double>(model.cells().size());
 }
 BENCHMARK(BM_ModelFullStep)
-    ->Args({10000, 2, 0})
-    ->Args({10000, 2, 1})
-    ->ArgNames({"cells", "threads", "vp"})
+    ->Args({10000, 2, 0, 0})
+    ->Args({10000, 2, 1, 0})
+    ->ArgsProduct({{1024, 10000, 99856}, {1, 2}, {1}, {1}})
+    ->ArgNames({"cells", "threads", "vp", "mevp"})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

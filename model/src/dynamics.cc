@@ -453,7 +453,7 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
         stressPointWeightsDispatch(i, d, bx.data(), by.data(), h_at, a_at);
         stressPointGradients(i, bx.data(), by.data(), grad);
         for (int p = 0; p < 4; ++p) {
-          s[p] = rheology_.stress(grad[p], rheology_.strength(h_at[p], a_at[p]));
+          s[p] = rheology_.stress(grad[p], rheology_.strength(h_at[p], a_at[p]), nullptr);
         }
         force += stressDivergence(s, d);
       }

@@ -90,29 +90,29 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         }
         grads[p] << gxx, gxy, gyx, gyy;
       }
+      StressTensor target[4];
+      double zeta = 0.0;  // kg/s, at the cell's stiffest stress point
+      for (int p = 0; p < 4; ++p) {
+        double point_zeta = 0.0;
+        target[p] = rheology.stress(grads[p], operator_.strength[4 * i + p], &point_zeta);
+        zeta = std::max(zeta, point_zeta);
+      }
       if (relax) {
-        // alpha = beta = max(scene's, sqrt(c gamma)) from the cell's current stiffest point
+        // alpha = beta = max(scene's, sqrt(c gamma)) from the cell's current stiffness
         // (Kimmritz et al. 2016), so that alpha beta > gamma wherever the ice is stiff.
-        double zeta = 0.0;  // kg/s
-        for (int p = 0; p < 4; ++p) {
-          zeta = std::max(zeta, rheology.bulkViscosity(grads[p], operator_.strength[4 * i + p]));
-        }
         const double adaptive = std::sqrt(options_.stability_factor * zeta * stiffness_[i]);
         relaxation_[2 * i] = std::max(options_.alpha, adaptive);
         relaxation_[2 * i + 1] = std::max(options_.beta, adaptive);
-      }
-      for (int p = 0; p < 4; ++p) {
-        const StressTensor target = rheology.stress(grads[p], operator_.strength[4 * i + p]);
-        StressTensor& stored = stress_[4 * i + p];
-        if (relax) {
-          const double inv_alpha = 1.0 / relaxation_[2 * i];
-          stored.xx += (target.xx - stored.xx) * inv_alpha;
-          stored.yy += (target.yy - stored.yy) * inv_alpha;
-          stored.xy += (target.xy - stored.xy) * inv_alpha;
-        } else {
-          stored = target;
+        const double inv_alpha = 1.0 / relaxation_[2 * i];
+        for (int p = 0; p < 4; ++p) {
+          StressTensor& stored = stress_[4 * i + p];
+          stored.xx += (target[p].xx - stored.xx) * inv_alpha;
+          stored.yy += (target[p].yy - stored.yy) * inv_alpha;
+          stored.xy += (target[p].xy - stored.xy) * inv_alpha;
+          s[p] = stored;
         }
-        s[p] = stored;
+      } else {
+        for (int p = 0; p < 4; ++p) s[p] = stress_[4 * i + p] = target[p];
       }
       const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
       div_x_[i] = div.x();

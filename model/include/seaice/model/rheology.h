@@ -23,10 +23,11 @@ class Rheology {
   // Ice strength P (N/m) for mean thickness h (m) and compactness A.
   virtual double strength(double thickness, double compactness) const = 0;
   // Stress (N/m) from the velocity gradient G(r, c) = d u_r / d x_c (1/s) and the strength P (N/m).
-  virtual StressTensor stress(const Eigen::Matrix2d& velocity_gradient, double strength) const = 0;
-  // The bulk viscosity zeta (kg/s) of that stress: the local stiffness the mEVP solver's adaptive
-  // relaxation follows (Kimmritz et al. 2016). 0 for a rheology without viscosity.
-  virtual double bulkViscosity(const Eigen::Matrix2d& velocity_gradient, double strength) const = 0;
+  // When `bulk_viscosity` is not null it receives the bulk viscosity zeta (kg/s) of that stress:
+  // the local stiffness the mEVP solver's adaptive relaxation follows (Kimmritz et al. 2016); 0
+  // for a rheology without viscosity.
+  virtual StressTensor stress(const Eigen::Matrix2d& velocity_gradient, double strength,
+                              double* bulk_viscosity) const = 0;
 };
 
 // Hibler (1979) viscous-plastic rheology with an elliptic yield curve:
@@ -52,11 +53,10 @@ class ViscousPlasticRheology final : public Rheology {
   std::string name() const override { return "viscous-plastic"; }
   bool active() const override { return true; }
   double strength(double thickness, double compactness) const override;
-  StressTensor stress(const Eigen::Matrix2d& velocity_gradient, double strength) const override;
-  double bulkViscosity(const Eigen::Matrix2d& velocity_gradient, double strength) const override;
+  StressTensor stress(const Eigen::Matrix2d& velocity_gradient, double strength,
+                      double* bulk_viscosity) const override;
 
  private:
-  double deformationRate(const Eigen::Matrix2d& velocity_gradient) const;  // 1/s, Delta
   Options options_;
   double inv_e2_;     // 1, e^-2
   double delta_min_;  // 1/s
@@ -67,8 +67,10 @@ class NoRheology final : public Rheology {
   std::string name() const override { return "none"; }
   bool active() const override { return false; }
   double strength(double, double) const override { return 0.0; }
-  StressTensor stress(const Eigen::Matrix2d&, double) const override { return {}; }
-  double bulkViscosity(const Eigen::Matrix2d&, double) const override { return 0.0; }
+  StressTensor stress(const Eigen::Matrix2d&, double, double* bulk_viscosity) const override {
+    if (bulk_viscosity) *bulk_viscosity = 0.0;
+    return {};
+  }
 };
 
 std::unique_ptr<Rheology> makeRheology(const PhysicsParameters& physics);
