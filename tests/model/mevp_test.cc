@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,64 @@ TEST(Mevp, ResultsDoNotDependOnTheThreadCount) {
     ASSERT_EQ(std::memcmp(&one.cells().u[i], &two.cells().u[i], sizeof(double)), 0) << i;
     ASSERT_EQ(std::memcmp(&one.cells().x[i], &two.cells().x[i], sizeof(double)), 0) << i;
   }
+}
+
+}  // namespace
+}  // namespace seaice
+
+namespace seaice {
+namespace {
+
+// The stress-point operator of the default (corrected) gradient reproduces the gradient of a
+// linear velocity field exactly at every stress point of a jittered lattice, the moment matrix
+// being taken about the cell (r_k - r_i) with the cell's own velocity as reference: for
+// u = u0 + G r, u_k - u_i = G (r_k - r_i), so B = G M and B M^-1 = G.
+TEST(StressPointOperator, CorrectedWeightsAreExactForLinearVelocity) {
+  const Scene scene = coarseHunkeBox({"physics.coast_lends_strength=false"});
+  Model model(scene);
+  IceCells cells = model.cells();
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> jitter(-15.0e3, 15.0e3);  // m
+  Eigen::Matrix2d g;
+  g << 2.0e-7, -1.0e-7, 0.5e-7, -3.0e-7;  // 1/s
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    cells.x[i] += jitter(random);
+    cells.y[i] += jitter(random);
+    const Eigen::Vector2d u =
+        Eigen::Vector2d(0.05, -0.02) + g * Eigen::Vector2d(cells.x[i], cells.y[i]);
+    cells.u[i] = u.x();
+    cells.v[i] = u.y();
+  }
+  std::vector<double> x(cells.x), y(cells.y);
+  NeighbourLists lists = NeighbourSearch(x, y).nearestLists(x, y, scene.numerics.neighbours + 1);
+  auto wind = makeWindField(scene, nullptr);
+  auto current = makeCurrentField(scene, nullptr);
+  auto rheology = makeRheology(scene.physics);
+  MomentumEquation equation(scene, *rheology, *wind, *current);
+  equation.setCells(cells, CoastCells{}, lists, std::vector<double>(cells.size(), 0.0));
+  std::vector<double> state(4 * cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    state[4 * i] = cells.x[i];
+    state[4 * i + 1] = cells.y[i];
+  }
+  StressPointOperator op;
+  equation.buildStressPointOperator(state.data(), op);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const auto list = lists.of(i);
+    for (int p = 0; p < 4; ++p) {
+      Eigen::Matrix2d grad = Eigen::Matrix2d::Zero();
+      for (std::size_t j = 0; j < list.size(); ++j) {
+        const std::size_t w = 4 * op.offsets[i] + p * list.size() + j;
+        const double du = cells.u[list[j]] - cells.u[i], dv = cells.v[list[j]] - cells.v[i];
+        grad += Eigen::Vector2d(du, dv) * Eigen::RowVector2d(op.bx[w], op.by[w]);
+      }
+      worst = std::max(worst, (grad - g).norm() / g.norm());
+    }
+  }
+  std::printf("stress-point gradient of a linear field, jittered lattice: worst relative %.2e\n",
+              worst);
+  EXPECT_LT(worst, 1e-10);
 }
 
 }  // namespace
