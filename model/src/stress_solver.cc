@@ -77,19 +77,20 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       const double ui = u_[i], vi = v_[i];
       StressTensor s[4];
       Eigen::Matrix2d grads[4];
-      for (int p = 0; p < 4; ++p) {
-        const double* bx = operator_.bx.data() + base + p * len;
-        const double* by = operator_.by.data() + base + p * len;
-        double gxx = 0, gxy = 0, gyx = 0, gyy = 0;  // 1/s
-        for (std::size_t j = 0; j < len; ++j) {
-          const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
-          gxx += du * bx[j];
-          gxy += du * by[j];
-          gyx += dv * bx[j];
-          gyy += dv * by[j];
+      // One pass over the neighbours, each velocity difference loaded once for the four points.
+      const double* bx = operator_.bx.data() + base;
+      const double* by = operator_.by.data() + base;
+      double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};  // 1/s
+      for (std::size_t j = 0; j < len; ++j) {
+        const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
+        for (int p = 0; p < 4; ++p) {
+          gxx[p] += du * bx[p * len + j];
+          gxy[p] += du * by[p * len + j];
+          gyx[p] += dv * bx[p * len + j];
+          gyy[p] += dv * by[p * len + j];
         }
-        grads[p] << gxx, gxy, gyx, gyy;
       }
+      for (int p = 0; p < 4; ++p) grads[p] << gxx[p], gxy[p], gyx[p], gyy[p];
       StressTensor target[4];
       double zeta = 0.0;  // kg/s, at the cell's stiffest stress point
       for (int p = 0; p < 4; ++p) {
@@ -139,7 +140,9 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         for (int p = 0; p < 4; ++p) {
           double sum = 0.0;
           for (std::size_t j = 0; j < len; ++j) {
-            sum += std::hypot(operator_.bx[base + p * len + j], operator_.by[base + p * len + j]);
+            const double bx = operator_.bx[base + p * len + j],
+                         by = operator_.by[base + p * len + j];
+            sum += std::sqrt(bx * bx + by * by);
           }
           weight = std::max(weight, sum);
         }
