@@ -95,7 +95,7 @@ std::int64_t endpointKey(const LonLat& p) {
 // and projects them to the plane.
 std::vector<std::vector<Point2>> projectRings(const MapProjection& projection,
                                               const std::vector<std::vector<LonLat>>& rings,
-                                              const LandMaskOptions& options) {
+                                              const ProjectedLandMaskOptions& options) {
   std::vector<std::vector<Point2>> out;
   for (const auto& input : rings) {
     std::vector<LonLat> ring;
@@ -317,27 +317,29 @@ std::vector<Point2> coastalCellPositions(const MapProjection& projection, const 
 }
 
 // ---------------------------------------------------------------------------------------------
-// LandMask
+// ProjectedLandMask
 
-bool LandMaskOptions::isValid(std::string* error) const {
+bool ProjectedLandMaskOptions::isValid(std::string* error) const {
   auto fail = [error](const char* message) {
     if (error) *error = message;
     return false;
   };
-  if (!(lookup_cell_size > 0.0)) return fail("LandMaskOptions.lookup_cell_size must be > 0 m");
+  if (!(lookup_cell_size > 0.0))
+    return fail("ProjectedLandMaskOptions.lookup_cell_size must be > 0 m");
   if (!(lookup_half_width >= lookup_cell_size))
-    return fail("LandMaskOptions.lookup_half_width must be >= lookup_cell_size");
+    return fail("ProjectedLandMaskOptions.lookup_half_width must be >= lookup_cell_size");
   if (lookup_half_width / lookup_cell_size > 4000)
-    return fail("LandMaskOptions: lookup grid larger than 8000 x 8000 cells");
+    return fail("ProjectedLandMaskOptions: lookup grid larger than 8000 x 8000 cells");
   if (!(coast_sample_spacing > 0.0))
-    return fail("LandMaskOptions.coast_sample_spacing must be > 0 m");
-  if (!(max_edge_degrees > 0.0)) return fail("LandMaskOptions.max_edge_degrees must be > 0");
+    return fail("ProjectedLandMaskOptions.coast_sample_spacing must be > 0 m");
+  if (!(max_edge_degrees > 0.0))
+    return fail("ProjectedLandMaskOptions.max_edge_degrees must be > 0");
   return true;
 }
 
-struct LandMask::Impl {
+struct ProjectedLandMask::Impl {
   enum Flag : std::uint8_t { kOut = 0, kIn = 1, kMixed = 2 };
-  LandMaskOptions options;
+  ProjectedLandMaskOptions options;
   std::vector<Point2> edge_a, edge_b;  // m
   int cells_per_side = 0;
   double origin = 0.0;                                // m, lower-left corner of the grid (x and y)
@@ -375,7 +377,8 @@ struct LandMask::Impl {
   }
 };
 
-LandMask::LandMask(const std::vector<std::vector<Point2>>& rings, LandMaskOptions options)
+ProjectedLandMask::ProjectedLandMask(const std::vector<std::vector<Point2>>& rings,
+                                     ProjectedLandMaskOptions options)
     : impl_(std::make_unique<Impl>()) {
   std::string error;
   if (!options.isValid(&error)) throw std::invalid_argument(error);
@@ -440,29 +443,33 @@ LandMask::LandMask(const std::vector<std::vector<Point2>>& rings, LandMaskOption
       m.sample_edge.push_back(static_cast<std::uint32_t>(e));
     }
   }
-  if (points.empty()) throw std::invalid_argument("LandMask: no polygon with 3 or more vertices");
+  if (points.empty())
+    throw std::invalid_argument("ProjectedLandMask: no polygon with 3 or more vertices");
   m.samples = std::make_unique<internal::PointTree>(std::move(points));
 }
 
-LandMask LandMask::fromShapefile(const MapProjection& projection, const std::string& path,
-                                 LandMaskOptions options) {
+ProjectedLandMask ProjectedLandMask::fromShapefile(const MapProjection& projection,
+                                                   const std::string& path,
+                                                   ProjectedLandMaskOptions options) {
   std::string error;
   if (!options.isValid(&error)) throw std::invalid_argument(error);
   SHPHandle handle = SHPOpen(path.c_str(), "rb");
-  if (handle == nullptr) throw std::runtime_error("LandMask: cannot open shapefile " + path);
+  if (handle == nullptr)
+    throw std::runtime_error("ProjectedLandMask: cannot open shapefile " + path);
   int count = 0, type = 0;
   double lower[4], upper[4];
   SHPGetInfo(handle, &count, &type, lower, upper);
   if (type != SHPT_POLYGON) {
     SHPClose(handle);
-    throw std::runtime_error("LandMask: " + path + " does not hold polygons");
+    throw std::runtime_error("ProjectedLandMask: " + path + " does not hold polygons");
   }
   std::vector<std::vector<LonLat>> lon_lat_rings;
   for (int i = 0; i < count; ++i) {
     SHPObject* shape = SHPReadObject(handle, i);
     if (shape == nullptr) {
       SHPClose(handle);
-      throw std::runtime_error("LandMask: " + path + ": cannot read shape " + std::to_string(i));
+      throw std::runtime_error("ProjectedLandMask: " + path + ": cannot read shape " +
+                               std::to_string(i));
     }
     if (shape->dfYMax >= options.min_latitude_deg) {
       for (int part = 0; part < shape->nParts; ++part) {
@@ -476,11 +483,12 @@ LandMask LandMask::fromShapefile(const MapProjection& projection, const std::str
     SHPDestroyObject(shape);
   }
   SHPClose(handle);
-  return LandMask(projectRings(projection, lon_lat_rings, options), options);
+  return ProjectedLandMask(projectRings(projection, lon_lat_rings, options), options);
 }
 
-LandMask LandMask::fromGshhgBinned(const MapProjection& projection, const std::string& path,
-                                   LandMaskOptions options) {
+ProjectedLandMask ProjectedLandMask::fromGshhgBinned(const MapProjection& projection,
+                                                     const std::string& path,
+                                                     ProjectedLandMaskOptions options) {
   std::string error;
   if (!options.isValid(&error)) throw std::invalid_argument(error);
   // Whole globe, so that every ring closes; keep closed rings reaching min_latitude_deg.
@@ -491,17 +499,18 @@ LandMask LandMask::fromGshhgBinned(const MapProjection& projection, const std::s
     for (const auto& p : line) max_lat = std::max(max_lat, p.lat_deg);
     if (max_lat >= options.min_latitude_deg) rings.push_back(std::move(line));
   }
-  if (rings.empty()) throw std::runtime_error("LandMask: no closed level-1 ring in " + path);
-  return LandMask(projectRings(projection, rings, options), options);
+  if (rings.empty())
+    throw std::runtime_error("ProjectedLandMask: no closed level-1 ring in " + path);
+  return ProjectedLandMask(projectRings(projection, rings, options), options);
 }
 
-LandMask::~LandMask() = default;
-LandMask::LandMask(LandMask&&) noexcept = default;
-LandMask& LandMask::operator=(LandMask&&) noexcept = default;
+ProjectedLandMask::~ProjectedLandMask() = default;
+ProjectedLandMask::ProjectedLandMask(ProjectedLandMask&&) noexcept = default;
+ProjectedLandMask& ProjectedLandMask::operator=(ProjectedLandMask&&) noexcept = default;
 
-size_t LandMask::edgeCount() const { return impl_->edge_a.size(); }
+size_t ProjectedLandMask::edgeCount() const { return impl_->edge_a.size(); }
 
-bool LandMask::isLand(const Point2& xy) const {
+bool ProjectedLandMask::isLand(const Point2& xy) const {
   const Impl& m = *impl_;
   const int r = m.cellIndex(xy.y()), c = m.cellIndex(xy.x());
   if (r < 0 || r >= m.cells_per_side || c < 0 || c >= m.cells_per_side) return m.bruteForce(xy);
@@ -510,9 +519,9 @@ bool LandMask::isLand(const Point2& xy) const {
   return m.rayCast(xy, m.row_edges[r]);
 }
 
-bool LandMask::isLandBruteForce(const Point2& xy) const { return impl_->bruteForce(xy); }
+bool ProjectedLandMask::isLandBruteForce(const Point2& xy) const { return impl_->bruteForce(xy); }
 
-Point2 LandMask::nearestCoastPoint(const Point2& xy) const {
+Point2 ProjectedLandMask::nearestCoastPoint(const Point2& xy) const {
   const Impl& m = *impl_;
   std::vector<size_t> nearest;
   std::vector<double> squared;
@@ -535,7 +544,7 @@ Point2 LandMask::nearestCoastPoint(const Point2& xy) const {
   return best;
 }
 
-double LandMask::distanceToCoast(const Point2& xy) const {
+double ProjectedLandMask::distanceToCoast(const Point2& xy) const {
   return (nearestCoastPoint(xy) - xy).norm();
 }
 

@@ -102,7 +102,7 @@ std::string coastlinePath(const DomainParameters& domain) {
 
 CoastlineShore::CoastlineShore(const DomainParameters& domain, const MapProjection& projection,
                                double coast_spacing)
-    : land_(LandMask::fromGshhgBinned(projection, coastlinePath(domain))),
+    : land_(ProjectedLandMask::fromGshhgBinned(projection, coastlinePath(domain))),
       region_(latitudeCircle(projection, domain.min_latitude)) {
   CoastRegion region;
   region.min_latitude_deg = domain.min_latitude;

@@ -31,7 +31,7 @@ double bruteForceDistance(const std::vector<std::vector<Point2>>& rings, const P
   return best;
 }
 
-TEST(LandMask, MatchesBruteForceOnSyntheticStarPolygons) {
+TEST(ProjectedLandMask, MatchesBruteForceOnSyntheticStarPolygons) {
   // Three star-shaped islands (non-convex), one crossing the lookup-grid edge.
   std::vector<std::vector<Point2>> rings;
   std::mt19937 random(42);
@@ -44,10 +44,10 @@ TEST(LandMask, MatchesBruteForceOnSyntheticStarPolygons) {
     }
     rings.push_back(ring);
   }
-  LandMaskOptions options;
+  ProjectedLandMaskOptions options;
   options.lookup_half_width = 2000e3;
   options.lookup_cell_size = 40e3;
-  LandMask mask(rings, options);
+  ProjectedLandMask mask(rings, options);
   std::uniform_real_distribution<double> coordinate(-700e3, 2500e3);
   int land = 0;
   for (int i = 0; i < 20000; ++i) {
@@ -76,7 +76,7 @@ class RealCoast : public ::testing::Test {
 TEST_F(RealCoast, CrudeShapefileMask) {
   // The crude polygons are jagged (Spitsbergen has 26 vertices, and 78.5 N 16 E falls in a notch
   // of Isfjorden there), so only large features are checked.
-  const LandMask mask = LandMask::fromShapefile(projection_);
+  const ProjectedLandMask mask = ProjectedLandMask::fromShapefile(projection_);
   EXPECT_TRUE(mask.isLand(projection_.forward(-40.0, 75.0)));   // Greenland interior
   EXPECT_TRUE(mask.isLand(projection_.forward(100.0, 65.0)));   // central Siberia
   EXPECT_FALSE(mask.isLand(projection_.forward(0.0, 90.0)));    // North Pole
@@ -85,9 +85,9 @@ TEST_F(RealCoast, CrudeShapefileMask) {
 
 TEST_F(RealCoast, KnownLandAndOceanPoints) {
   const auto build_start = std::chrono::steady_clock::now();
-  const LandMask mask = LandMask::fromGshhgBinned(projection_);
+  const ProjectedLandMask mask = ProjectedLandMask::fromGshhgBinned(projection_);
   std::printf(
-      "LandMask from binned GSHHG low built in %.3f s\n",
+      "ProjectedLandMask from binned GSHHG low built in %.3f s\n",
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count());
   EXPECT_TRUE(mask.isLand(projection_.forward(-40.0, 75.0)));  // Greenland interior
   // Svalbard: 78.5 N 16 E lies on the shore of Nordfjorden (0.5 km from the coast in GSHHG
@@ -114,8 +114,8 @@ TEST_F(RealCoast, KnownLandAndOceanPoints) {
   for (const auto& p : points) land += mask.isLand(p);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("LandMask: %zu edges, 100000 isLand queries in %.4f s (%d land)\n", mask.edgeCount(),
-              seconds, land);
+  std::printf("ProjectedLandMask: %zu edges, 100000 isLand queries in %.4f s (%d land)\n",
+              mask.edgeCount(), seconds, land);
   RecordProperty("isLand_100k_seconds", std::to_string(seconds));
   for (size_t i = 0; i < points.size(); i += 50) {
     ASSERT_EQ(mask.isLand(points[i]), mask.isLandBruteForce(points[i])) << points[i].transpose();
@@ -125,9 +125,9 @@ TEST_F(RealCoast, KnownLandAndOceanPoints) {
 TEST_F(RealCoast, IntermediateResolutionSvalbard) {
   const std::string path = "/usr/share/gmt-gshhg/binned_GSHHS_i.nc";
   if (!fs::exists(path)) GTEST_SKIP() << "GSHHG intermediate absent: " << path;
-  LandMaskOptions options;
+  ProjectedLandMaskOptions options;
   options.min_latitude_deg = 70.0;  // only the far north, to keep the test fast
-  const LandMask mask = LandMask::fromGshhgBinned(projection_, path, options);
+  const ProjectedLandMask mask = ProjectedLandMask::fromGshhgBinned(projection_, path, options);
   EXPECT_TRUE(mask.isLand(projection_.forward(16.0, 78.5)));
   EXPECT_TRUE(mask.isLand(projection_.forward(-40.0, 75.0)));
   EXPECT_FALSE(mask.isLand(projection_.forward(150.0, 80.0)));
@@ -162,7 +162,7 @@ TEST_F(RealCoast, CoastalCellsEvery25KilometresNorthOf60) {
       closest = std::min(closest, (sorted[j] - sorted[i]).norm());
   EXPECT_GE(closest, 0.5 * spacing);
   // Every point is north of 60 N, and lies on the coast of the (coarser) land polygons.
-  const LandMask mask = LandMask::fromGshhgBinned(projection_);
+  const ProjectedLandMask mask = ProjectedLandMask::fromGshhgBinned(projection_);
   std::vector<double> offsets;
   for (const auto& p : all) {
     EXPECT_GE(projection_.inverse(p).lat_deg, 60.0 - 1e-9);
@@ -199,7 +199,8 @@ TEST(Coastline, MissingFileNamed) {
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find("/nonexistent/binned_GSHHS_l.nc"), std::string::npos);
   }
-  EXPECT_THROW(LandMask::fromShapefile(MapProjection(), "/nonexistent/x.shp"), std::runtime_error);
+  EXPECT_THROW(ProjectedLandMask::fromShapefile(MapProjection(), "/nonexistent/x.shp"),
+               std::runtime_error);
 }
 
 }  // namespace

@@ -7,10 +7,10 @@
 //    /usr/share/cartopy/data/shapefiles/gshhs/c/GSHHS_c_L1.shp (crude resolution; read with
 //    shapelib).
 // The land mask of the Arctic scene is best built from the binned low-resolution file
-// (LandMask::fromGshhgBinned: its stitched level-1 rings all close), the same coast as the coastal
-// cells; the crude shapefile polygons are too jagged near fjords (78.5 N 16 E reads as sea).
-// The paper's coast is a row of fixed cells every 25 km along the real coastline
-// (Lindsay and Stern 2003, section 2); coastalCellPositions() supplies their positions.
+// (ProjectedLandMask::fromGshhgBinned: its stitched level-1 rings all close), the same coast as the
+// coastal cells; the crude shapefile polygons are too jagged near fjords (78.5 N 16 E reads as
+// sea). The paper's coast is a row of fixed cells every 25 km along the real coastline (Lindsay and
+// Stern 2003, section 2); coastalCellPositions() supplies their positions.
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,7 +54,7 @@ std::vector<Point2> coastalCellPositions(const MapProjection& projection, const 
                                          double spacing = 25.0e3 /* m */,
                                          const std::string& path = kGshhgBinnedLowPath);
 
-struct LandMaskOptions {
+struct ProjectedLandMaskOptions {
   double lookup_cell_size = 50.0e3;  // m, cells of the precomputed in/out grid
   double lookup_half_width =
       6000.0e3;  // m, the grid covers |x|, |y| <= this (about 35 N and north)
@@ -64,30 +64,32 @@ struct LandMaskOptions {
   bool isValid(std::string* error) const;
 };
 
-// Point-in-land test and distance to the coast in the model plane, from closed land polygons.
-// Polygons are densified in lon/lat (edges of at most max_edge_degrees), then projected; land is
-// inside an odd number of rings (even-odd rule; GSHHG level 1 has no holes, and pieces cut at the
-// 180 meridian tile). Speed: a grid of precomputed flags answers points in cells no edge touches;
-// points in the other cells are tested exactly against the edges that cross their grid row.
-// Distance: kd-tree of coast samples, then exact point-segment distances within a radius that
+// Point-in-land test and distance to the coast in the model plane (the model's shore), from closed
+// land polygons. (The observations library's LandMask is another thing: a lon/lat test for buoy
+// QC.) Polygons are densified in lon/lat (edges of at most max_edge_degrees), then projected; land
+// is inside an odd number of rings (even-odd rule; GSHHG level 1 has no holes, and pieces cut at
+// the 180 meridian tile). Speed: a grid of precomputed flags answers points in cells no edge
+// touches; points in the other cells are tested exactly against the edges that cross their grid
+// row. Distance: kd-tree of coast samples, then exact point-segment distances within a radius that
 // provably contains the nearest segment. Thread-safe for concurrent queries (const, no PROJ use).
-class LandMask {
+class ProjectedLandMask {
  public:
   // rings: closed polygons in the model plane (m), first vertex not repeated.
-  explicit LandMask(const std::vector<std::vector<Point2>>& rings, LandMaskOptions options = {});
+  explicit ProjectedLandMask(const std::vector<std::vector<Point2>>& rings,
+                             ProjectedLandMaskOptions options = {});
   // Reads the shapefile's polygons (lon/lat degrees), densifies and projects them. Throws
   // std::runtime_error naming the file when shapelib cannot read it.
-  static LandMask fromShapefile(const MapProjection& projection,
-                                const std::string& path = kGshhgCrudeLandShapefile,
-                                LandMaskOptions options = {});
+  static ProjectedLandMask fromShapefile(const MapProjection& projection,
+                                         const std::string& path = kGshhgCrudeLandShapefile,
+                                         ProjectedLandMaskOptions options = {});
   // Builds the rings from the binned GSHHG file's level-1 segments, stitched into closed polygons
   // (the default for the Arctic scene: low resolution, the same coast as coastalCells()).
-  static LandMask fromGshhgBinned(const MapProjection& projection,
-                                  const std::string& path = kGshhgBinnedLowPath,
-                                  LandMaskOptions options = {});
-  ~LandMask();
-  LandMask(LandMask&&) noexcept;
-  LandMask& operator=(LandMask&&) noexcept;
+  static ProjectedLandMask fromGshhgBinned(const MapProjection& projection,
+                                           const std::string& path = kGshhgBinnedLowPath,
+                                           ProjectedLandMaskOptions options = {});
+  ~ProjectedLandMask();
+  ProjectedLandMask(ProjectedLandMask&&) noexcept;
+  ProjectedLandMask& operator=(ProjectedLandMask&&) noexcept;
 
   bool isLand(const Point2& xy /* m */) const;
   // Exact even-odd test against every edge (slow; the reference for tests).

@@ -57,10 +57,10 @@ class CoastlineShore final : public Shore {
   Polygon tessellationDomain() const override { return region_; }
   Place classify(const Point2& p) const override;
   Point2 returnToWater(const Point2& p, double margin) const override;
-  const LandMask& landMask() const { return land_; }
+  const ProjectedLandMask& landMask() const { return land_; }
 
  private:
-  LandMask land_;
+  ProjectedLandMask land_;
   Polygon region_;
   std::vector<Point2> coast_;
 };
