@@ -87,7 +87,6 @@ GriddedForcingField::GriddedForcingField(const VectorForcingParameters& paramete
   spec.epoch = start_date + " 00:00:00";
   spec.grid_crs = parameters.grid_crs;
   field_ = std::make_unique<GriddedVectorField>(spec, plane);
-  thread_safe_ = !parameters.grid_crs.empty() && parameters.grid_crs == plane.crs();
   const auto& times = field_->times();
   if (times.empty()) {
     first_ = last_ = 0.0;

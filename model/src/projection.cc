@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+#include <unordered_map>
 
 namespace seaice {
 
@@ -40,13 +42,18 @@ struct MapProjection::Impl {
 };
 
 MapProjection::MapProjection(const std::string& target_crs)
-    : crs_(target_crs), impl_(std::make_unique<Impl>(target_crs)) {}
+    : crs_(target_crs),
+      impl_(std::make_unique<Impl>(target_crs)),
+      owner_(std::this_thread::get_id()) {}
 MapProjection::MapProjection(const MapProjection& other)
-    : crs_(other.crs_), impl_(std::make_unique<Impl>(other.crs_)) {}
+    : crs_(other.crs_),
+      impl_(std::make_unique<Impl>(other.crs_)),
+      owner_(std::this_thread::get_id()) {}
 MapProjection& MapProjection::operator=(const MapProjection& other) {
   if (this != &other) {
     impl_ = std::make_unique<Impl>(other.crs_);
     crs_ = other.crs_;
+    owner_ = std::this_thread::get_id();
   }
   return *this;
 }
@@ -54,8 +61,19 @@ MapProjection::MapProjection(MapProjection&&) noexcept = default;
 MapProjection& MapProjection::operator=(MapProjection&&) noexcept = default;
 MapProjection::~MapProjection() = default;
 
+// The thread that built this instance uses its own context; every other thread uses a context of
+// its own for the same CRS, built on its first use and kept until the thread ends. The result of a
+// transformation does not depend on the context, so which one serves a call changes no number.
+PJ* MapProjection::transform() const {
+  if (std::this_thread::get_id() == owner_) return impl_->transform;
+  thread_local std::unordered_map<std::string, std::unique_ptr<Impl>> per_thread;
+  std::unique_ptr<Impl>& own = per_thread[crs_];
+  if (!own) own = std::make_unique<Impl>(crs_);
+  return own->transform;
+}
+
 Point2 MapProjection::forward(double lon_deg, double lat_deg) const {
-  PJ_COORD out = proj_trans(impl_->transform, PJ_FWD, proj_coord(lon_deg, lat_deg, 0, 0));
+  PJ_COORD out = proj_trans(transform(), PJ_FWD, proj_coord(lon_deg, lat_deg, 0, 0));
   if (!std::isfinite(out.xy.x) || !std::isfinite(out.xy.y)) {
     std::ostringstream message;
     message << "MapProjection(" << crs_ << ")::forward failed at lon " << lon_deg << ", lat "
@@ -66,7 +84,7 @@ Point2 MapProjection::forward(double lon_deg, double lat_deg) const {
 }
 
 LonLat MapProjection::inverse(const Point2& xy) const {
-  PJ_COORD out = proj_trans(impl_->transform, PJ_INV, proj_coord(xy.x(), xy.y(), 0, 0));
+  PJ_COORD out = proj_trans(transform(), PJ_INV, proj_coord(xy.x(), xy.y(), 0, 0));
   if (!std::isfinite(out.lp.lam) || !std::isfinite(out.lp.phi)) {
     std::ostringstream message;
     message << "MapProjection(" << crs_ << ")::inverse failed at x " << xy.x() << " m, y " << xy.y()
@@ -82,7 +100,7 @@ std::vector<Point2> MapProjection::forward(const std::vector<LonLat>& lon_lat) c
     x[i] = lon_lat[i].lon_deg;
     y[i] = lon_lat[i].lat_deg;
   }
-  proj_trans_generic(impl_->transform, PJ_FWD, x.data(), sizeof(double), x.size(), y.data(),
+  proj_trans_generic(transform(), PJ_FWD, x.data(), sizeof(double), x.size(), y.data(),
                      sizeof(double), y.size(), nullptr, 0, 0, nullptr, 0, 0);
   std::vector<Point2> out(lon_lat.size());
   for (size_t i = 0; i < out.size(); ++i) {
@@ -100,7 +118,7 @@ std::vector<LonLat> MapProjection::inverse(const std::vector<Point2>& xy) const 
     x[i] = xy[i].x();
     y[i] = xy[i].y();
   }
-  proj_trans_generic(impl_->transform, PJ_INV, x.data(), sizeof(double), x.size(), y.data(),
+  proj_trans_generic(transform(), PJ_INV, x.data(), sizeof(double), x.size(), y.data(),
                      sizeof(double), y.size(), nullptr, 0, 0, nullptr, 0, 0);
   std::vector<LonLat> out(xy.size());
   for (size_t i = 0; i < out.size(); ++i) {

@@ -135,13 +135,11 @@ class GriddedForcingField final : public VectorField {
   std::string name() const override { return "gridded"; }
   Eigen::Vector2d at(double x, double y, double t) const override;
   void checkCoverage(double t_begin, double t_end) const override;
-  // Grids in the model plane's own CRS are sampled without PROJ; others go through a PROJ
-  // context, which is not thread-safe.
-  bool isThreadSafe() const override { return thread_safe_; }
+  // Grids in the model plane's own CRS are sampled without PROJ; others through MapProjection,
+  // which gives each thread its own PROJ context, so sampling is thread-safe either way.
 
  private:
   std::unique_ptr<GriddedVectorField> field_;
-  bool thread_safe_ = false;
   double scale_;         // 1
   double first_, last_;  // s since the scene start
   double tolerance_;     // s, how far beyond the ends values are held

@@ -18,7 +18,8 @@
 // axis missing, unknown units or calendar, a time outside the file, a point outside a regional
 // grid, and NaN (missing data) in the field at the requested point.
 //
-// Threads: holds MapProjection copies (one PROJ context each): use one instance per thread.
+// Threads: sampling is const and safe from many threads at once (MapProjection gives each thread
+// its own PROJ context; nothing is cached on use).
 #include <memory>
 #include <optional>
 #include <string>

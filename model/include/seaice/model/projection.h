@@ -10,14 +10,18 @@
 // by 90 degrees (EPSG:3413 is conformal, so the two are orthogonal in the plane). For polar
 // stereographic north with central meridian lon_0 the angle is lon - lon_0, which the tests check.
 //
-// Threads: PROJ contexts are not thread-safe. Each MapProjection owns one PJ_CONTEXT and one PJ, so
-// one instance must not be used by two threads at once (even through const methods). Copy it to
-// give each thread its own: the copy constructor builds a fresh context and transformation.
+// Threads: PROJ contexts are not thread-safe, so a MapProjection gives each thread its own: the
+// thread that built it uses the instance's PJ_CONTEXT and PJ, and any other thread a context and
+// transformation for the same CRS of its own, built on first use (a few ms) and kept for the
+// thread's life. One instance may therefore be used from any number of threads at once.
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "seaice/model/geometry.h"
+
+typedef struct PJconsts PJ;  // PROJ's transformation object (proj.h)
 
 namespace seaice {
 
@@ -61,8 +65,10 @@ class MapProjection {
 
  private:
   struct Impl;
+  PJ* transform() const;  // the calling thread's transformation
   std::string crs_;
   std::unique_ptr<Impl> impl_;
+  std::thread::id owner_;  // the thread that uses impl_
 };
 
 }  // namespace seaice
