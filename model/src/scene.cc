@@ -493,6 +493,16 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   return parseScene(buffer.str(), path, overrides);
 }
 
+Scene withOverrides(const Scene& scene, const SceneOverrides& overrides) {
+  std::vector<std::string> assignments;
+  assignments.reserve(overrides.size());
+  for (const auto& [key, value] : overrides) {
+    if (key.empty()) throw SceneError("withOverrides: empty key (value \"" + value + "\")");
+    assignments.push_back(key + "=" + value);
+  }
+  return parseScene(scene.resolved_toml, scene.source_path, assignments);
+}
+
 std::string describeSceneKeys() {
   std::ostringstream out;
   for (const auto& k : schema()) {

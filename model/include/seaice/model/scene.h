@@ -9,6 +9,7 @@
 // ...); inside the model everything is SI (the typed structs below hold SI values).
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "seaice/model/geometry.h"
@@ -190,6 +191,14 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// The scene with some keys set anew, in memory, through the same parser and schema as a scene file
+// (the --set path): each pair is a key ("physics.air_drag_coefficient") and its value as TOML text
+// ("0.0015", "\"corrected\"", "true"; text that is no TOML value is taken as a string). Every
+// other key keeps its resolved value; relative data paths resolve as for the original file.
+// Throws SceneError naming the key for an unknown key, a wrong type or a value out of range.
+using SceneOverrides = std::vector<std::pair<std::string, std::string>>;
+Scene withOverrides(const Scene& scene, const SceneOverrides& overrides);
 
 // A data path from a scene: absolute as given; relative ones beside the scene file if they exist
 // there, else in the project's source tree (so `data/...` works from any run directory).
