@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "seaice/model/threads.h"
+
 namespace seaice {
 
 namespace {
@@ -267,7 +269,7 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
     packed_[k] = {px_[k], py_[k], pu_[k], pv_[k], parea_[k], ph_[k], pa_[k], 0.0};
   }
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const double x = px_[i], yy = py_[i];
@@ -364,7 +366,7 @@ void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {
 void MomentumEquation::divergence(const double* y, std::span<double> div) {
   loadPositions(y);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     double h_at, a_at;

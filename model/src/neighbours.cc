@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "seaice/model/threads.h"
+
 namespace seaice {
 namespace {
 
@@ -169,7 +171,7 @@ std::vector<std::int32_t> NeighbourSearch::withinRadius(double qx, double qy, do
 }
 
 NeighbourLists NeighbourSearch::nearestLists(std::span<const double> qx, std::span<const double> qy,
-                                             int k) const {
+                                             int k, int threads) const {
   if (k < 1) {
     throw std::invalid_argument("NeighbourSearch::nearestLists: k must be >= 1, got " +
                                 std::to_string(k));
@@ -201,7 +203,8 @@ NeighbourLists NeighbourSearch::nearestLists(std::span<const double> qx, std::sp
   // Every query writes only its own slot of `indices`, and each result is a function of the point
   // set alone (see LexicographicKnnResultSet), so the lists do not depend on the thread count.
   const std::int64_t query_count = static_cast<std::int64_t>(queries);
-#pragma omp parallel
+  const int team = resolvedThreadCount(threads);
+#pragma omp parallel num_threads(team)
   {
     std::vector<std::pair<double, std::uint32_t>> scratch(per_query);
 #pragma omp for schedule(static)

@@ -45,6 +45,10 @@ class MomentumEquation {
   // Refreshes area, thickness, compactness and mass of the ice cells (after an accepted substep).
   void updateMaterial(const IceCells& cells);
 
+  // OpenMP threads of evaluate() and divergence(); 0: OpenMP's default. Results do not depend on
+  // it.
+  void setThreadCount(int threads) { threads_ = threads; }
+
   std::size_t iceCount() const { return ice_count_; }
   std::size_t dimension() const { return 4 * ice_count_; }
 
@@ -114,6 +118,7 @@ class MomentumEquation {
   std::vector<PackedParticle> packed_;  // refreshed at each evaluate()
   std::vector<char> has_coast_;         // per ice cell: a coastal cell is in its neighbour list
   long long evaluations_ = 0;
+  int threads_ = 0;  // 0: OpenMP's default
 };
 
 }  // namespace seaice

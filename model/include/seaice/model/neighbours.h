@@ -2,8 +2,8 @@
 // k-nearest-neighbour lists by nanoflann (paper section 2, "Nearest neighbors").
 //
 // The model rebuilds the lists once every `numerics.neighbour_update_days`; between rebuilds the
-// kernel sums use the stored lists with the current positions. Lists are sorted by (distance, index)
-// so results never depend on tree build order or thread count.
+// kernel sums use the stored lists with the current positions. Lists are sorted by (distance,
+// index) so results never depend on tree build order or thread count.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -39,9 +39,10 @@ class NeighbourSearch {
   std::vector<std::int32_t> withinRadius(double qx /* m */, double qy /* m */,
                                          double radius /* m */) const;
 
-  // k-nearest lists for many query points at once (OpenMP over queries; deterministic).
-  NeighbourLists nearestLists(std::span<const double> qx /* m */, std::span<const double> qy /* m */,
-                              int k) const;
+  // k-nearest lists for many query points at once (OpenMP over `threads` threads, 0: OpenMP's
+  // default; deterministic, whatever the count).
+  NeighbourLists nearestLists(std::span<const double> qx /* m */,
+                              std::span<const double> qy /* m */, int k, int threads = 0) const;
 
  private:
   struct Impl;
