@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "seaice/model/threads.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/model/voronoi.h"
 
@@ -17,10 +18,14 @@ constexpr double kEarthRotation = 7.2921e-5;  // 1/s
 
 }  // namespace
 
-Model::Model(const Scene& scene) : scene_(scene) {
+Model::Model(const Scene& scene, ModelOptions options)
+    : Model(scene, ModelInputs::load(scene), options) {}
+
+Model::Model(const Scene& scene, std::shared_ptr<const ModelInputs> inputs, ModelOptions options)
+    : scene_(scene), threads_(resolvedThreadCount(options.threads)), inputs_(std::move(inputs)) {
   buildProcesses();
   substep_ = scene_.numerics.initial_substep;
-  const auto coast = shore_->coastalCellPositions();
+  const auto& coast = inputs_->coastalCellPositions();
   coast_.x.clear();
   coast_.y.clear();
   for (const auto& p : coast) {
@@ -33,41 +38,23 @@ Model::Model(const Scene& scene) : scene_(scene) {
   volume_start_ = iceVolume();
 }
 
-Model::Model(const Scene& scene, const RestartState& r) : scene_(scene) {
+Model::Model(const Scene& scene, const RestartState& r, ModelOptions options)
+    : scene_(scene),
+      threads_(resolvedThreadCount(options.threads)),
+      inputs_(ModelInputs::load(scene)) {
   buildProcesses();
-  time_ = r.time;
-  cells_ = r.cells;
-  coast_ = r.coast;
-  neighbours_ = r.neighbours;
-  neighbours_built_time_ = r.neighbours_built_time;
-  neighbours_valid_ = neighbours_.queryCount() == cells_.size();
-  substep_ = r.suggested_substep;
-  next_id_ = r.next_cell_id;
-  volume_start_ = r.ice_volume_start;
-  budget_ = r.budget;
-  counters_ = r.counters;
+  restore(r);
 }
 
 void Model::buildProcesses() {
-  if (scene_.domain.type == "coastline") {
-    projection_ = std::make_unique<MapProjection>(scene_.domain.projection);
-  }
-  const bool need_piomas =
-      scene_.initial.type == "piomas" || scene_.cells.creation_mask == "piomas";
-  if (need_piomas) {
-    if (!projection_) {
-      throw SceneError(
-          "initial.type / cells.creation_mask = \"piomas\" need domain.type = \"coastline\"");
-    }
-    const std::string dir = scene_.initial.piomas_directory.empty()
-                                ? PiomasThickness::defaultDirectory()
-                                : scene_.initial.piomas_directory;
-    piomas_ = std::make_unique<PiomasThickness>(dir, *projection_);
-  }
-  shore_ = makeShore(scene_, projection_.get());
+  if (!inputs_) throw std::invalid_argument("Model: no inputs");
+  inputs_->checkServes(scene_);
+  projection_ = inputs_->projection();
+  piomas_ = inputs_->piomas();
+  shore_ = &inputs_->shore();
+  wind_ = &inputs_->wind();
+  current_ = &inputs_->current();
   rheology_ = makeRheology(scene_.physics);
-  wind_ = makeWindField(scene_, projection_.get());
-  current_ = makeCurrentField(scene_, projection_.get());
   for (const auto& gate : scene_.gates) {
     if (!projection_) throw SceneError("[[gates]] need a map-projected domain");
     gate_segments_.emplace_back(projection_->forward(gate.lon1, gate.lat1),
@@ -79,6 +66,7 @@ void Model::buildProcesses() {
   thermo.table_path = scene_.physics.growth_table_file;
   thermodynamics_ = makeThermodynamics(scene_.physics.thermodynamics, thermo);
   equation_ = std::make_unique<MomentumEquation>(scene_, *rheology_, *wind_, *current_);
+  equation_->setThreadCount(threads_);
   AdaptiveIntegrator::Options o;
   o.stepper = scene_.numerics.integrator;
   o.position_tolerance = scene_.numerics.position_tolerance;
@@ -151,7 +139,7 @@ int Model::month() const {
 void Model::initialiseCells() {
   const auto& init = scene_.initial;
   const AnalyticFrame& frame = scene_.frame;  // origin and side of the analytic initial fields
-  const auto* coastline = dynamic_cast<const CoastlineShore*>(shore_.get());
+  const auto* coastline = dynamic_cast<const CoastlineShore*>(shore_);
   std::vector<Point2> positions;
   for (const Point2& p : lattice()) {
     if (shore_->classify(p) != Shore::Place::kWater) continue;
@@ -252,7 +240,8 @@ void Model::rebuildNeighbours() {
     NeighbourSearch search(x, y);
     neighbours_ = search.nearestLists(std::span<const double>(cells_.x.data(), n),
                                       std::span<const double>(cells_.y.data(), n),
-                                      scene_.numerics.neighbours + 1);  // self + N_neibs
+                                      scene_.numerics.neighbours + 1,  // self + N_neibs
+                                      threads_);
   }
   neighbours_built_time_ = time_;
   neighbours_valid_ = true;
@@ -274,13 +263,14 @@ void Model::integrateFullStep() {
   // Hibler (1979) continuity in Lagrangian form after each accepted substep: the cell area follows
   // the SPH divergence, da/dt = a div u (integrated exactly over the substep as a exp(div dt));
   // ice volume and ice area are carried, so h = V/a, and A = A_ice/a is capped at 1 by ridging.
-  auto after_step = [&](double, double dt, const double* state) {
+  auto after_step = [&](double t_substep, double dt, const double* state) {
     equation_->divergence(state, div);
     for (std::size_t i = 0; i < n; ++i) {
       cells_.area[i] *= std::exp(div[i] * dt);
       cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
     }
     equation_->updateMaterial(cells_);
+    notifySubstep(t_substep, state);
   };
   double t = time_;
   const long long evaluations_before = equation_->evaluations();
@@ -368,7 +358,7 @@ void Model::smoothFields() {
   const std::vector<double> spacing = adaptive ? localSpacings() : std::vector<double>{};
   std::vector<double> u(n), v(n), h(n), a(n);
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     double wu = 0, su = 0, sv = 0, wi = 0, sh = 0, sa = 0;
@@ -538,6 +528,59 @@ void Model::manageCells() {
 }
 
 void Model::step() {
+  copyStateTo(rollback_);
+  try {
+    advanceOneFullStep();
+  } catch (...) {
+    restore(rollback_);
+    throw;
+  }
+}
+
+void Model::advanceTo(double time, const SubstepObserver& observer) {
+  const double step = scene_.numerics.full_step;
+  const double steps = (time - time_) / step;
+  const double whole = std::round(steps);
+  if (!(steps > -1e-6)) {
+    throw std::invalid_argument("Model::advanceTo: time " + std::to_string(time) +
+                                " s lies before the model time " + std::to_string(time_) + " s");
+  }
+  if (!(std::abs(steps - whole) <= 1e-6)) {
+    throw std::invalid_argument("Model::advanceTo: time " + std::to_string(time) +
+                                " s is not on the full-step grid (" + std::to_string(time_) +
+                                " s + k x " + std::to_string(step) +
+                                " s, numerics.full_step_days)");
+  }
+  copyStateTo(rollback_);
+  substep_observer_ = observer ? &observer : nullptr;
+  try {
+    for (long long k = 0; k < static_cast<long long>(whole); ++k) advanceOneFullStep();
+  } catch (...) {
+    substep_observer_ = nullptr;
+    restore(rollback_);
+    throw;
+  }
+  substep_observer_ = nullptr;
+}
+
+void Model::notifySubstep(double time, const double* state) {
+  if (substep_observer_ == nullptr) return;
+  const std::size_t n = cells_.size();
+  observed_x_.resize(n);
+  observed_y_.resize(n);
+  observed_u_.resize(n);
+  observed_v_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    observed_x_[i] = state[4 * i];
+    observed_y_[i] = state[4 * i + 1];
+    observed_u_[i] = state[4 * i + 2];
+    observed_v_[i] = state[4 * i + 3];
+  }
+  (*substep_observer_)(
+      SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_});
+}
+
+void Model::advanceOneFullStep() {
   if (!neighbours_valid_ || neighbours_.queryCount() != cells_.size() ||
       time_ - neighbours_built_time_ >= scene_.numerics.neighbour_update - 1e-6) {
     rebuildNeighbours();
@@ -607,20 +650,86 @@ void Model::windAtCells(std::vector<double>& u, std::vector<double>& v) const {
   }
 }
 
+void Model::copyStateTo(ModelState& s) const {
+  s.time = time_;
+  s.cells = cells_;
+  s.coast = coast_;
+  s.neighbours = neighbours_;
+  s.neighbours_built_time = neighbours_built_time_;
+  s.suggested_substep = substep_;
+  s.next_cell_id = next_id_;
+  s.ice_volume_start = volume_start_;
+  s.budget = budget_;
+  s.counters = counters_;
+  s.gate_transports = gate_transports_;
+}
+
+ModelState Model::state() const {
+  ModelState s;
+  copyStateTo(s);
+  return s;
+}
+
 RestartState Model::restartState() const {
   RestartState r;
-  r.time = time_;
+  copyStateTo(r);
   r.scene_toml = scene_.resolved_toml;
-  r.cells = cells_;
-  r.coast = coast_;
-  r.neighbours = neighbours_;
-  r.neighbours_built_time = neighbours_built_time_;
-  r.suggested_substep = substep_;
-  r.next_cell_id = next_id_;
-  r.ice_volume_start = volume_start_;
-  r.budget = budget_;
-  r.counters = counters_;
   return r;
+}
+
+void Model::restore(const ModelState& s) {
+  // Checked first, so that a refused state leaves the model as it was.
+  const std::size_t n = s.cells.size();
+  bool consistent = s.coast.x.size() == s.coast.y.size();
+  for (const std::size_t size :
+       {s.cells.id.size(), s.cells.x.size(), s.cells.y.size(), s.cells.u.size(), s.cells.v.size(),
+        s.cells.area.size(), s.cells.ice_volume.size(), s.cells.ice_area.size(),
+        s.cells.snow_volume.size(), s.cells.tracer.size()}) {
+    consistent = consistent && size == n;
+  }
+  if (!consistent) throw std::invalid_argument("Model::restore: cell arrays differ in length");
+  const auto& offsets = s.neighbours.offsets;
+  bool lists_ok = offsets.empty()
+                      ? s.neighbours.indices.empty()
+                      : offsets.front() == 0 &&
+                            static_cast<std::size_t>(offsets.back()) == s.neighbours.indices.size();
+  for (std::size_t q = 1; lists_ok && q < offsets.size(); ++q)
+    lists_ok = offsets[q] >= offsets[q - 1];
+  if (!lists_ok) throw std::invalid_argument("Model::restore: malformed neighbour offsets");
+  const std::size_t points = n + s.coast.size();
+  for (const std::int32_t k : s.neighbours.indices) {
+    if (k < 0 || static_cast<std::size_t>(k) >= points) {
+      throw std::invalid_argument("Model::restore: neighbour index " + std::to_string(k) +
+                                  " outside the " + std::to_string(points) + " cells");
+    }
+  }
+  // A state without gate totals (restart format 1) starts the scene's gates at zero.
+  const bool gates_from_state = !s.gate_transports.empty() || scene_.gates.empty();
+  if (gates_from_state) {
+    bool same_gates = s.gate_transports.size() == scene_.gates.size();
+    for (std::size_t g = 0; same_gates && g < scene_.gates.size(); ++g) {
+      same_gates = s.gate_transports[g].name == scene_.gates[g].name;
+    }
+    if (!same_gates) {
+      throw std::invalid_argument("Model::restore: the state's flux gates are not the scene's");
+    }
+  }
+  time_ = s.time;
+  cells_ = s.cells;
+  coast_ = s.coast;
+  neighbours_ = s.neighbours;
+  neighbours_built_time_ = s.neighbours_built_time;
+  neighbours_valid_ = neighbours_.queryCount() == cells_.size();
+  substep_ = s.suggested_substep;
+  next_id_ = s.next_cell_id;
+  volume_start_ = s.ice_volume_start;
+  budget_ = s.budget;
+  counters_ = s.counters;
+  if (gates_from_state) {
+    gate_transports_ = s.gate_transports;
+  } else {
+    for (auto& g : gate_transports_) g.area = g.volume = 0.0;
+  }
 }
 
 }  // namespace seaice

@@ -1,4 +1,4 @@
-// Restart files (NetCDF-4). Layout, format_version 1:
+// Restart files (NetCDF-4). Layout, format_version 2 (version 1, without /gates, is still read):
 //   /            attributes: format_version, title, every scalar of RestartState (NC_DOUBLE or
 //   NC_INT64
 //                attributes: IEEE doubles stored as they are, so the round trip is bit for bit),
@@ -7,12 +7,15 @@
 //                snow_volume (double), tracer (int)
 //   /coast       dimension coast; variables x, y (double); attributes thickness, area, compactness
 //   /neighbours  dimensions neighbour_offset, neighbour_index; variables offsets, indices (int)
+//   /gates       dimension gate; variables area, volume (double); attribute names (the gate names,
+//                one per line, in the scene's order)
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
 
 #include <netcdf.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -23,7 +26,8 @@
 namespace seaice {
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
+constexpr int kFormatVersionWithoutGates = 1;  // before the gate totals were stored
 
 static_assert(sizeof(long long) == sizeof(std::int64_t));
 
@@ -241,6 +245,21 @@ void writeContents(RestartFile& file, const RestartState& state) {
       file.dimension(neighbours, "neighbour_index", state.neighbours.indices.size());
   file.defineArray<std::int32_t>(neighbours, "offsets", offset_dim);
   file.defineArray<std::int32_t>(neighbours, "indices", index_dim);
+
+  const int gates = file.group("gates");
+  const int gate_dim = file.dimension(gates, "gate", state.gate_transports.size());
+  file.defineArray<double>(gates, "area", gate_dim);
+  file.defineArray<double>(gates, "volume", gate_dim);
+  std::string names;
+  std::vector<double> gate_area, gate_volume;
+  for (const GateTransport& g : state.gate_transports) {
+    if (g.name.find('\n') != std::string::npos)
+      file.fail("gate name \"" + g.name + "\" holds a line break");
+    names += (names.empty() ? "" : "\n") + g.name;
+    gate_area.push_back(g.area);
+    gate_volume.push_back(g.volume);
+  }
+  file.putText(gates, "names", names);
   file.enddef();
 
   visitCellArrays(state.cells, [&](const char* name, const auto& values) {
@@ -250,6 +269,8 @@ void writeContents(RestartFile& file, const RestartState& state) {
   file.putArray(coast, "y", state.coast.y);
   file.putArray(neighbours, "offsets", state.neighbours.offsets);
   file.putArray(neighbours, "indices", state.neighbours.indices);
+  file.putArray(gates, "area", gate_area);
+  file.putArray(gates, "volume", gate_volume);
 }
 
 }  // namespace
@@ -285,7 +306,7 @@ RestartState readRestart(const std::string& path) {
   const int root = file.ncid();
   int version = 0;
   file.getAttribute(root, "format_version", version);
-  if (version != kFormatVersion)
+  if (version != kFormatVersion && version != kFormatVersionWithoutGates)
     file.fail("unknown format_version " + std::to_string(version) + " (this build reads " +
               std::to_string(kFormatVersion) + ")");
 
@@ -319,6 +340,25 @@ RestartState readRestart(const std::string& path) {
                 state.neighbours.offsets);
   file.getArray(neighbours, "neighbours", "indices", index_dim, index_count,
                 state.neighbours.indices);
+
+  if (version >= kFormatVersion) {
+    const int gates = file.findGroup("gates");
+    int gate_dim;
+    const std::size_t gate_count = file.dimensionLength(gates, "gates", "gate", &gate_dim);
+    std::vector<double> gate_area, gate_volume;
+    file.getArray(gates, "gates", "area", gate_dim, gate_count, gate_area);
+    file.getArray(gates, "gates", "volume", gate_dim, gate_count, gate_volume);
+    const std::string names = file.getText(gates, "names");
+    std::size_t begin = 0;
+    for (std::size_t g = 0; g < gate_count; ++g) {
+      const std::size_t end = std::min(names.find('\n', begin), names.size());
+      if (begin > names.size()) file.fail("attribute gates/names holds fewer names than gates");
+      state.gate_transports.push_back(
+          {names.substr(begin, end - begin), gate_area[g], gate_volume[g]});
+      begin = end + 1;
+    }
+    if (begin < names.size()) file.fail("attribute gates/names holds more names than gates");
+  }
   file.close();
 
   // The compressed-row lists must describe exactly the stored indices.

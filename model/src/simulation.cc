@@ -1,6 +1,5 @@
 #include "seaice/model/simulation.h"
 
-#include <omp.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -76,7 +75,6 @@ class Progress {
 
 SimulationResult runSimulation(const Scene& scene, const SimulationOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  if (options.threads > 0) omp_set_num_threads(options.threads);
   const fs::path dir(options.output_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -84,11 +82,13 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     throw std::runtime_error(dir.string() + ": cannot create output directory: " + ec.message());
   fs::remove(dir / "summary.json", ec);
 
+  ModelOptions model_options;
+  model_options.threads = options.threads;
   std::unique_ptr<Model> model;
   if (options.restart_file.empty()) {
-    model = std::make_unique<Model>(scene);
+    model = std::make_unique<Model>(scene, model_options);
   } else {
-    model = std::make_unique<Model>(scene, readRestart(options.restart_file));
+    model = std::make_unique<Model>(scene, readRestart(options.restart_file), model_options);
   }
   writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
 
@@ -100,6 +100,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   const VolumeBudget budget_start = model->budget();
   const RunCounters counters_start = model->counters();
   const std::size_t cells_start = model->cells().size();
+  const std::vector<GateTransport> gates_start = model->gateTransports();
 
   TrajectoryOutputOptions out;
   out.scene_name = scene.info.name;
@@ -170,7 +171,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   j["substeps_rejected"] = c.substeps_rejected - counters_start.substeps_rejected;
   j["rhs_evaluations"] = c.rhs_evaluations - counters_start.rhs_evaluations;
   j["wall_seconds"] = wall;
-  j["threads"] = omp_get_max_threads();
+  j["threads"] = model->threads();
   j["cells_start"] = cells_start;
   j["cells_end"] = model->cells().size();
   j["coast_cells"] = model->coast().size();
@@ -193,8 +194,11 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   j["volume_budget"] = budget;
   j["max_speed_m_per_s"] = c.max_speed;
   nlohmann::ordered_json gates = nlohmann::ordered_json::object();
-  for (const auto& g : model->gateTransports()) {
-    gates[g.name] = {{"ice_area_m2", g.area}, {"ice_volume_m3", g.volume}};
+  // This run's transports, like the counters above (the model's totals run from the scene start).
+  for (std::size_t g = 0; g < gates_start.size(); ++g) {
+    const GateTransport& total = model->gateTransports()[g];
+    gates[total.name] = {{"ice_area_m2", total.area - gates_start[g].area},
+                         {"ice_volume_m3", total.volume - gates_start[g].volume}};
   }
   j["gate_transports"] = gates;
   j["rhs_evaluations_per_model_day"] =

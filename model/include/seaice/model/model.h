@@ -16,7 +16,15 @@
 //  7. cell management: remove cells without ice, merge cells closer than the merge distance,
 //     create cells in freezing open-water gaps.
 // Every change of the total ice volume is booked in the VolumeBudget.
+//
+// The engine interface (docs/engine.md): advanceTo() with an observer of every accepted substep,
+// state() / restore() in place, immutable inputs shared between models (ModelInputs), and the
+// thread count as a model option.
+#include <cstdint>
+#include <functional>
 #include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "seaice/model/budget.h"
@@ -24,6 +32,7 @@
 #include "seaice/model/dynamics.h"
 #include "seaice/model/forcing.h"
 #include "seaice/model/integrator.h"
+#include "seaice/model/model_inputs.h"
 #include "seaice/model/neighbours.h"
 #include "seaice/model/piomas.h"
 #include "seaice/model/projection.h"
@@ -35,15 +44,56 @@
 
 namespace seaice {
 
+// A read-only view of the ice cells at one accepted substep of the time integration: the GSL
+// integrator's accepted substeps, or the outer steps of a stress solver without them. The spans
+// are valid only during the observer's call. Cells are in the model's order; cell management
+// changes the set only between full steps, so within one full step every view has the same ids.
+struct SubstepView {
+  double time = 0.0;                 // s since the scene start
+  std::span<const std::int64_t> id;  // cell ids (IceCells::id)
+  std::span<const double> x, y;      // m, model plane
+  std::span<const double> u, v;      // m/s, model plane
+};
+using SubstepObserver = std::function<void(const SubstepView&)>;
+
+struct ModelOptions {
+  // OpenMP threads of this model's parallel loops (num_threads clauses; no process-wide
+  // setting is touched). 0: OpenMP's default (OMP_NUM_THREADS, else the cores) at construction.
+  // Results do not depend on it.
+  int threads = 0;
+};
+
 class Model {
  public:
-  // A fresh start from the scene's initial state.
-  explicit Model(const Scene& scene);
+  // A fresh start from the scene's initial state, loading the scene's inputs for this model alone.
+  explicit Model(const Scene& scene, ModelOptions options = {});
+  // A fresh start on inputs loaded once and shared with other models. Throws SceneError naming the
+  // key when the scene differs from the one the inputs were loaded from in a way that matters to
+  // them (ModelInputs::checkServes).
+  Model(const Scene& scene, std::shared_ptr<const ModelInputs> inputs, ModelOptions options = {});
   // A continuation from a restart file's state (the scene must be the one the restart was made
   // with).
-  Model(const Scene& scene, const RestartState& restart);
+  Model(const Scene& scene, const RestartState& restart, ModelOptions options = {});
 
-  void step();  // one full step
+  void step();  // one full step; on an exception the state is as before the call
+  // Advances whole full steps until time() == time (s since the scene start), calling `observer`
+  // (if set) after every accepted substep with the cells at that substep; the last call is at
+  // exactly `time`. Throws std::invalid_argument for a time before time() or off the full-step
+  // grid (time() + k numerics.full_step_days, to within 1e-6 of a step). On any exception the
+  // model's state is as before the call (the observer may have seen substeps of the failed call).
+  void advanceTo(double time, const SubstepObserver& observer = {});
+
+  // The prognostic state (everything a restart file holds of the model), copied; no file I/O.
+  ModelState state() const;
+  // The same into `target`, reusing its buffers (no allocation once they are large enough).
+  void copyStateTo(ModelState& target) const;
+  // Makes `state` the model's state, in place. The state must come from a model of the same scene
+  // (or one differing only in parameters); throws std::invalid_argument, leaving the model
+  // unchanged, when its arrays are inconsistent or its gates are not the scene's.
+  void restore(const ModelState& state);
+
+  int threads() const { return threads_; }
+  const std::shared_ptr<const ModelInputs>& inputs() const { return inputs_; }
 
   double time() const { return time_; }  // s since the scene start
   const Scene& scene() const { return scene_; }
@@ -57,21 +107,20 @@ class Model {
   void windAtCells(std::vector<double>& u, std::vector<double>& v) const;
   // Longitude and latitude (deg) of each cell; only for map-projected scenes.
   void lonLatAtCells(std::vector<double>& lon, std::vector<double>& lat) const;
-  const MapProjection* projection() const { return projection_.get(); }
+  const MapProjection* projection() const { return projection_; }
 
-  // Net ice transport through each of the scene's flux gates since this Model was built,
-  // positive to the right of the gate's direction (e.g. southward through Fram Strait).
-  struct GateTransport {
-    std::string name;
-    double area = 0.0;    // m^2 of ice
-    double volume = 0.0;  // m^3 of ice
-  };
+  // Net ice transport through each of the scene's flux gates since the scene start (restarts
+  // carry it on), positive to the right of the gate's direction.
+  using GateTransport = seaice::GateTransport;
   const std::vector<GateTransport>& gateTransports() const { return gate_transports_; }
 
   RestartState restartState() const;
 
  private:
   void buildProcesses();
+  void advanceOneFullStep();  // step() without the rollback
+  // Calls the observer of the running advanceTo(), if any, with y = [x0, y0, u0, v0, x1, ...].
+  void notifySubstep(double time, const double* interleaved_state);
   void initialiseCells();
   void rebuildNeighbours();
   void integrateFullStep();
@@ -80,19 +129,23 @@ class Model {
   void smoothFields();
   void applyThermodynamics();
   void manageCells();
-  double timeOfYear() const;            // s since Jan 1 00:00 UTC of the current model year
-  int month() const;                    // 1..12, calendar month of the current model time
-  std::vector<Point2> lattice() const;  // initial/creation lattice, refinements included
+  double timeOfYear() const;                  // s since Jan 1 00:00 UTC of the current model year
+  int month() const;                          // 1..12, calendar month of the current model time
+  std::vector<Point2> lattice() const;        // initial/creation lattice, refinements included
   std::vector<double> localSpacings() const;  // m, each cell's local initial spacing
   void bookGateCrossings(const std::vector<double>& x0, const std::vector<double>& y0);
   std::vector<double> coriolisAtCells() const;
 
   Scene scene_;
-  std::unique_ptr<MapProjection> projection_;  // map-projected scenes only
-  std::unique_ptr<PiomasThickness> piomas_;    // PIOMAS starts and creation masks only
-  std::unique_ptr<Shore> shore_;
+  int threads_ = 1;
+  std::shared_ptr<const ModelInputs> inputs_;
+  // Borrowed from inputs_:
+  const MapProjection* projection_ = nullptr;  // map-projected scenes only
+  const PiomasThickness* piomas_ = nullptr;    // PIOMAS starts and creation masks only
+  const Shore* shore_ = nullptr;
+  const VectorField* wind_ = nullptr;
+  const VectorField* current_ = nullptr;
   std::unique_ptr<Rheology> rheology_;
-  std::unique_ptr<VectorField> wind_, current_;
   std::unique_ptr<Thermodynamics> thermodynamics_;
   std::unique_ptr<MomentumEquation> equation_;
   std::unique_ptr<AdaptiveIntegrator> integrator_;
@@ -110,6 +163,10 @@ class Model {
   RunCounters counters_;
   std::vector<std::pair<Point2, Point2>> gate_segments_;  // m, model plane
   std::vector<GateTransport> gate_transports_;
+
+  const SubstepObserver* substep_observer_ = nullptr;  // during advanceTo() only
+  std::vector<double> observed_x_, observed_y_, observed_u_, observed_v_;  // the view's buffers
+  ModelState rollback_;  // the state before the running step(), for a failure
 };
 
 }  // namespace seaice

@@ -2,6 +2,7 @@
 // Restart files: everything needed to continue a run bit for bit (NetCDF-4, one group per part).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "seaice/model/budget.h"
 #include "seaice/model/cell_state.h"
@@ -9,9 +10,18 @@
 
 namespace seaice {
 
-struct RestartState {
-  double time = 0.0;       // s since the scene start
-  std::string scene_toml;  // the fully resolved scene the run used
+// Net ice transport through one of the scene's flux gates ([[gates]]) since the scene start,
+// positive to the right of the gate's direction (e.g. southward through Fram Strait).
+struct GateTransport {
+  std::string name;
+  double area = 0.0;    // m^2 of ice
+  double volume = 0.0;  // m^3 of ice
+};
+
+// Everything a Model needs to continue bit for bit: what Model::state() gives and
+// Model::restore() takes back, and the model's part of a restart file.
+struct ModelState {
+  double time = 0.0;  // s since the scene start
   IceCells cells;
   CoastCells coast;
   NeighbourLists neighbours;           // lists of the ice cells into [ice cells..., coast cells...]
@@ -21,6 +31,12 @@ struct RestartState {
   double ice_volume_start = 0.0;  // m^3, at the start of the whole run (not of this segment)
   VolumeBudget budget;
   RunCounters counters;
+  std::vector<GateTransport> gate_transports;  // one per scene gate, in the scene's order
+};
+
+// A restart file: the model state plus the simulation's clock and the scene it ran.
+struct RestartState : ModelState {
+  std::string scene_toml;          // the fully resolved scene the run used
   double next_output_time = 0.0;   // s since the scene start
   double next_restart_time = 0.0;  // s since the scene start
 };
