@@ -576,8 +576,11 @@ void Model::notifySubstep(double time, const double* state) {
     observed_u_[i] = state[4 * i + 2];
     observed_v_[i] = state[4 * i + 3];
   }
-  (*substep_observer_)(
-      SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_});
+  notifySubstep(SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_});
+}
+
+void Model::notifySubstep(const SubstepView& view) const {
+  if (substep_observer_ != nullptr) (*substep_observer_)(view);
 }
 
 void Model::advanceOneFullStep() {

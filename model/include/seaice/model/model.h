@@ -119,8 +119,11 @@ class Model {
  private:
   void buildProcesses();
   void advanceOneFullStep();  // step() without the rollback
-  // Calls the observer of the running advanceTo(), if any, with y = [x0, y0, u0, v0, x1, ...].
+  // Call after every accepted substep (or outer step of a stress solver without substeps): passes
+  // the cells to the observer of the running advanceTo(), if any. Either from the integrator's
+  // y = [x0, y0, u0, v0, x1, ...] or from a view of separate arrays.
   void notifySubstep(double time, const double* interleaved_state);
+  void notifySubstep(const SubstepView& view) const;
   void initialiseCells();
   void rebuildNeighbours();
   void integrateFullStep();
