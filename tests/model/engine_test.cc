@@ -3,6 +3,7 @@
 // in place and the rollback of a failed step, shared inputs, parameters by key, the thread count as
 // a model option.
 #include <gtest/gtest.h>
+#include <netcdf.h>
 #include <omp.h>
 
 #include <cstring>
@@ -172,7 +173,7 @@ TEST(Engine, AdvanceToMatchesStepsAndRefusesPastAndOffGridTimes) {
   advanced.advanceTo(86400.0);
   expectSameState(stepped.state(), advanced.state());
   const ModelState before = advanced.state();
-  EXPECT_THROW(advanced.advanceTo(43200.0), std::invalid_argument);  // in the past
+  EXPECT_THROW(advanced.advanceTo(43200.0), std::invalid_argument);           // in the past
   EXPECT_THROW(advanced.advanceTo(86400.0 + 3600.0), std::invalid_argument);  // off the grid
   expectSameState(before, advanced.state());
   advanced.advanceTo(86400.0);  // already there: nothing to do
@@ -243,8 +244,8 @@ TEST(Engine, WithOverridesValidatesLikeTheSceneFile) {
   const Scene base = loadScene(kScenes + "free-drift.toml");
   const Scene same = withOverrides(base, {});
   EXPECT_EQ(same.resolved_toml, base.resolved_toml);
-  const Scene changed = withOverrides(base, {{"physics.air_drag_coefficient", "0.0015"},
-                                             {"numerics.gradient", "\"corrected\""}});
+  const Scene changed = withOverrides(
+      base, {{"physics.air_drag_coefficient", "0.0015"}, {"numerics.gradient", "\"corrected\""}});
   EXPECT_EQ(changed.physics.air_drag_coefficient, 0.0015);
   EXPECT_EQ(changed.numerics.gradient, "corrected");
   EXPECT_EQ(changed.wind.u, base.wind.u);  // the rest as resolved
@@ -293,6 +294,45 @@ TEST(Engine, GateTotalsTravelThroughRestartFiles) {
   const RestartState back = readRestart(path);
   expectSameState(state, back);
   std::filesystem::remove(path);
+}
+
+TEST(Engine, VersionOneRestartFilesAreReadWithoutGateTotals) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "seaice_engine_v1_restart.nc").string();
+  RestartState state;
+  state.gate_transports = {{"fram_strait", 1.0, 2.0}};
+  writeRestart(path, state);
+  int ncid;
+  ASSERT_EQ(nc_open(path.c_str(), NC_WRITE, &ncid), NC_NOERR);
+  ASSERT_EQ(nc_redef(ncid), NC_NOERR);
+  const int version = 1;
+  ASSERT_EQ(nc_put_att_int(ncid, NC_GLOBAL, "format_version", NC_INT, 1, &version), NC_NOERR);
+  ASSERT_EQ(nc_close(ncid), NC_NOERR);
+  EXPECT_TRUE(readRestart(path).gate_transports.empty());
+  std::filesystem::remove(path);
+}
+
+// The Fram Strait totals continue across a restart file: a run split by writeRestart/readRestart
+// ends with the straight run's state, gates included.
+TEST(Engine, ArcticGateTotalsContinueAcrossARestartFile) {
+  if (!std::filesystem::exists(kGshhgBinnedLowPath)) {
+    GTEST_SKIP() << kGshhgBinnedLowPath << " absent (Debian gmt-gshhg-low)";
+  }
+  const Scene scene = loadScene(kScenes + "arctic-2024.toml");
+  const auto inputs = ModelInputs::load(scene);
+  Model straight(scene, inputs, ModelOptions{1});
+  straight.advanceTo(86400.0);
+  Model first(scene, inputs, ModelOptions{1});
+  first.advanceTo(43200.0);
+  ASSERT_NE(first.gateTransports().at(0).volume, 0.0);  // ice crossed before the restart
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "seaice_engine_gate_continue.nc").string();
+  writeRestart(path, first.restartState());
+  Model second(scene, readRestart(path), ModelOptions{1});
+  std::filesystem::remove(path);
+  second.advanceTo(86400.0);
+  ASSERT_EQ(straight.gateTransports().size(), 1u);
+  expectSameState(straight.state(), second.state());
 }
 
 }  // namespace

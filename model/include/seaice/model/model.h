@@ -63,6 +63,8 @@ struct ModelOptions {
   int threads = 0;
 };
 
+// Threads: one Model must not be called from two threads at once; different Models, on shared
+// inputs or not, may run in different threads at the same time (docs/engine.md).
 class Model {
  public:
   // A fresh start from the scene's initial state, loading the scene's inputs for this model alone.
