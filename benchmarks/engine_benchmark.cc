@@ -12,15 +12,30 @@ const Scene& arcticScene() {
   return scene;
 }
 
+// After one full step, so that the neighbour lists are part of the state as in a running model.
 Model& arcticModel() {
-  static Model model(arcticScene(), ModelOptions{1});
+  static Model model = [] {
+    Model m(arcticScene(), ModelOptions{1});
+    m.step();
+    return m;
+  }();
   return model;
+}
+
+double stateBytes(const ModelState& s) {
+  const double cells = static_cast<double>(s.cells.size()) * (9 * sizeof(double) + sizeof(int));
+  const double coast = static_cast<double>(s.coast.size()) * 2 * sizeof(double);
+  const double lists =
+      static_cast<double>(s.neighbours.offsets.size() + s.neighbours.indices.size()) *
+      sizeof(std::int32_t);
+  return cells + coast + lists;
 }
 
 void BM_ArcticState(benchmark::State& s) {
   Model& model = arcticModel();
   for (auto _ : s) benchmark::DoNotOptimize(model.state());
   s.counters["cells"] = static_cast<double>(model.cells().size());
+  s.counters["state_bytes"] = stateBytes(model.state());
 }
 BENCHMARK(BM_ArcticState)->Unit(benchmark::kMicrosecond);
 
