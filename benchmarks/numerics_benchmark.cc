@@ -1,7 +1,6 @@
 // Cost of the numerical kit: neighbour lists (k = 20), Voronoi areas, kernel evaluations.
 // Points are a jittered 100 km lattice (the model's initial layout after some drift).
 #include <benchmark/benchmark.h>
-#include <omp.h>
 
 #include <cmath>
 #include <random>
@@ -36,14 +35,12 @@ void BM_NeighbourListsK20(benchmark::State& state) {
     x.push_back(p.x());
     y.push_back(p.y());
   }
-  const int threads_before = omp_get_max_threads();
-  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const int threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
     const NeighbourSearch search(x, y);  // tree build included: the model rebuilds both daily
-    NeighbourLists lists = search.nearestLists(x, y, 20);
+    NeighbourLists lists = search.nearestLists(x, y, 20, threads);
     benchmark::DoNotOptimize(lists.indices.data());
   }
-  omp_set_num_threads(threads_before);
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_NeighbourListsK20)

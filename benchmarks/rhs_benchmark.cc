@@ -8,7 +8,6 @@
 // 21 built as Model does. items_per_second counts cell x stress-point x neighbour interactions (N x
 // 4 x 21 per evaluation), the quantity of the >= 5e7 per core target (docs/performance.md).
 #include <benchmark/benchmark.h>
-#include <omp.h>
 
 #include <cmath>
 #include <map>
@@ -113,17 +112,6 @@ Setup& setupFor(std::int64_t cells) {
   return s;
 }
 
-class ThreadCount {
- public:
-  explicit ThreadCount(int threads) : before_(omp_get_max_threads()) {
-    omp_set_num_threads(threads);
-  }
-  ~ThreadCount() { omp_set_num_threads(before_); }
-
- private:
-  int before_;
-};
-
 void reportInteractions(benchmark::State& state, const Setup& s) {
   const double interactions = 4.0 * static_cast<double>(s.lists.indices.size());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * interactions));
@@ -137,7 +125,7 @@ void reportInteractions(benchmark::State& state, const Setup& s) {
 
 void BM_RhsEvaluate(benchmark::State& state) {
   Setup& s = setupFor(state.range(0));
-  const ThreadCount threads(static_cast<int>(state.range(1)));
+  s.equation->setThreadCount(static_cast<int>(state.range(1)));
   std::vector<double> dydt(s.y.size());
   for (auto _ : state) {
     s.equation->evaluate(0.0, s.y.data(), dydt.data());
@@ -154,7 +142,7 @@ BENCHMARK(BM_RhsEvaluate)
 
 void BM_Divergence(benchmark::State& state) {
   Setup& s = setupFor(state.range(0));
-  const ThreadCount threads(static_cast<int>(state.range(1)));
+  s.equation->setThreadCount(static_cast<int>(state.range(1)));
   std::vector<double> div(s.cells.size());
   for (auto _ : state) {
     s.equation->divergence(s.y.data(), div);
@@ -174,10 +162,9 @@ BENCHMARK(BM_Divergence)
 // RKF45 integration, boundaries, Voronoi, smoothing, cell management. The model starts at rest
 // under the wind, so the first step is the spin-up; the counters report its substeps and RHS.
 void BM_ModelFullStep(benchmark::State& state) {
-  const ThreadCount threads(static_cast<int>(state.range(1)));
   const Scene scene = parseScene(
       sceneText(state.range(0), state.range(2) ? "viscous-plastic" : "none"), "rhs_benchmark");
-  Model model(scene);
+  Model model(scene, ModelOptions{static_cast<int>(state.range(1))});
   RunCounters before = model.counters();
   for (auto _ : state) {
     model.step();
