@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <thread>
+#include <vector>
 
 namespace seaice {
 namespace {
@@ -109,6 +111,32 @@ TEST(MapProjection, CopiesAreIndependentAndOtherCrsWorks) {
   MapProjection ease("+proj=laea +lat_0=90 +lon_0=0 +R=6371228 +units=m");
   EXPECT_NEAR(ease.forward(0.0, 90.0).norm(), 0.0, 1e-6);
   EXPECT_THROW(MapProjection("EPSG:999999"), std::invalid_argument);
+}
+
+// One instance used from several threads at once (each gets its own PROJ context) gives exactly
+// the numbers of the serial calls.
+TEST(MapProjection, OneInstanceServesManyThreadsWithTheSerialResults) {
+  const MapProjection projection("EPSG:3413");
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> lon(-180.0, 180.0), lat(50.0, 89.0);
+  std::vector<LonLat> points(2000);
+  for (auto& p : points) p = {lon(random), lat(random)};
+  auto transform = [&](std::vector<double>& out) {
+    out.clear();
+    for (const LonLat& p : points) {
+      const Point2 xy = projection.forward(p);
+      const LonLat back = projection.inverse(xy);
+      out.insert(out.end(), {xy.x(), xy.y(), back.lon_deg, back.lat_deg,
+                             projection.gridRotationAngle(p.lon_deg, p.lat_deg)});
+    }
+  };
+  std::vector<double> serial;
+  transform(serial);
+  std::vector<std::vector<double>> threaded(4);
+  std::vector<std::thread> threads;
+  for (auto& out : threaded) threads.emplace_back(transform, std::ref(out));
+  for (auto& t : threads) t.join();
+  for (const auto& out : threaded) EXPECT_EQ(out, serial);
 }
 
 TEST(MapProjection, CoriolisParameter) {
