@@ -82,6 +82,17 @@ TEST(RunCli, SetOverridesAKey) {
   fs::remove_all(out);
 }
 
+// --threads reaches the model (a model option, reported in summary.json).
+TEST(RunCli, ThreadsOptionReachesTheModel) {
+  const fs::path out = scratch("threads");
+  const Result r =
+      run("run " + scene() + " --output " + out.string() + " --days 0.5 -q --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["threads"].get<int>(), 2);
+  fs::remove_all(out);
+}
+
 struct BadInput {
   const char* name;
   std::string args;   // after the scene
