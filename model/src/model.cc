@@ -541,6 +541,10 @@ void Model::advanceTo(double time, const SubstepObserver& observer) {
   const double step = scene_.numerics.full_step;
   const double steps = (time - time_) / step;
   const double whole = std::round(steps);
+  if (!std::isfinite(steps)) {
+    throw std::invalid_argument("Model::advanceTo: time " + std::to_string(time) +
+                                " s is not finite");
+  }
   if (!(steps > -1e-6)) {
     throw std::invalid_argument("Model::advanceTo: time " + std::to_string(time) +
                                 " s lies before the model time " + std::to_string(time_) + " s");

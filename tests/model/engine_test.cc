@@ -6,6 +6,7 @@
 #include <netcdf.h>
 #include <omp.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -175,6 +176,7 @@ TEST(Engine, AdvanceToMatchesStepsAndRefusesPastAndOffGridTimes) {
   const ModelState before = advanced.state();
   EXPECT_THROW(advanced.advanceTo(43200.0), std::invalid_argument);           // in the past
   EXPECT_THROW(advanced.advanceTo(86400.0 + 3600.0), std::invalid_argument);  // off the grid
+  EXPECT_THROW(advanced.advanceTo(std::nan("")), std::invalid_argument);
   expectSameState(before, advanced.state());
   advanced.advanceTo(86400.0);  // already there: nothing to do
   expectSameState(before, advanced.state());
