@@ -1,4 +1,4 @@
-// Restart files (NetCDF-4). Layout, format_version 2 (version 1, without /gates, is still read):
+// Restart files (NetCDF-4). Layout, format_version 3 (version 2, without /gates, is still read):
 //   /            attributes: format_version, title, every scalar of RestartState (NC_DOUBLE or
 //   NC_INT64
 //                attributes: IEEE doubles stored as they are, so the round trip is bit for bit),
@@ -9,6 +9,8 @@
 //   /neighbours  dimensions neighbour_offset, neighbour_index; variables offsets, indices (int)
 //   /gates       dimension gate; variables area, volume (double); attribute names (the gate names,
 //                one per line, in the scene's order)
+//   /output_anchors  dimension anchor; variables id (int64), x, y, time (double): the start of each
+//                live cell's current cells.nc interval (optional when reading: absent = none)
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
@@ -26,8 +28,8 @@
 namespace seaice {
 namespace {
 
-constexpr int kFormatVersion = 2;
-constexpr int kFormatVersionWithoutGates = 1;  // before the gate totals were stored
+constexpr int kFormatVersion = 3;              // 2: mEVP counters; 3: gate totals
+constexpr int kFormatVersionWithoutGates = 2;  // before the gate totals were stored
 
 static_assert(sizeof(long long) == sizeof(std::int64_t));
 
@@ -65,6 +67,9 @@ void visitScalars(S& s, F&& f) {
   f("counter_cells_left_domain", s.counters.cells_left_domain);
   f("counter_cells_on_land", s.counters.cells_on_land);
   f("counter_max_speed", s.counters.max_speed);
+  f("counter_mevp_subcycles", s.counters.mevp_subcycles);
+  f("counter_mevp_residual_max", s.counters.mevp_residual_max);
+  f("counter_mevp_residual_sum", s.counters.mevp_residual_sum);
 }
 
 template <class C, class F>
@@ -260,6 +265,12 @@ void writeContents(RestartFile& file, const RestartState& state) {
     gate_volume.push_back(g.volume);
   }
   file.putText(gates, "names", names);
+  const IntervalAnchors& anchors = state.output_anchors;
+  const int anchor_group = file.group("output_anchors");
+  const int anchor_dim = file.dimension(anchor_group, "anchor", anchors.size());
+  file.defineArray<std::int64_t>(anchor_group, "id", anchor_dim);
+  for (const char* name : {"x", "y", "time"})
+    file.defineArray<double>(anchor_group, name, anchor_dim);
   file.enddef();
 
   visitCellArrays(state.cells, [&](const char* name, const auto& values) {
@@ -271,12 +282,21 @@ void writeContents(RestartFile& file, const RestartState& state) {
   file.putArray(neighbours, "indices", state.neighbours.indices);
   file.putArray(gates, "area", gate_area);
   file.putArray(gates, "volume", gate_volume);
+  file.putArray(anchor_group, "id", anchors.id);
+  file.putArray(anchor_group, "x", anchors.x);
+  file.putArray(anchor_group, "y", anchors.y);
+  file.putArray(anchor_group, "time", anchors.time);
 }
 
 }  // namespace
 
 void writeRestart(const std::string& path, const RestartState& state) {
   requireCellArrayLengths(path, state.cells);
+  const IntervalAnchors& anchors = state.output_anchors;
+  if (anchors.x.size() != anchors.size() || anchors.y.size() != anchors.size() ||
+      anchors.time.size() != anchors.size())
+    throw std::invalid_argument("restart file " + path +
+                                ": output_anchors id, x, y and time differ in length");
   if (state.coast.x.size() != state.coast.y.size())
     throw std::invalid_argument("restart file " + path + ": coast.x and coast.y differ in length");
   const std::string tmp_path = path + ".tmp";
@@ -358,6 +378,17 @@ RestartState readRestart(const std::string& path) {
       begin = end + 1;
     }
     if (begin < names.size()) file.fail("attribute gates/names holds more names than gates");
+  }
+  int anchor_group;
+  if (nc_inq_ncid(root, "output_anchors", &anchor_group) == NC_NOERR) {
+    int anchor_dim;
+    const std::size_t anchor_count =
+        file.dimensionLength(anchor_group, "output_anchors", "anchor", &anchor_dim);
+    IntervalAnchors& anchors = state.output_anchors;
+    file.getArray(anchor_group, "output_anchors", "id", anchor_dim, anchor_count, anchors.id);
+    file.getArray(anchor_group, "output_anchors", "x", anchor_dim, anchor_count, anchors.x);
+    file.getArray(anchor_group, "output_anchors", "y", anchor_dim, anchor_count, anchors.y);
+    file.getArray(anchor_group, "output_anchors", "time", anchor_dim, anchor_count, anchors.time);
   }
   file.close();
 

@@ -28,7 +28,8 @@ double ViscousPlasticRheology::strength(double thickness, double compactness) co
   return options_.pstar * thickness * std::exp(-options_.strength_decay * (1.0 - compactness));
 }
 
-StressTensor ViscousPlasticRheology::stress(const Eigen::Matrix2d& g, double p) const {
+StressTensor ViscousPlasticRheology::stress(const Eigen::Matrix2d& g, double p,
+                                            double* bulk_viscosity) const {
   const double exx = g(0, 0);
   const double eyy = g(1, 1);
   const double exy = 0.5 * (g(0, 1) + g(1, 0));
@@ -38,6 +39,7 @@ StressTensor ViscousPlasticRheology::stress(const Eigen::Matrix2d& g, double p) 
   const double capped = std::max(delta, delta_min_);      // 1/s
   const double zeta = p / (2.0 * capped);                 // kg/s, bulk viscosity
   const double eta = zeta * inv_e2_;                      // kg/s, shear viscosity
+  if (bulk_viscosity) *bulk_viscosity = zeta;
   const double pressure = options_.replacement_pressure ? p * delta / capped : p;  // N/m
   const double trace_term = (zeta - eta) * (exx + eyy) - 0.5 * pressure;           // N/m
   return {2.0 * eta * exx + trace_term, 2.0 * eta * eyy + trace_term, 2.0 * eta * exy};

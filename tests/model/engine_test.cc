@@ -217,10 +217,11 @@ TEST(Engine, RestoreRefusesAnInconsistentStateAndKeepsItsOwn) {
 }
 
 TEST(Engine, AFailedStepLeavesTheStateUnchanged) {
-  // Ten substeps per full step are too few: the integrator throws mid-step, after the
-  // neighbour lists, areas and substep size have already changed.
-  const Scene scene =
-      withOverrides(coarseHunkeBox(), {{"numerics.max_substeps_per_full_step", "10"}});
+  // Ten substeps per full step are too few for the explicit solver: the integrator throws mid-step,
+  // after the neighbour lists, areas and substep size have already changed.
+  const Scene scene = withOverrides(
+      coarseHunkeBox(),
+      {{"numerics.stress_solver", "\"explicit\""}, {"numerics.max_substeps_per_full_step", "10"}});
   Model model(scene, ModelOptions{1});
   const ModelState before = model.state();
   EXPECT_THROW(model.step(), std::runtime_error);
@@ -298,16 +299,16 @@ TEST(Engine, GateTotalsTravelThroughRestartFiles) {
   std::filesystem::remove(path);
 }
 
-TEST(Engine, VersionOneRestartFilesAreReadWithoutGateTotals) {
+TEST(Engine, VersionTwoRestartFilesAreReadWithoutGateTotals) {
   const std::string path =
-      (std::filesystem::temp_directory_path() / "seaice_engine_v1_restart.nc").string();
+      (std::filesystem::temp_directory_path() / "seaice_engine_v2_restart.nc").string();
   RestartState state;
   state.gate_transports = {{"fram_strait", 1.0, 2.0}};
   writeRestart(path, state);
   int ncid;
   ASSERT_EQ(nc_open(path.c_str(), NC_WRITE, &ncid), NC_NOERR);
   ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-  const int version = 1;
+  const int version = 2;  // before the gate totals
   ASSERT_EQ(nc_put_att_int(ncid, NC_GLOBAL, "format_version", NC_INT, 1, &version), NC_NOERR);
   ASSERT_EQ(nc_close(ncid), NC_NOERR);
   EXPECT_TRUE(readRestart(path).gate_transports.empty());

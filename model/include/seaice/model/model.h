@@ -40,6 +40,7 @@
 #include "seaice/model/rheology.h"
 #include "seaice/model/scene.h"
 #include "seaice/model/shore.h"
+#include "seaice/model/stress_solver.h"
 #include "seaice/model/thermodynamics.h"
 
 namespace seaice {
@@ -153,7 +154,7 @@ class Model {
   std::unique_ptr<Rheology> rheology_;
   std::unique_ptr<Thermodynamics> thermodynamics_;
   std::unique_ptr<MomentumEquation> equation_;
-  std::unique_ptr<AdaptiveIntegrator> integrator_;
+  std::unique_ptr<StressSolver> solver_;
 
   double time_ = 0.0;  // s
   IceCells cells_;
