@@ -7,6 +7,8 @@
 
 #include "seaice/model/sph.h"
 
+#include "seaice/model/threads.h"
+
 namespace seaice {
 
 namespace {
@@ -344,7 +346,7 @@ void MomentumEquation::sampleForcing(double t) {
     };
     // Fields that may not be sampled from several threads (PROJ contexts) are sampled serially.
     if (field.isThreadSafe()) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
       for (std::ptrdiff_t ii = 0; ii < n; ++ii) at(ii);
     } else {
       for (std::ptrdiff_t ii = 0; ii < n; ++ii) at(ii);
@@ -383,7 +385,7 @@ void MomentumEquation::velocityIndependentForces(double t, const double* y, std:
   sampleForcing(t);
   const bool tilt = physics_.sea_surface_tilt == "geostrophic";
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastalForce(i);
@@ -405,7 +407,7 @@ void MomentumEquation::buildStressPointOperator(const double* y, StressPointOper
   op.strength.resize(4 * ice_count_);
   op.offset.resize(ice_count_);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const double d = stressOffset(i);
@@ -430,7 +432,7 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   for (std::size_t i = 0; i < ice_count_; ++i)
     longest = std::max(longest, neighbours_->of(i).size());
 
-#pragma omp parallel
+#pragma omp parallel num_threads(resolvedThreadCount(threads_))
   {
     std::vector<double> bx(4 * longest), by(4 * longest);  // this thread's stress-point weights
 #pragma omp for schedule(static)
@@ -486,7 +488,7 @@ void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {
 void MomentumEquation::divergence(const double* y, std::span<double> div) {
   loadPositions(y);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Eigen::Matrix2d grad = velocityGradient(i);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "seaice/model/stress_solver.h"
+#include "seaice/model/threads.h"
 
 namespace seaice {
 
@@ -47,6 +48,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   const std::span<const double> current_u = equation.currentU();
   const std::span<const double> current_v = equation.currentV();
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
+  const int threads =
+      resolvedThreadCount(equation.threadCount());  // the model's, not the process's
 
   const int outer_steps =
       std::max(1, static_cast<int>(std::ceil((t_end - t) / options_.outer_step - 1e-9)));
@@ -68,7 +71,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   // The stresses sigma_VP(u) and their divergence for the current iterate u_, v_ (N/m^2); with
   // `relax`, the stored stresses are relaxed toward them by 1/alpha instead of replaced.
   auto stress_divergence = [&](bool relax) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const auto list = lists.of(i);
@@ -158,7 +161,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
 
     for (int cycle = 0; cycle < options_.subcycles; ++cycle) {
       if (with_stress) stress_divergence(true);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
         const double m = mass[i];                                    // kg/m^2
