@@ -81,7 +81,7 @@ void addForcingCommand(CLI::App& app, int& exit_code) {
       options.air_density = args->air_density;                          // kg/m^3
       options.analyse_wind = args->wind;
       std::string why;
-      if (!options.isValid(&why)) throw std::invalid_argument(why);
+      if (!options.IsValid(&why)) throw std::invalid_argument(why);
       const PressureSource source = parsePressureSource(args->source);
       PressureQcCounts counts;
       const std::vector<PressureObservation> observations =

@@ -319,7 +319,7 @@ std::vector<Point2> coastalCellPositions(const MapProjection& projection, const 
 // ---------------------------------------------------------------------------------------------
 // ProjectedLandMask
 
-bool ProjectedLandMaskOptions::isValid(std::string* error) const {
+bool ProjectedLandMaskOptions::IsValid(std::string* error) const {
   auto fail = [error](const char* message) {
     if (error) *error = message;
     return false;
@@ -381,7 +381,7 @@ ProjectedLandMask::ProjectedLandMask(const std::vector<std::vector<Point2>>& rin
                                      ProjectedLandMaskOptions options)
     : impl_(std::make_unique<Impl>()) {
   std::string error;
-  if (!options.isValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
   Impl& m = *impl_;
   m.options = options;
   for (const auto& ring : rings) {
@@ -452,7 +452,7 @@ ProjectedLandMask ProjectedLandMask::fromShapefile(const MapProjection& projecti
                                                    const std::string& path,
                                                    ProjectedLandMaskOptions options) {
   std::string error;
-  if (!options.isValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
   SHPHandle handle = SHPOpen(path.c_str(), "rb");
   if (handle == nullptr)
     throw std::runtime_error("ProjectedLandMask: cannot open shapefile " + path);
@@ -490,7 +490,7 @@ ProjectedLandMask ProjectedLandMask::fromGshhgBinned(const MapProjection& projec
                                                      const std::string& path,
                                                      ProjectedLandMaskOptions options) {
   std::string error;
-  if (!options.isValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
   // Whole globe, so that every ring closes; keep closed rings reaching min_latitude_deg.
   std::vector<std::vector<LonLat>> rings;
   for (auto& line : readGshhgCoastlines(path, -90.0)) {

@@ -233,7 +233,7 @@ struct Axis {
 
 }  // namespace
 
-bool GriddedFieldSpec::isValid(std::string* error) const {
+bool GriddedFieldSpec::IsValid(std::string* error) const {
   auto fail = [error](const std::string& message) {
     if (error) *error = message;
     return false;
@@ -294,7 +294,7 @@ class GriddedField {
   GriddedField(const GriddedFieldSpec& spec, const MapProjection& plane)
       : spec_(spec), plane_(plane) {
     std::string error;
-    if (!spec.isValid(&error)) throw std::invalid_argument(error);
+    if (!spec.IsValid(&error)) throw std::invalid_argument(error);
     // A projected grid in the model plane's own CRS needs no projection at all: points and vector
     // components are used as they are (no PROJ call, so sampling is also safe from many threads).
     same_plane_ = !spec.grid_crs.empty() && spec.grid_crs == plane.crs();

@@ -22,7 +22,7 @@ struct PiomasThickness::MonthTree {
       : cell(std::move(cells)), tree(std::move(points)) {}
 };
 
-bool PiomasOptions::isValid(std::string* error) const {
+bool PiomasOptions::IsValid(std::string* error) const {
   if (neighbour_count < 1) {
     if (error) *error = "PiomasOptions.neighbour_count must be >= 1";
     return false;
@@ -66,7 +66,7 @@ PiomasThickness::PiomasThickness(const std::string& directory, const MapProjecti
                                  PiomasOptions options)
     : options_(options), projection_(projection) {
   std::string error;
-  if (!options_.isValid(&error)) throw std::invalid_argument(error);
+  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   const size_t cells = static_cast<size_t>(kRows) * kColumns;
   const std::string heff_path = directory + "/heff.H1993";
   {

@@ -353,8 +353,6 @@ ThermodynamicChange GrowthTableThermodynamics::step(double ice_volume, double ic
 
 bool NoThermodynamics::IsValid(std::string* /*error*/) const { return true; }
 
-std::vector<std::string> thermodynamicsNames() { return {"growth-table", "none"}; }
-
 std::unique_ptr<Thermodynamics> makeThermodynamics(const std::string& name,
                                                    const ThermodynamicsOptions& options) {
   if (name == "none") return std::make_unique<NoThermodynamics>();

@@ -76,7 +76,7 @@ CovarianceModel parseCovarianceModel(const std::string& text) {
   throw std::invalid_argument("covariance model \"" + text + "\": expected gaussian or soar");
 }
 
-bool PressureLoadOptions::isValid(std::string* error) const {
+bool PressureLoadOptions::IsValid(std::string* error) const {
   std::string why;
   if (!(min_pressure > 0.0 && max_pressure > min_pressure))
     why = "min_pressure/max_pressure: need 0 < min < max (Pa)";
@@ -86,7 +86,7 @@ bool PressureLoadOptions::isValid(std::string* error) const {
   return why.empty();
 }
 
-bool SlpAnalysisOptions::isValid(std::string* error) const {
+bool SlpAnalysisOptions::IsValid(std::string* error) const {
   std::string why;
   if (!(extent > 0.0))
     why = "extent: need > 0 m";
@@ -122,7 +122,7 @@ std::vector<PressureObservation> loadIabpPressureObservations(
     const std::string& dir, const std::string& start_date, const std::string& end_date,
     PressureSource source, PressureQcCounts* counts_out, const PressureLoadOptions& options) {
   std::string why;
-  if (!options.isValid(&why)) throw std::invalid_argument("pressure loader options: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("pressure loader options: " + why);
   const double start = static_cast<double>(daysFromDateString(start_date)) * kSecondsPerDay;  // s
   const double end = static_cast<double>(daysFromDateString(end_date)) * kSecondsPerDay;      // s
   if (!(end > start))
@@ -247,7 +247,7 @@ double projectionScaleFactor(const MapProjection& projection, double lon_deg, do
 
 SlpGrid makeSlpGrid(const SlpAnalysisOptions& options, const MapProjection& projection) {
   std::string why;
-  if (!options.isValid(&why)) throw std::invalid_argument("SLP analysis options: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("SLP analysis options: " + why);
   SlpGrid grid;
   const auto half = static_cast<long>(std::floor(options.extent / options.grid_spacing + 1e-9));
   for (long k = -half; k <= half; ++k) {
@@ -480,7 +480,7 @@ SlpAnalysisResult analyseDailySlp(const std::vector<PressureObservation>& observ
                                   const SlpAnalysisOptions& options,
                                   const PressureQcCounts& loader_counts) {
   std::string why;
-  if (!options.isValid(&why)) throw std::invalid_argument("SLP analysis options: " + why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("SLP analysis options: " + why);
   const double start = static_cast<double>(daysFromDateString(start_date)) * kSecondsPerDay;  // s
   const double end = static_cast<double>(daysFromDateString(end_date)) * kSecondsPerDay;      // s
   if (!(end > start))

@@ -61,7 +61,7 @@ struct ProjectedLandMaskOptions {
   double coast_sample_spacing = 5.0e3;  // m, samples on the coast for the distance search
   double max_edge_degrees = 0.25;       // polygon edges longer than this in lon or lat are split
   double min_latitude_deg = 20.0;       // degrees; polygons wholly south of this are left out
-  bool isValid(std::string* error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // Point-in-land test and distance to the coast in the model plane (the model's shore), from closed

@@ -41,7 +41,7 @@ struct GriddedFieldSpec {
   std::string epoch = "1970-01-01 00:00:00";  // the caller's time zero (scene start), UTC
   std::string x_axis, y_axis, time_axis;      // coordinate names; empty: found from CF attributes
   std::string grid_crs;  // empty: a lon/lat grid; else the CRS of a projected x/y grid
-  bool isValid(std::string* error) const;
+  bool IsValid(std::string* error) const;
 };
 
 class GriddedField;  // shared reader, in gridded_field.cc

@@ -24,7 +24,7 @@ namespace seaice {
 struct PiomasOptions {
   int neighbour_count = 4;              // ice cells in the inverse-distance mean
   double open_water_distance = 60.0e3;  // m; PIOMAS cells are about 20-40 km across
-  bool isValid(std::string* error) const;
+  bool IsValid(std::string* error) const;
 };
 
 class PiomasThickness {

@@ -162,6 +162,5 @@ class NoThermodynamics final : public Thermodynamics {
 // std::invalid_argument naming the accepted names, or the invalid option.
 std::unique_ptr<Thermodynamics> makeThermodynamics(const std::string& name,
                                                    const ThermodynamicsOptions& options);
-std::vector<std::string> thermodynamicsNames();
 
 }  // namespace seaice

@@ -93,7 +93,7 @@ struct PressureLoadOptions {
     settings.min_ice_concentration = -1.0;
     return settings;
   }();
-  bool isValid(std::string* error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // Reads every *.csv in `dir` (IABP Level-1 columns, see ../shared/data/iabp-2024/README.md) with
@@ -134,7 +134,7 @@ struct SlpAnalysisOptions {
   bool analyse_wind = false;
   double wind_background_error_std = 4.0;  // m/s
   double wind_error_std = 1.0;             // m/s
-  bool isValid(std::string* error) const;
+  bool IsValid(std::string* error) const;
 };
 
 // A regular grid on the projected plane; index (j, i) = (y, x), row-major with x fastest.
