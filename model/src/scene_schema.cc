@@ -153,7 +153,7 @@ const std::vector<KeySpec>& schema() {
        86400.0,
        {},
        "s",
-       "mEVP outer time step (the full step is divided into equal outer steps no longer)"},
+       "longest mEVP outer step (the full step is cut into equal outer steps no longer than this)"},
       {"numerics.mevp_subcycles", 120LL, 1.0, 100000.0, {}, "1", "mEVP subcycles per outer step"},
       {"numerics.mevp_alpha", 1.0, 1.0, 1.0e6, {}, "1", "smallest mEVP stress relaxation alpha"},
       {"numerics.mevp_beta", 1.0, 1.0, 1.0e6, {}, "1", "smallest mEVP velocity relaxation beta"},

@@ -302,6 +302,10 @@ struct TrajectoryWriter::Impl {
   void defineCrs() {
     int varid;
     check(nc_def_var(ncid, "crs", NC_INT, 0, nullptr, &varid), "defining variable", "crs");
+    // The value of a grid-mapping variable carries no meaning; fill it with 0 so that files do not
+    // hold whatever the unwritten scalar happened to contain.
+    const int zero = 0;
+    check(nc_def_var_fill(ncid, varid, 0, &zero), "setting the fill value", "crs");
     putText(varid, "grid_mapping_name", "polar_stereographic", "crs");
     putText(varid, "long_name", "NSIDC sea ice polar stereographic north (EPSG:3413)", "crs");
     putText(varid, "crs_wkt_id", "EPSG:3413", "crs");
