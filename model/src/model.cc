@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "seaice/model/sph.h"
 #include "seaice/model/threads.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/model/voronoi.h"
@@ -383,36 +384,41 @@ void Model::smoothFields() {
   const Kernel scene_kernel = Kernel::fromName(scene_.numerics.kernel, length);
   const bool adaptive = scene_.numerics.adaptive_sph_length && !scene_.refinements.empty();
   const std::vector<double> spacing = adaptive ? localSpacings() : std::vector<double>{};
+  // The shared SPH interpolation (sph.h) over [ice..., coast...]: velocity with the coastal
+  // cells at rest in the weights; thickness and compactness over the ice cells only, which a zero
+  // area gives the coastal entries.
+  const std::size_t total = n + coast_.size();
+  std::vector<double> px(total), py(total), area_all(total), area_ice(total, 0.0);
+  std::vector<double> fu(total, 0.0), fv(total, 0.0), fh(total, 0.0), fa(total, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    px[i] = cells_.x[i];
+    py[i] = cells_.y[i];
+    area_all[i] = area_ice[i] = cells_.area[i];
+    fu[i] = cells_.u[i];
+    fv[i] = cells_.v[i];
+    fh[i] = cells_.thickness(i);
+    fa[i] = cells_.compactness(i);
+  }
+  for (std::size_t k = 0; k < coast_.size(); ++k) {
+    px[n + k] = coast_.x[k];
+    py[n + k] = coast_.y[k];
+    area_all[n + k] = coast_.area;
+  }
+  const ParticleView with_coast{px, py, area_all}, ice_only{px, py, area_ice};
   std::vector<double> u(n), v(n), h(n), a(n);
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
-    double wu = 0, su = 0, sv = 0, wi = 0, sh = 0, sa = 0;
     // With adaptive lengths the smoothing length follows the cell's local spacing too.
     const Kernel kernel = adaptive ? Kernel(scene_kernel.type(),
                                             length * spacing[i] / scene_.numerics.initial_spacing)
                                    : scene_kernel;
-    for (const std::int32_t k : neighbours_.of(i)) {
-      const bool ice = static_cast<std::size_t>(k) < n;
-      const double kx = ice ? cells_.x[k] : coast_.x[k - n];
-      const double ky = ice ? cells_.y[k] : coast_.y[k - n];
-      const double area = ice ? cells_.area[k] : coast_.area;
-      const double w = area * kernel.value((kx - cells_.x[i]) * (kx - cells_.x[i]) +
-                                           (ky - cells_.y[i]) * (ky - cells_.y[i]));
-      wu += w;
-      if (ice) {
-        su += w * cells_.u[k];
-        sv += w * cells_.v[k];
-        wi += w;
-        sh += w * cells_.thickness(k);
-        sa += w * cells_.compactness(k);
-      }
-    }
-    u[i] = wu > 0 ? su / wu : cells_.u[i];
-    v[i] = wu > 0 ? sv / wu : cells_.v[i];
-    h[i] = wi > 0 ? sh / wi : cells_.thickness(i);
-    a[i] = wi > 0 ? sa / wi : cells_.compactness(i);
+    const auto list = neighbours_.of(i);
+    u[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fu, fu[i]);
+    v[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fv, fv[i]);
+    h[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fh, fh[i]);
+    a[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fa, fa[i]);
   }
   const double before = iceVolume();
   double after = 0.0;
