@@ -17,16 +17,11 @@ namespace seaice {
 
 namespace {
 
-// Even-odd point-in-polygon (own helper: geometry.cc is written elsewhere).
+// Even-odd point-in-ring (geometry.h's edge test).
 bool insideRing(const std::vector<Point2>& ring, const Point2& p) {
   bool inside = false;
   for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-    const Point2& a = ring[i];
-    const Point2& b = ring[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
-      if (p.x() < x) inside = !inside;
-    }
+    if (rayCrossesEdge(p, ring[i], ring[j])) inside = !inside;
   }
   return inside;
 }
@@ -351,24 +346,14 @@ struct ProjectedLandMask::Impl {
   bool rayCast(const Point2& p, const std::vector<std::uint32_t>& edges) const {
     bool inside = false;
     for (std::uint32_t e : edges) {
-      const Point2& a = edge_a[e];
-      const Point2& b = edge_b[e];
-      if ((a.y() > p.y()) != (b.y() > p.y())) {
-        const double x = a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
-        if (p.x() < x) inside = !inside;
-      }
+      if (rayCrossesEdge(p, edge_a[e], edge_b[e])) inside = !inside;
     }
     return inside;
   }
   bool bruteForce(const Point2& p) const {
     bool inside = false;
     for (size_t e = 0; e < edge_a.size(); ++e) {
-      const Point2& a = edge_a[e];
-      const Point2& b = edge_b[e];
-      if ((a.y() > p.y()) != (b.y() > p.y())) {
-        const double x = a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
-        if (p.x() < x) inside = !inside;
-      }
+      if (rayCrossesEdge(p, edge_a[e], edge_b[e])) inside = !inside;
     }
     return inside;
   }

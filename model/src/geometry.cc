@@ -52,11 +52,7 @@ bool Polygon::contains(const Point2& p) const {
     const Point2& a = vertices[i];
     const Point2& b = vertices[j];
     if (onSegment(p, a, b)) return true;
-    // Even-odd rule: count crossings of the ray from p towards +x.
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x_cross = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());  // m
-      if (p.x() < x_cross) inside = !inside;
-    }
+    if (rayCrossesEdge(p, a, b)) inside = !inside;
   }
   return inside;
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "seaice/model/geometry.h"
+
 namespace seaice {
 
 LandMask::LandMask(const std::string& path, double min_latitude_deg) {
@@ -49,12 +51,12 @@ bool LandMask::isLand(double lon_deg, double lat_deg) const {
         lon > ring.lon_max) {
       continue;
     }
+    // The even-odd edge test of the model's geometry, with (lon, lat) as (x, y).
+    const Point2 p(lon, lat_deg);
     const std::size_t n = ring.lon.size();
     for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-      if ((ring.lat[i] > lat_deg) != (ring.lat[j] > lat_deg)) {
-        const double cross = ring.lon[j] + (lat_deg - ring.lat[j]) / (ring.lat[i] - ring.lat[j]) *
-                                               (ring.lon[i] - ring.lon[j]);
-        if (lon < cross) inside = !inside;
+      if (rayCrossesEdge(p, {ring.lon[j], ring.lat[j]}, {ring.lon[i], ring.lat[i]})) {
+        inside = !inside;
       }
     }
   }
