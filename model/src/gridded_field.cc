@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "seaice/model/time_utils.h"
+
 namespace seaice {
 
 namespace {
@@ -26,16 +28,6 @@ std::string trim(const std::string& text) {
   if (begin == std::string::npos) return "";
   const size_t end = text.find_last_not_of(" \t");
   return text.substr(begin, end - begin + 1);
-}
-
-// Days from 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's days_from_civil).
-long long daysFromCivil(long long y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const long long era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m > 2 ? m - 3 : m + 9) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<long long>(doe) - 719468;
 }
 
 struct UnitConversion {
@@ -283,8 +275,8 @@ double parseUtcTime(const std::string& text) {
       minute > 59 || second < 0 || second >= 61) {
     throw std::invalid_argument("date-time '" + text + "' out of range");
   }
-  return static_cast<double>(
-             daysFromCivil(year, static_cast<unsigned>(month), static_cast<unsigned>(day))) *
+  return static_cast<double>(daysFromCivil(static_cast<int>(year), static_cast<int>(month),
+                                           static_cast<int>(day))) *
              86400.0 +
          hour * 3600.0 + minute * 60.0 + second;
 }

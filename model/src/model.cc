@@ -14,11 +14,6 @@
 
 namespace seaice {
 
-namespace {
-constexpr double kEarthRotation = 7.2921e-5;  // 1/s
-
-}  // namespace
-
 Model::Model(const Scene& scene, ModelOptions options)
     : Model(scene, ModelInputs::load(scene), options) {}
 
@@ -180,13 +175,7 @@ void Model::initialiseCells() {
     } else if (init.type != "uniform") {
       throw SceneError("initial.type = \"" + init.type + "\" needs a real-data scene");
     }
-    int tracer = 0;
-    for (const auto& region : scene_.tracers) {
-      if (region.region.contains(p)) {
-        tracer = region.id;
-        break;
-      }
-    }
+    const int tracer = scene_.tracerAt(p);
     // Area is set from the Voronoi tessellation below; h and A are what the scene prescribes.
     cells_.push_back(next_id_++, p.x(), p.y(), init.u, init.v, 1.0, h, a, init.snow_thickness * a,
                      tracer);
@@ -225,7 +214,7 @@ std::vector<double> Model::coriolisAtCells() const {
   }
   const double f = p.coriolis_parameter > 0.0
                        ? p.coriolis_parameter
-                       : 2.0 * kEarthRotation * std::sin(p.coriolis_latitude);
+                       : 2.0 * MapProjection::kEarthRotationRate * std::sin(p.coriolis_latitude);
   return std::vector<double>(cells_.size(), f);
 }
 
@@ -544,13 +533,7 @@ void Model::manageCells() {
             piomas_->thicknessAt(month(), p) < scene_.initial.minimum_ice_thickness) {
           continue;
         }
-        int tracer = 0;
-        for (const auto& region : scene_.tracers) {
-          if (region.region.contains(p)) {
-            tracer = region.id;
-            break;
-          }
-        }
+        const int tracer = scene_.tracerAt(p);
         cells_.push_back(next_id_++, p.x(), p.y(), 0.0, 0.0, spacing * spacing, 0.0, 0.0, 0.0,
                          tracer);
         ++counters_.cells_created;

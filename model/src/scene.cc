@@ -278,6 +278,13 @@ std::vector<FluxGate> parseGates(const toml::table& root, const std::string& whe
 
 }  // namespace
 
+int Scene::tracerAt(const Point2& p) const {
+  for (const auto& region : tracers) {
+    if (region.region.contains(p)) return region.id;
+  }
+  return 0;
+}
+
 double Scene::localSpacing(const Point2& p) const {
   double spacing = numerics.initial_spacing;
   for (const auto& r : refinements) {

@@ -187,6 +187,8 @@ struct Scene {
   std::vector<Refinement> refinements;
   // Initial spacing at a point: the finest refinement containing it, else numerics.initial_spacing.
   double localSpacing(const Point2& p) const;
+  // Source-region tracer id at a point: the first [[tracers]] region containing it, else 0.
+  int tracerAt(const Point2& p) const;
   std::string resolved_toml;  // every key, defaults included, as written to scene.toml
   std::string source_path;    // the file it came from ("" for strings)
 };
