@@ -50,11 +50,9 @@ void visitScalars(S& s, F&& f) {
   f("next_cell_id", s.next_cell_id);
   f("ice_volume_start", s.ice_volume_start);
   f("next_output_time", s.next_output_time);
-  f("next_restart_time", s.next_restart_time);
   f("budget_dynamics", s.budget.dynamics);
   f("budget_thermodynamics", s.budget.thermodynamics);
   f("budget_cells_removed", s.budget.cells_removed);
-  f("budget_cells_created", s.budget.cells_created);
   f("budget_left_domain", s.budget.left_domain);
   f("budget_on_land", s.budget.on_land);
   f("counter_full_steps", s.counters.full_steps);

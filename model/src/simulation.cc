@@ -200,7 +200,6 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   budget["dynamics_m3"] = b.dynamics - budget_start.dynamics;
   budget["thermodynamics_m3"] = b.thermodynamics - budget_start.thermodynamics;
   budget["cells_removed_m3"] = b.cells_removed - budget_start.cells_removed;
-  budget["cells_created_m3"] = b.cells_created - budget_start.cells_created;
   budget["left_domain_m3"] = b.left_domain - budget_start.left_domain;
   budget["on_land_m3"] = b.on_land - budget_start.on_land;
   const double booked = b.total() - budget_start.total();

@@ -66,7 +66,6 @@ void expectSameState(const ModelState& a, const ModelState& b) {
   EXPECT_TRUE(sameBits(a.budget.dynamics, b.budget.dynamics));
   EXPECT_TRUE(sameBits(a.budget.thermodynamics, b.budget.thermodynamics));
   EXPECT_TRUE(sameBits(a.budget.cells_removed, b.budget.cells_removed));
-  EXPECT_TRUE(sameBits(a.budget.cells_created, b.budget.cells_created));
   EXPECT_TRUE(sameBits(a.budget.left_domain, b.budget.left_domain));
   EXPECT_TRUE(sameBits(a.budget.on_land, b.budget.on_land));
   EXPECT_EQ(a.counters.full_steps, b.counters.full_steps);

@@ -75,7 +75,7 @@ RestartState randomState(std::size_t cells, std::size_t coast, std::uint64_t see
   s.suggested_substep = real();
   s.next_cell_id = static_cast<std::int64_t>(rng());
   s.ice_volume_start = real();
-  s.budget = {real(), real(), real(), real(), real(), real()};
+  s.budget = {real(), real(), real(), real(), real()};
   s.counters.full_steps = static_cast<long long>(rng());
   s.counters.substeps_accepted = static_cast<long long>(rng());
   s.counters.substeps_rejected = static_cast<long long>(rng());
@@ -87,7 +87,6 @@ RestartState randomState(std::size_t cells, std::size_t coast, std::uint64_t see
   s.counters.cells_on_land = static_cast<long long>(rng());
   s.counters.max_speed = real();
   s.next_output_time = real();
-  s.next_restart_time = real();
   return s;
 }
 
@@ -129,7 +128,6 @@ void expectIdentical(const RestartState& a, const RestartState& b) {
   expectSameBits(a.budget.dynamics, b.budget.dynamics, "budget.dynamics");
   expectSameBits(a.budget.thermodynamics, b.budget.thermodynamics, "budget.thermodynamics");
   expectSameBits(a.budget.cells_removed, b.budget.cells_removed, "budget.cells_removed");
-  expectSameBits(a.budget.cells_created, b.budget.cells_created, "budget.cells_created");
   expectSameBits(a.budget.left_domain, b.budget.left_domain, "budget.left_domain");
   expectSameBits(a.budget.on_land, b.budget.on_land, "budget.on_land");
   EXPECT_EQ(a.counters.full_steps, b.counters.full_steps);
@@ -143,7 +141,6 @@ void expectIdentical(const RestartState& a, const RestartState& b) {
   EXPECT_EQ(a.counters.cells_on_land, b.counters.cells_on_land);
   expectSameBits(a.counters.max_speed, b.counters.max_speed, "max_speed");
   expectSameBits(a.next_output_time, b.next_output_time, "next_output_time");
-  expectSameBits(a.next_restart_time, b.next_restart_time, "next_restart_time");
 }
 
 // Expects f() to throw std::runtime_error whose message contains every one of `parts`.

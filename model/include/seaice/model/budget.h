@@ -10,12 +10,11 @@ struct VolumeBudget {
   double thermodynamics = 0.0;  // m^3, growth minus melt
   double cells_removed =
       0.0;  // m^3, (negative) volume of cells removed for holding (almost) no ice
-  double cells_created = 0.0;  // m^3, volume of new cells in freezing open water
   double left_domain = 0.0;    // m^3, (negative) volume of cells leaving through open boundaries
   double on_land = 0.0;        // m^3, (negative) volume of cells pushed onto land and removed
 
   double total() const {
-    return dynamics + thermodynamics + cells_removed + cells_created + left_domain + on_land;
+    return dynamics + thermodynamics + cells_removed + left_domain + on_land;
   }
 };
 

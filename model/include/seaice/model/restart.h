@@ -39,7 +39,6 @@ struct ModelState {
 struct RestartState : ModelState {
   std::string scene_toml;          // the fully resolved scene the run used
   double next_output_time = 0.0;   // s since the scene start
-  double next_restart_time = 0.0;  // s since the scene start
   // The Simulation's cells.nc bookkeeping: where each live cell's current output interval starts
   // (interval_velocity.h). Optional in a file (older files lack it: empty).
   IntervalAnchors output_anchors;
