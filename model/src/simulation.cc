@@ -193,7 +193,9 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   j["cells_merged"] = c.cells_merged - counters_start.cells_merged;
   j["cells_created"] = c.cells_created - counters_start.cells_created;
   j["cells_left_domain"] = c.cells_left_domain - counters_start.cells_left_domain;
-  j["cells_returned_from_land"] = c.cells_on_land - counters_start.cells_on_land;
+  // Pushes onto land or through a wall: returned to the water, or removed where that fails (the
+  // removed ones' ice is booked as volume_budget.on_land_m3).
+  j["cells_pushed_onto_land"] = c.cells_on_land - counters_start.cells_on_land;
   j["ice_volume_start_m3"] = volume_start;
   j["ice_volume_end_m3"] = model->iceVolume();
   nlohmann::ordered_json budget;
