@@ -58,8 +58,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   fy_.resize(n);
   u_.assign(particles, 0.0);  // coastal cells stay at rest
   v_.assign(particles, 0.0);
-  u_next_.resize(n);
-  v_next_.resize(n);
+  u_next_.assign(particles, 0.0);  // the coastal entries stay 0 through the swaps
+  v_next_.assign(particles, 0.0);
   u_old_.resize(n);
   v_old_.resize(n);
   relaxation_.resize(2 * n);
@@ -70,57 +70,59 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
 
   // The stresses sigma_VP(u) and their divergence for the current iterate u_, v_ (N/m^2); with
   // `relax`, the stored stresses are relaxed toward them by 1/alpha instead of replaced.
+  auto cell_stress_divergence = [&](std::size_t i, bool relax) {
+    const auto list = lists.of(i);
+    const std::size_t len = list.size();
+    const std::size_t base = 4 * static_cast<std::size_t>(operator_.offsets[i]);
+    const double ui = u_[i], vi = v_[i];
+    StressTensor s[4];
+    Eigen::Matrix2d grads[4];
+    // One pass over the neighbours, each velocity difference loaded once for the four points.
+    const double* bx = operator_.bx.data() + base;
+    const double* by = operator_.by.data() + base;
+    double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};  // 1/s
+    for (std::size_t j = 0; j < len; ++j) {
+      const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
+      for (int p = 0; p < 4; ++p) {
+        gxx[p] += du * bx[p * len + j];
+        gxy[p] += du * by[p * len + j];
+        gyx[p] += dv * bx[p * len + j];
+        gyy[p] += dv * by[p * len + j];
+      }
+    }
+    for (int p = 0; p < 4; ++p) grads[p] << gxx[p], gxy[p], gyx[p], gyy[p];
+    StressTensor target[4];
+    double zeta = 0.0;  // kg/s, at the cell's stiffest stress point
+    for (int p = 0; p < 4; ++p) {
+      double point_zeta = 0.0;
+      target[p] = rheology.stress(grads[p], operator_.strength[4 * i + p], &point_zeta);
+      zeta = std::max(zeta, point_zeta);
+    }
+    if (relax) {
+      // alpha = beta = max(scene's, sqrt(c gamma)) from the cell's current stiffness
+      // (Kimmritz et al. 2016), so that alpha beta > gamma wherever the ice is stiff.
+      const double adaptive = std::sqrt(options_.stability_factor * zeta * stiffness_[i]);
+      relaxation_[2 * i] = std::max(options_.alpha, adaptive);
+      relaxation_[2 * i + 1] = std::max(options_.beta, adaptive);
+      const double inv_alpha = 1.0 / relaxation_[2 * i];
+      for (int p = 0; p < 4; ++p) {
+        StressTensor& stored = stress_[4 * i + p];
+        stored.xx += (target[p].xx - stored.xx) * inv_alpha;
+        stored.yy += (target[p].yy - stored.yy) * inv_alpha;
+        stored.xy += (target[p].xy - stored.xy) * inv_alpha;
+        s[p] = stored;
+      }
+    } else {
+      for (int p = 0; p < 4; ++p) s[p] = stress_[4 * i + p] = target[p];
+    }
+    const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
+    div_x_[i] = div.x();
+    div_y_[i] = div.y();
+  };
   auto stress_divergence = [&](bool relax) {
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const auto list = lists.of(i);
-      const std::size_t len = list.size();
-      const std::size_t base = 4 * static_cast<std::size_t>(operator_.offsets[i]);
-      const double ui = u_[i], vi = v_[i];
-      StressTensor s[4];
-      Eigen::Matrix2d grads[4];
-      // One pass over the neighbours, each velocity difference loaded once for the four points.
-      const double* bx = operator_.bx.data() + base;
-      const double* by = operator_.by.data() + base;
-      double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};  // 1/s
-      for (std::size_t j = 0; j < len; ++j) {
-        const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
-        for (int p = 0; p < 4; ++p) {
-          gxx[p] += du * bx[p * len + j];
-          gxy[p] += du * by[p * len + j];
-          gyx[p] += dv * bx[p * len + j];
-          gyy[p] += dv * by[p * len + j];
-        }
-      }
-      for (int p = 0; p < 4; ++p) grads[p] << gxx[p], gxy[p], gyx[p], gyy[p];
-      StressTensor target[4];
-      double zeta = 0.0;  // kg/s, at the cell's stiffest stress point
-      for (int p = 0; p < 4; ++p) {
-        double point_zeta = 0.0;
-        target[p] = rheology.stress(grads[p], operator_.strength[4 * i + p], &point_zeta);
-        zeta = std::max(zeta, point_zeta);
-      }
-      if (relax) {
-        // alpha = beta = max(scene's, sqrt(c gamma)) from the cell's current stiffness
-        // (Kimmritz et al. 2016), so that alpha beta > gamma wherever the ice is stiff.
-        const double adaptive = std::sqrt(options_.stability_factor * zeta * stiffness_[i]);
-        relaxation_[2 * i] = std::max(options_.alpha, adaptive);
-        relaxation_[2 * i + 1] = std::max(options_.beta, adaptive);
-        const double inv_alpha = 1.0 / relaxation_[2 * i];
-        for (int p = 0; p < 4; ++p) {
-          StressTensor& stored = stress_[4 * i + p];
-          stored.xx += (target[p].xx - stored.xx) * inv_alpha;
-          stored.yy += (target[p].yy - stored.yy) * inv_alpha;
-          stored.xy += (target[p].xy - stored.xy) * inv_alpha;
-          s[p] = stored;
-        }
-      } else {
-        for (int p = 0; p < 4; ++p) s[p] = stress_[4 * i + p] = target[p];
-      }
-      const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
-      div_x_[i] = div.x();
-      div_y_[i] = div.y();
+      cell_stress_divergence(static_cast<std::size_t>(ii), relax);
     }
   };
 
@@ -159,11 +161,14 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       std::fill(div_y_.begin(), div_y_.end(), 0.0);
     }
 
+    // One parallel loop per subcycle: a cell's new stresses need its neighbours' velocities of the
+    // previous subcycle only (u_), and its new velocity only its own stresses, so the two updates
+    // run cell by cell into u_next_, which then becomes u_.
     for (int cycle = 0; cycle < options_.subcycles; ++cycle) {
-      if (with_stress) stress_divergence(true);
 #pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
+        if (with_stress) cell_stress_divergence(i, true);
         const double m = mass[i];                                    // kg/m^2
         const double beta = relaxation_[2 * i + 1];                  // 1
         const double c = equation.waterDragFactor(i, u_[i], v_[i]);  // kg/(m^2 s)
@@ -178,8 +183,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         u_next_[i] = (diagonal * rhs_x + off * rhs_y) / det;
         v_next_[i] = (diagonal * rhs_y - off * rhs_x) / det;
       }
-      std::copy(u_next_.begin(), u_next_.end(), u_.begin());
-      std::copy(v_next_.begin(), v_next_.end(), v_.begin());
+      std::swap(u_, u_next_);
+      std::swap(v_, v_next_);
       ++stats.subcycles;
     }
 

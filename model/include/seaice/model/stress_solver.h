@@ -104,7 +104,7 @@ class MevpStressSolver final : public StressSolver {
   StressPointOperator operator_;
   std::vector<double> fx_, fy_;          // N/m^2, velocity-independent forces
   std::vector<double> u_, v_;            // m/s, current iterate, ice then coast (0)
-  std::vector<double> u_next_, v_next_;  // m/s, ice
+  std::vector<double> u_next_, v_next_;  // m/s, next iterate, ice then coast (0)
   std::vector<double> u_old_, v_old_;    // m/s, u^n
   std::vector<double> relaxation_;       // 1, alpha (= beta) per cell
   std::vector<double> stiffness_;        // s/kg, gamma_i / zeta_i per cell
