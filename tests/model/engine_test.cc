@@ -18,6 +18,7 @@
 #include "seaice/model/model.h"
 #include "seaice/model/model_inputs.h"
 #include "seaice/model/restart.h"
+#include "state_checks.h"
 
 namespace seaice {
 namespace {
@@ -38,53 +39,7 @@ bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() &&
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-// Every member of the two states, bit for bit.
-void expectSameState(const ModelState& a, const ModelState& b) {
-  EXPECT_TRUE(sameBits(a.time, b.time));
-  EXPECT_TRUE(sameBits(a.cells.id, b.cells.id));
-  EXPECT_TRUE(sameBits(a.cells.x, b.cells.x));
-  EXPECT_TRUE(sameBits(a.cells.y, b.cells.y));
-  EXPECT_TRUE(sameBits(a.cells.u, b.cells.u));
-  EXPECT_TRUE(sameBits(a.cells.v, b.cells.v));
-  EXPECT_TRUE(sameBits(a.cells.area, b.cells.area));
-  EXPECT_TRUE(sameBits(a.cells.ice_volume, b.cells.ice_volume));
-  EXPECT_TRUE(sameBits(a.cells.ice_area, b.cells.ice_area));
-  EXPECT_TRUE(sameBits(a.cells.snow_volume, b.cells.snow_volume));
-  EXPECT_TRUE(sameBits(a.cells.tracer, b.cells.tracer));
-  EXPECT_TRUE(sameBits(a.coast.x, b.coast.x));
-  EXPECT_TRUE(sameBits(a.coast.y, b.coast.y));
-  EXPECT_TRUE(sameBits(a.coast.thickness, b.coast.thickness));
-  EXPECT_TRUE(sameBits(a.coast.area, b.coast.area));
-  EXPECT_EQ(a.neighbours.offsets, b.neighbours.offsets);
-  EXPECT_EQ(a.neighbours.indices, b.neighbours.indices);
-  EXPECT_TRUE(sameBits(a.neighbours_built_time, b.neighbours_built_time));
-  EXPECT_TRUE(sameBits(a.suggested_substep, b.suggested_substep));
-  EXPECT_EQ(a.next_cell_id, b.next_cell_id);
-  EXPECT_TRUE(sameBits(a.ice_volume_start, b.ice_volume_start));
-  EXPECT_TRUE(sameBits(a.budget.dynamics, b.budget.dynamics));
-  EXPECT_TRUE(sameBits(a.budget.thermodynamics, b.budget.thermodynamics));
-  EXPECT_TRUE(sameBits(a.budget.cells_removed, b.budget.cells_removed));
-  EXPECT_TRUE(sameBits(a.budget.left_domain, b.budget.left_domain));
-  EXPECT_TRUE(sameBits(a.budget.on_land, b.budget.on_land));
-  EXPECT_EQ(a.counters.full_steps, b.counters.full_steps);
-  EXPECT_EQ(a.counters.substeps_accepted, b.counters.substeps_accepted);
-  EXPECT_EQ(a.counters.substeps_rejected, b.counters.substeps_rejected);
-  EXPECT_EQ(a.counters.rhs_evaluations, b.counters.rhs_evaluations);
-  EXPECT_EQ(a.counters.cells_removed, b.counters.cells_removed);
-  EXPECT_EQ(a.counters.cells_merged, b.counters.cells_merged);
-  EXPECT_EQ(a.counters.cells_created, b.counters.cells_created);
-  EXPECT_EQ(a.counters.cells_left_domain, b.counters.cells_left_domain);
-  EXPECT_EQ(a.counters.cells_on_land, b.counters.cells_on_land);
-  EXPECT_TRUE(sameBits(a.counters.max_speed, b.counters.max_speed));
-  ASSERT_EQ(a.gate_transports.size(), b.gate_transports.size());
-  for (std::size_t g = 0; g < a.gate_transports.size(); ++g) {
-    EXPECT_EQ(a.gate_transports[g].name, b.gate_transports[g].name);
-    EXPECT_TRUE(sameBits(a.gate_transports[g].area, b.gate_transports[g].area));
-    EXPECT_TRUE(sameBits(a.gate_transports[g].volume, b.gate_transports[g].volume));
-  }
-}
+using testing_support::expectSameState;
 
 const std::vector<double> kAirDrag = {0.0009, 0.0012, 0.0015, 0.0018};
 

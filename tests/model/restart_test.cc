@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "state_checks.h"
+
 namespace seaice {
 namespace {
 
@@ -86,60 +88,19 @@ RestartState randomState(std::size_t cells, std::size_t coast, std::uint64_t see
   s.counters.cells_left_domain = static_cast<long long>(rng());
   s.counters.cells_on_land = static_cast<long long>(rng());
   s.counters.max_speed = real();
+  s.counters.mevp_subcycles = static_cast<long long>(rng());
+  s.counters.mevp_residual_max = real();
+  s.counters.mevp_residual_sum = real();
   s.next_output_time = real();
   return s;
 }
 
-template <class T>
-void expectSameBits(const std::vector<T>& a, const std::vector<T>& b, const char* name) {
-  ASSERT_EQ(a.size(), b.size()) << name;
-  if (!a.empty()) {
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << name;
-  }
-}
-void expectSameBits(double a, double b, const char* name) {
-  EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << name << ": " << a << " vs " << b;
-}
+using testing_support::expectSameBits;
 
+// The model state (state_checks.h) plus what only a restart file carries.
 void expectIdentical(const RestartState& a, const RestartState& b) {
-  expectSameBits(a.time, b.time, "time");
+  testing_support::expectSameState(a, b);
   EXPECT_EQ(a.scene_toml, b.scene_toml);
-  expectSameBits(a.cells.id, b.cells.id, "id");
-  expectSameBits(a.cells.x, b.cells.x, "x");
-  expectSameBits(a.cells.y, b.cells.y, "y");
-  expectSameBits(a.cells.u, b.cells.u, "u");
-  expectSameBits(a.cells.v, b.cells.v, "v");
-  expectSameBits(a.cells.area, b.cells.area, "area");
-  expectSameBits(a.cells.ice_volume, b.cells.ice_volume, "ice_volume");
-  expectSameBits(a.cells.ice_area, b.cells.ice_area, "ice_area");
-  expectSameBits(a.cells.snow_volume, b.cells.snow_volume, "snow_volume");
-  expectSameBits(a.cells.tracer, b.cells.tracer, "tracer");
-  expectSameBits(a.coast.x, b.coast.x, "coast.x");
-  expectSameBits(a.coast.y, b.coast.y, "coast.y");
-  expectSameBits(a.coast.thickness, b.coast.thickness, "coast.thickness");
-  expectSameBits(a.coast.area, b.coast.area, "coast.area");
-  expectSameBits(a.coast.compactness, b.coast.compactness, "coast.compactness");
-  EXPECT_EQ(a.neighbours.offsets, b.neighbours.offsets);
-  EXPECT_EQ(a.neighbours.indices, b.neighbours.indices);
-  expectSameBits(a.neighbours_built_time, b.neighbours_built_time, "neighbours_built_time");
-  expectSameBits(a.suggested_substep, b.suggested_substep, "suggested_substep");
-  EXPECT_EQ(a.next_cell_id, b.next_cell_id);
-  expectSameBits(a.ice_volume_start, b.ice_volume_start, "ice_volume_start");
-  expectSameBits(a.budget.dynamics, b.budget.dynamics, "budget.dynamics");
-  expectSameBits(a.budget.thermodynamics, b.budget.thermodynamics, "budget.thermodynamics");
-  expectSameBits(a.budget.cells_removed, b.budget.cells_removed, "budget.cells_removed");
-  expectSameBits(a.budget.left_domain, b.budget.left_domain, "budget.left_domain");
-  expectSameBits(a.budget.on_land, b.budget.on_land, "budget.on_land");
-  EXPECT_EQ(a.counters.full_steps, b.counters.full_steps);
-  EXPECT_EQ(a.counters.substeps_accepted, b.counters.substeps_accepted);
-  EXPECT_EQ(a.counters.substeps_rejected, b.counters.substeps_rejected);
-  EXPECT_EQ(a.counters.rhs_evaluations, b.counters.rhs_evaluations);
-  EXPECT_EQ(a.counters.cells_removed, b.counters.cells_removed);
-  EXPECT_EQ(a.counters.cells_merged, b.counters.cells_merged);
-  EXPECT_EQ(a.counters.cells_created, b.counters.cells_created);
-  EXPECT_EQ(a.counters.cells_left_domain, b.counters.cells_left_domain);
-  EXPECT_EQ(a.counters.cells_on_land, b.counters.cells_on_land);
-  expectSameBits(a.counters.max_speed, b.counters.max_speed, "max_speed");
   expectSameBits(a.next_output_time, b.next_output_time, "next_output_time");
 }
 
