@@ -596,7 +596,8 @@ void Model::notifySubstep(double time, const double* state) {
     observed_u_[i] = state[4 * i + 2];
     observed_v_[i] = state[4 * i + 3];
   }
-  notifySubstep(SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_});
+  notifySubstep(
+      SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_, cells_.area});
 }
 
 void Model::notifySubstep(const SubstepView& view) const {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "netcdf_util.h"
+#include "seaice/observations/netcdf_file.h"
 #include "seaice/observations/time.h"
 
 namespace seaice {

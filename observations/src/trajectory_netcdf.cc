@@ -4,7 +4,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "netcdf_util.h"
+#include "seaice/observations/netcdf_file.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
 

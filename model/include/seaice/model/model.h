@@ -54,6 +54,7 @@ struct SubstepView {
   std::span<const std::int64_t> id;  // cell ids (IceCells::id)
   std::span<const double> x, y;      // m, model plane
   std::span<const double> u, v;      // m/s, model plane
+  std::span<const double> area;      // m^2, each cell's area at this substep (the SPH weights)
 };
 using SubstepObserver = std::function<void(const SubstepView&)>;
 

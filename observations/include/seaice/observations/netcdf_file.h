@@ -1,5 +1,6 @@
 #pragma once
-// Small private helpers over the NetCDF C API: every failure throws with the file and variable.
+// Small helpers over the NetCDF C API (observations and assimilation): every failure throws with
+// the file and variable.
 #include <netcdf.h>
 
 #include <limits>

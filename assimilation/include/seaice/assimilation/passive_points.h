@@ -1,0 +1,79 @@
+#pragma once
+// Observed trajectories carried in the model as passive points (the paper's closing section: cells
+// tied to buoy and RGPS trajectories). A point starts at an observed position and time and moves
+// with the SPH-interpolated ice velocity; it is not a cell, so it keeps its identity through the
+// merging, removal and creation of cells. Its model position is recorded at the requested
+// (observation) times, integrated along the path at every substep of the model, not sampled at
+// full steps.
+//
+// Integration: the tracker is the model's SubstepObserver (Model::advanceTo). Between two views at
+// t_a and t_b the velocity at a fixed point is linear in time, U(p, t) = (1 - s) U_a(p) + s U_b(p),
+// s = (t - t_a) / (t_b - t_a), where U_a and U_b are the Shepard-normalised SPH interpolations of
+// the views' cell velocities (sphInterpolate through SphObservationOperator: Gaussian kernel,
+// L = 100 km by default, the paper's buoy operator). A point moves from t0 to t1 inside [t_a, t_b]
+// by Heun's rule p1 = p0 + dt/2 (U(p0, t0) + U(p0 + dt U(p0, t0), t1)), exact for a uniform field
+// linear in time; a point whose start or requested time falls inside the interval is stepped
+// exactly to it. The first interval of a run starts from start(): the model's cells before
+// advanceTo. Between the last view of a full step (the integrator's end state) and the first view of
+// the next one (after cell management) the two fields are those of different cell sets; each is
+// interpolated on its own, so nothing assumes the ids match.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "seaice/model/cell_state.h"
+#include "seaice/model/model.h"
+#include "seaice/model/observation_operator.h"
+
+namespace seaice {
+
+struct PassivePoint {
+  std::string label;          // the observed id (buoy id; with a window suffix for estimation)
+  double start_time = 0.0;    // s since the scene start
+  double start_x = 0.0, start_y = 0.0;  // m, model plane
+  std::vector<double> times;  // s since the scene start, increasing, >= start_time: recorded here
+};
+
+struct TrackedPosition {
+  double time = 0.0;        // s since the scene start
+  double x = 0.0, y = 0.0;  // m, model plane
+  // Covered by ice cells (within the operator's coverage radius) at every evaluation since the
+  // point started; once false it stays false and the point stops moving.
+  bool valid = false;
+};
+
+class PassivePointTracker {
+ public:
+  explicit PassivePointTracker(const ObservationOperatorSettings& settings = {});
+  ~PassivePointTracker();
+  PassivePointTracker(PassivePointTracker&&) noexcept;
+  PassivePointTracker& operator=(PassivePointTracker&&) noexcept;
+
+  // Adds a point; returns its index. Throws std::invalid_argument for unsorted times or times
+  // before the start.
+  std::size_t add(PassivePoint point);
+  std::size_t size() const;
+  const PassivePoint& point(std::size_t index) const;
+
+  // The field at the start of the tracked period: the model's cells at time `time` (call before
+  // the first advanceTo the tracker observes, and again to restart it after restore()).
+  void start(double time, const IceCells& cells);
+  // Advances the points to the view's time (the observer of Model::advanceTo).
+  void observe(const SubstepView& view);
+  SubstepObserver observer();
+
+  double time() const;  // s, the time the points have reached
+  // The positions recorded so far at point `index`'s requested times, in order.
+  const std::vector<TrackedPosition>& recorded(std::size_t index) const;
+  // The point's current position (valid false before its start time or once uncovered).
+  TrackedPosition current(std::size_t index) const;
+  // Moves a started point to (x, y) at the current time (position relaxation, restarts).
+  void relocate(std::size_t index, double x, double y);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace seaice
