@@ -498,7 +498,35 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   out << "# Fully resolved scene: every key with its value, defaults included.\n"
       << resolved << "\n";
   s.resolved_toml = out.str();
+  s.values = r.values;
   return s;
+}
+
+namespace {
+const SceneValue& sceneValue(const Scene& scene, const std::string& key) {
+  const auto it = scene.values.find(key);
+  if (it == scene.values.end()) throw SceneError("unknown scene key '" + key + "'");
+  return it->second;
+}
+}  // namespace
+
+double Scene::number(const std::string& key) const {
+  const SceneValue& v = sceneValue(*this, key);
+  if (const double* d = std::get_if<double>(&v)) return *d;
+  if (const long long* i = std::get_if<long long>(&v)) return static_cast<double>(*i);
+  throw SceneError("scene key '" + key + "' is not a number");
+}
+
+bool Scene::flag(const std::string& key) const {
+  const SceneValue& v = sceneValue(*this, key);
+  if (const bool* b = std::get_if<bool>(&v)) return *b;
+  throw SceneError("scene key '" + key + "' is not a flag (true/false)");
+}
+
+std::string Scene::text(const std::string& key) const {
+  const SceneValue& v = sceneValue(*this, key);
+  if (const std::string* t = std::get_if<std::string>(&v)) return *t;
+  throw SceneError("scene key '" + key + "' is not a text");
 }
 
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {

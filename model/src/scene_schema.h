@@ -7,13 +7,15 @@
 #include <variant>
 #include <vector>
 
+#include "seaice/model/scene.h"
+
 namespace seaice::scene_schema {
 
 constexpr double kDegree = std::numbers::pi / 180.0;  // rad
 constexpr double kDay = 86400.0;                      // s
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-using Value = std::variant<double, long long, std::string, bool>;
+using Value = SceneValue;
 
 // One scene key: its dotted path, default, allowed range or choices, units and meaning.
 struct KeySpec {

@@ -7,9 +7,11 @@
 // a run leaves behind reproduces it exactly. Units follow the key's suffix (_km, _deg, _days,
 // _m_per_s,
 // ...); inside the model everything is SI (the typed structs below hold SI values).
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "seaice/model/geometry.h"
@@ -172,6 +174,9 @@ struct FluxGate {
   double lon1 = 0.0, lat1 = 0.0, lon2 = 0.0, lat2 = 0.0;  // deg
 };
 
+// A scene key's value: a number, an integer, a text or a flag.
+using SceneValue = std::variant<double, long long, std::string, bool>;
+
 struct Scene {
   SceneInfo info;
   PhysicsParameters physics;
@@ -189,6 +194,15 @@ struct Scene {
   double localSpacing(const Point2& p) const;
   // Source-region tracer id at a point: the first [[tracers]] region containing it, else 0.
   int tracerAt(const Point2& p) const;
+  // Every schema key's resolved value, by dotted path, in the units of the scene file (what
+  // `seaice scene-keys` lists). The structs above are what the model reads; these are for code
+  // that addresses parameters by key (assimilation settings, estimable parameters, sweeps).
+  std::map<std::string, SceneValue> values;
+  // The value of `key` as a number (integers converted), a flag or a text; throws SceneError
+  // naming the key when the scene has no such key or it has another type.
+  double number(const std::string& key) const;
+  bool flag(const std::string& key) const;
+  std::string text(const std::string& key) const;
   std::string resolved_toml;  // every key, defaults included, as written to scene.toml
   std::string source_path;    // the file it came from ("" for strings)
 };
