@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <stdexcept>
 
 #include "seaice/model/sph.h"
 
@@ -431,6 +433,9 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   std::size_t longest = 0;
   for (std::size_t i = 0; i < ice_count_; ++i)
     longest = std::max(longest, neighbours_->of(i).size());
+  // The relaxation at this stage's time and state (velocity_relaxation.h): a tendency r (u* - u).
+  const bool relax = relaxation_ != nullptr;
+  if (relax) evaluateRelaxation(t, y, relax_rate_, relax_u_, relax_v_);
 
 #pragma omp parallel num_threads(resolvedThreadCount(threads_))
   {
@@ -464,10 +469,39 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
       const double f = coriolis_[i];
       Eigen::Vector2d accel = force / m + f * Eigen::Vector2d(velocity.y(), -velocity.x());
       if (tilt) accel += f * perp(current);  // -g grad H = f k x U_w
+      if (relax) {
+        accel += relax_rate_[i] *
+                 Eigen::Vector2d(relax_u_[i] - velocity.x(), relax_v_[i] - velocity.y());
+      }
       dydt[4 * i] = velocity.x();
       dydt[4 * i + 1] = velocity.y();
       dydt[4 * i + 2] = accel.x();
       dydt[4 * i + 3] = accel.y();
+    }
+  }
+}
+
+void MomentumEquation::evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
+                                          std::vector<double>& target_u,
+                                          std::vector<double>& target_v) {
+  const std::size_t n = ice_count_;
+  rate.assign(n, 0.0);
+  target_u.assign(n, 0.0);
+  target_v.assign(n, 0.0);
+  if (relaxation_ == nullptr || n == 0) return;
+  loadPositions(y);
+  relaxation_->evaluate(
+      t, std::span<const double>(px_.data(), n), std::span<const double>(py_.data(), n),
+      std::span<const double>(pu_.data(), n), std::span<const double>(pv_.data(), n),
+      std::span<const double>(parea_.data(), n), rate, target_u, target_v);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(rate[i] >= 0.0) || !std::isfinite(rate[i]) || !std::isfinite(target_u[i]) ||
+        !std::isfinite(target_v[i])) {
+      std::ostringstream msg;
+      msg << "velocity relaxation at t = " << t << " s: cell " << i << " has rate " << rate[i]
+          << " 1/s and target (" << target_u[i] << ", " << target_v[i]
+          << ") m/s (a rate must be finite and >= 0, a target finite)";
+      throw std::runtime_error(msg.str());
     }
   }
 }

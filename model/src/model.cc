@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 #include "seaice/model/sph.h"
 #include "seaice/model/threads.h"
@@ -68,6 +69,11 @@ void Model::buildProcesses() {
   equation_ = std::make_unique<MomentumEquation>(scene_, *rheology_, *wind_, *current_);
   equation_->setThreadCount(threads_);
   solver_ = makeStressSolver(scene_);
+}
+
+void Model::setVelocityRelaxation(std::shared_ptr<const VelocityRelaxation> relaxation) {
+  relaxation_ = std::move(relaxation);
+  equation_->setVelocityRelaxation(relaxation_.get());
 }
 
 // Initial cells on a square lattice of `initial_spacing` over the water of the domain (paper: "The
@@ -596,8 +602,8 @@ void Model::notifySubstep(double time, const double* state) {
     observed_u_[i] = state[4 * i + 2];
     observed_v_[i] = state[4 * i + 3];
   }
-  notifySubstep(
-      SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_, cells_.area});
+  notifySubstep(SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_,
+                            cells_.area});
 }
 
 void Model::notifySubstep(const SubstepView& view) const {

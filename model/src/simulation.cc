@@ -92,12 +92,14 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   std::unique_ptr<Model> model;
   IntervalVelocityTracker tracker;  // cells.nc's mean velocities over the output interval
   if (options.restart_file.empty()) {
-    model = std::make_unique<Model>(scene, model_options);
+    model = options.inputs ? std::make_unique<Model>(scene, options.inputs, model_options)
+                           : std::make_unique<Model>(scene, model_options);
   } else {
     const RestartState restart = readRestart(options.restart_file);
     tracker.restore(restart.output_anchors);
     model = std::make_unique<Model>(scene, restart, model_options);
   }
+  if (options.setup) options.setup(*model);
   writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
 
   const double start_time = model->time();
@@ -142,7 +144,12 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   Progress progress(options.quiet, scene.info.start_date);
   const double eps = 1e-6 * step;
   while (model->time() < end_time - eps) {
-    model->step();
+    if (options.observer) {
+      model->advanceTo(model->time() + step, options.observer);  // = step(), observed
+    } else {
+      model->step();
+    }
+    if (options.after_step) options.after_step(*model);
     const double t = model->time();
     tracker.observe(t, model->cells());  // anchors the cells born in this step
     if (t >= next_output - eps) {

@@ -132,6 +132,9 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       u_old_[i] = u_[i] = y[4 * i + 2];
       v_old_[i] = v_[i] = y[4 * i + 3];
     }
+    // The relaxation at the outer step's start state, implicit below (velocity_relaxation.h).
+    const bool nudged = equation.hasVelocityRelaxation();
+    if (nudged) equation.evaluateRelaxation(t, y.data(), relax_rate_, relax_u_, relax_v_);
     // Forces of the outer step at its end (backward Euler) and at its start positions.
     equation.velocityIndependentForces(t_next, y.data(), fx_, fy_);
     if (with_stress) {
@@ -173,12 +176,19 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         const double beta = relaxation_[2 * i + 1];                  // 1
         const double c = equation.waterDragFactor(i, u_[i], v_[i]);  // kg/(m^2 s)
         const double mf = m * coriolis[i];                           // kg/(m^2 s)
-        const double diagonal = (beta + 1.0) * m / dt + c * cos_w;
+        double diagonal = (beta + 1.0) * m / dt + c * cos_w;
         const double off = c * sin_w + mf;  // [[d, -off], [off, d]]
-        const double rhs_x = m / dt * (beta * u_[i] + u_old_[i]) + div_x_[i] + fx_[i] +
-                             c * (cos_w * current_u[i] - sin_w * current_v[i]);
-        const double rhs_y = m / dt * (beta * v_[i] + v_old_[i]) + div_y_[i] + fy_[i] +
-                             c * (cos_w * current_v[i] + sin_w * current_u[i]);
+        double rhs_x = m / dt * (beta * u_[i] + u_old_[i]) + div_x_[i] + fx_[i] +
+                       c * (cos_w * current_u[i] - sin_w * current_v[i]);
+        double rhs_y = m / dt * (beta * v_[i] + v_old_[i]) + div_y_[i] + fy_[i] +
+                       c * (cos_w * current_v[i] + sin_w * current_u[i]);
+        if (nudged) {
+          // m r (u* - u^{p+1}), implicit in u^{p+1}.
+          const double mr = m * relax_rate_[i];  // kg/(m^2 s)
+          diagonal += mr;
+          rhs_x += mr * relax_u_[i];
+          rhs_y += mr * relax_v_[i];
+        }
         const double det = diagonal * diagonal + off * off;
         u_next_[i] = (diagonal * rhs_x + off * rhs_y) / det;
         v_next_[i] = (diagonal * rhs_y - off * rhs_x) / det;
@@ -198,8 +208,15 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       const double rx = current_u[i] - u_[i], ry = current_v[i] - v_[i];
       const double water_x = c * (cos_w * rx - sin_w * ry);
       const double water_y = c * (cos_w * ry + sin_w * rx);
-      const double force_x = fx_[i] + water_x + m * coriolis[i] * v_[i] + div_x_[i];
-      const double force_y = fy_[i] + water_y - m * coriolis[i] * u_[i] + div_y_[i];
+      double force_x = fx_[i] + water_x + m * coriolis[i] * v_[i] + div_x_[i];
+      double force_y = fy_[i] + water_y - m * coriolis[i] * u_[i] + div_y_[i];
+      if (nudged) {
+        const double relax_x = m * relax_rate_[i] * (relax_u_[i] - u_[i]);
+        const double relax_y = m * relax_rate_[i] * (relax_v_[i] - v_[i]);
+        force_x += relax_x;
+        force_y += relax_y;
+        scale2 += relax_x * relax_x + relax_y * relax_y;
+      }
       const double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
       const double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
       residual2 += res_x * res_x + res_y * res_y;

@@ -30,6 +30,7 @@
 #include "seaice/model/neighbours.h"
 #include "seaice/model/rheology.h"
 #include "seaice/model/scene.h"
+#include "seaice/model/velocity_relaxation.h"
 
 namespace seaice {
 
@@ -100,6 +101,16 @@ class MomentumEquation {
 
   long long evaluations() const { return evaluations_; }
 
+  // The velocity relaxation (velocity_relaxation.h), borrowed; nullptr (the default): none, and
+  // nothing of it is evaluated. evaluate() adds r (u* - u) to every cell's acceleration.
+  void setVelocityRelaxation(const VelocityRelaxation* relaxation) { relaxation_ = relaxation; }
+  bool hasVelocityRelaxation() const { return relaxation_ != nullptr; }
+  // Evaluates the relaxation at time t for the positions and velocities of y into rate (1/s) and
+  // target (m/s) per ice cell (for the mEVP solver's implicit treatment); throws
+  // std::runtime_error for a negative or non-finite rate or a non-finite target.
+  void evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
+                          std::vector<double>& target_u, std::vector<double>& target_v);
+
   // Air stress (N/m^2) on a cell of compactness A moving at u under wind G (all model-plane).
   Eigen::Vector2d airStress(const Eigen::Vector2d& wind, double compactness) const;
   // Water stress (N/m^2) on a cell moving at u in current U_w.
@@ -169,7 +180,10 @@ class MomentumEquation {
   std::vector<PackedParticle> packed_;  // refreshed at each evaluate()
   std::vector<char> has_coast_;         // per ice cell: a coastal cell is in its neighbour list
   long long evaluations_ = 0;
-  int threads_ = 0;  // 0: OpenMP's default
+  int threads_ = 0;
+  const VelocityRelaxation* relaxation_ = nullptr;
+  std::vector<double> relax_rate_, relax_u_,
+      relax_v_;  // 1/s, m/s: evaluate()'s buffers  // 0: OpenMP's default
 };
 
 }  // namespace seaice

@@ -42,6 +42,7 @@
 #include "seaice/model/shore.h"
 #include "seaice/model/stress_solver.h"
 #include "seaice/model/thermodynamics.h"
+#include "seaice/model/velocity_relaxation.h"
 
 namespace seaice {
 
@@ -95,6 +96,15 @@ class Model {
   // (or one differing only in parameters); throws std::invalid_argument, leaving the model
   // unchanged, when its arrays are inconsistent or its gates are not the scene's.
   void restore(const ModelState& state);
+
+  // A Newtonian relaxation of the ice velocities, du/dt += r (u* - u) (velocity_relaxation.h:
+  // the assimilation's nudging), from the next step on; nullptr (the default) removes it, and a
+  // model without one evaluates nothing of it (bit-identical to a model that never had one). The
+  // relaxation is not part of the state: restarts and restore() keep whatever is set.
+  void setVelocityRelaxation(std::shared_ptr<const VelocityRelaxation> relaxation);
+  const std::shared_ptr<const VelocityRelaxation>& velocityRelaxation() const {
+    return relaxation_;
+  }
 
   int threads() const { return threads_; }
   const std::shared_ptr<const ModelInputs>& inputs() const { return inputs_; }
@@ -156,6 +166,7 @@ class Model {
   std::unique_ptr<Thermodynamics> thermodynamics_;
   std::unique_ptr<MomentumEquation> equation_;
   std::unique_ptr<StressSolver> solver_;
+  std::shared_ptr<const VelocityRelaxation> relaxation_;  // nullptr: none
 
   double time_ = 0.0;  // s
   IceCells cells_;

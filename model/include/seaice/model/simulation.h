@@ -2,8 +2,12 @@
 // A Simulation runs a Model over a time window: the clock and stop condition, the output writers
 // (cells.nc, restart files, summary.json, scene.toml), progress reports (Oceananigans' split of
 // Model and Simulation).
+#include <functional>
+#include <memory>
 #include <string>
 
+#include "seaice/model/model.h"
+#include "seaice/model/model_inputs.h"
 #include "seaice/model/scene.h"
 
 namespace seaice {
@@ -14,6 +18,13 @@ struct SimulationOptions {
   std::string restart_file;  // continue from this restart file ("" = fresh start)
   int threads = 0;           // OpenMP threads (0 = OpenMP's default)
   bool quiet = false;        // no progress lines
+
+  // For programs that run a modified model with the same outputs (the assimilation's nudged run,
+  // `seaice assimilate`); all empty for `seaice run`.
+  std::shared_ptr<const ModelInputs> inputs;  // shared inputs (nullptr: loaded for this run alone)
+  std::function<void(Model&)> setup;          // once the model is built, before the first step
+  SubstepObserver observer;                   // every accepted substep (Model::advanceTo)
+  std::function<void(const Model&)> after_step;  // after every full step, before its output
 };
 
 struct SimulationResult {

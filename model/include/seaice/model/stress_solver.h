@@ -34,6 +34,9 @@
 //    |m (u^{n+1} - u^n) / dt - F(u^{n+1})| of the converged (backward-Euler VP) equation is
 //    measured relative to the forces in the balance (RunCounters::mevp_residual_max and _sum,
 //    summary.json mevp_residual_mean): the stated convergence check.
+//    A velocity relaxation r (u* - u) (velocity_relaxation.h, the assimilation's nudging) is
+//    evaluated once per outer step at its start state and treated implicitly with the drag and
+//    Coriolis: m r on the diagonal, m r u* on the right-hand side.
 #include <functional>
 #include <memory>
 #include <string>
@@ -110,6 +113,9 @@ class MevpStressSolver final : public StressSolver {
   std::vector<double> stiffness_;        // s/kg, gamma_i / zeta_i per cell
   std::vector<StressTensor> stress_;     // N/m, 4 per cell
   std::vector<double> div_x_, div_y_;    // N/m^2
+  // The velocity relaxation of the outer step (velocity_relaxation.h), at its start state.
+  std::vector<double> relax_rate_;         // 1/s
+  std::vector<double> relax_u_, relax_v_;  // m/s
 };
 
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene);
