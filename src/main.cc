@@ -7,6 +7,9 @@
 
 #include "commands.h"
 #include "forcing_command.h"
+#ifdef SEAICE_HAVE_ASSIMILATION
+#include "seaice/assimilation/member_runner.h"
+#endif
 
 int main(int argc, char** argv) {
   // OpenMP threads that spin while waiting make runs many times slower on a shared or
@@ -17,6 +20,10 @@ int main(int argc, char** argv) {
     setenv("OMP_WAIT_POLICY", "passive", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: then carry on as we are
   }
+#ifdef SEAICE_HAVE_ASSIMILATION
+  // MPI only when started by mpirun (sweeps, estimation members across ranks); finalised on exit.
+  seaice::MpiSession mpi(&argc, &argv);
+#endif
   CLI::App app{"seaice: Lagrangian SPH sea-ice model (Lindsay and Stern 2003) and assimilation"};
   app.require_subcommand(1);
   int exit_code = 0;

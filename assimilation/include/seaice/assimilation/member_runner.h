@@ -26,18 +26,21 @@ class MpiSession {
   static bool active();  // MPI was initialised by an MpiSession
   static int rank();     // 0 without MPI
   static int size();     // 1 without MPI
+
+ private:
+  bool owns_ = false;  // this session initialised MPI and finalises it
 };
 
 struct MemberResult {
   bool ok = false;
-  std::string error;           // the exception's message when !ok
-  std::string payload;         // the member's bytes when ok
-  double wall_seconds = 0.0;   // s, on the rank that ran it
-  int rank = 0;                // where it ran (reported, never used for results)
+  std::string error;          // the exception's message when !ok
+  std::string payload;        // the member's bytes when ok
+  double wall_seconds = 0.0;  // s, on the rank that ran it
+  int rank = 0;               // where it ran (reported, never used for results)
 };
 
 struct MemberRunnerOptions {
-  int threads = 1;  // std::threads per rank running members at once (>= 1)
+  int threads = 1;      // std::threads per rank running members at once (>= 1)
   bool use_mpi = true;  // distribute over ranks when MpiSession::active()
   bool IsValid(std::string* error) const;
 };

@@ -49,9 +49,9 @@ int splitPartOf(const std::string& id, int parts);
 
 struct ObservedTrajectory {
   std::string id;
-  bool used = true;           // false: withheld (excluded or outside the split part)
-  std::vector<double> time;   // s since the scene start, increasing
-  std::vector<double> x, y;   // m, model plane
+  bool used = true;                         // false: withheld (excluded or outside the split part)
+  std::vector<double> time;                 // s since the scene start, increasing
+  std::vector<double> x, y;                 // m, model plane
   std::vector<double> longitude, latitude;  // degrees (NaN for synthetic buoys on a plane)
   std::size_t size() const { return time.size(); }
   // The position at time t by linear interpolation between the records that bracket it, when
@@ -69,9 +69,9 @@ struct ObservationSet {
 };
 
 struct ObservationLoadOptions {
-  std::string buoys;     // a buoy source (observations' readTrajectorySource)
-  double begin = 0.0;    // s since the scene start: records before are dropped
-  double end = 0.0;      // s since the scene start: records after are dropped
+  std::string buoys;    // a buoy source (observations' readTrajectorySource)
+  double begin = 0.0;   // s since the scene start: records before are dropped
+  double end = 0.0;     // s since the scene start: records after are dropped
   int min_records = 2;  // trajectories with fewer records in the window are dropped
   BuoySelection selection;
   QcSettings qc;

@@ -14,8 +14,8 @@
 // by Heun's rule p1 = p0 + dt/2 (U(p0, t0) + U(p0 + dt U(p0, t0), t1)), exact for a uniform field
 // linear in time; a point whose start or requested time falls inside the interval is stepped
 // exactly to it. The first interval of a run starts from start(): the model's cells before
-// advanceTo. Between the last view of a full step (the integrator's end state) and the first view of
-// the next one (after cell management) the two fields are those of different cell sets; each is
+// advanceTo. Between the last view of a full step (the integrator's end state) and the first view
+// of the next one (after cell management) the two fields are those of different cell sets; each is
 // interpolated on its own, so nothing assumes the ids match.
 #include <cstdint>
 #include <memory>
@@ -29,8 +29,8 @@
 namespace seaice {
 
 struct PassivePoint {
-  std::string label;          // the observed id (buoy id; with a window suffix for estimation)
-  double start_time = 0.0;    // s since the scene start
+  std::string label;        // the observed id (buoy id; with a window suffix for estimation)
+  double start_time = 0.0;  // s since the scene start
   double start_x = 0.0, start_y = 0.0;  // m, model plane
   std::vector<double> times;  // s since the scene start, increasing, >= start_time: recorded here
 };
@@ -59,6 +59,9 @@ class PassivePointTracker {
   // The field at the start of the tracked period: the model's cells at time `time` (call before
   // the first advanceTo the tracker observes, and again to restart it after restore()).
   void start(double time, const IceCells& cells);
+  // Forgets every point's progress (positions, records): the points start again when the clock
+  // reaches their start times. The field and the clock are those of the last start()/observe().
+  void reset();
   // Advances the points to the view's time (the observer of Model::advanceTo).
   void observe(const SubstepView& view);
   SubstepObserver observer();

@@ -17,11 +17,11 @@ struct SyntheticBuoySettings {
   // the domain, at least `margin` from the domain's walls and coasts) or "cells" (every k-th ice
   // cell, k chosen to give about `count` buoys).
   std::string layout = "lattice";
-  double spacing = 150e3;        // m, lattice layout
-  double margin = 100e3;         // m
-  int count = 20;                // cells layout
-  double interval = 3600.0;      // s between fixes (hourly, like IABP)
-  double noise = 250.0;          // m, standard deviation of the position noise per component
+  double spacing = 150e3;         // m, lattice layout
+  double margin = 100e3;          // m
+  int count = 20;                 // cells layout
+  double interval = 3600.0;       // s between fixes (hourly, like IABP)
+  double noise = 250.0;           // m, standard deviation of the position noise per component
   std::uint64_t seed = 20240101;  // the noise's random seed (std::mt19937_64)
   // RGPS-like: a dense lattice (rgps_spacing) observed every rgps_interval instead.
   bool rgps = false;

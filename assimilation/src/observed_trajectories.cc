@@ -1,0 +1,236 @@
+#include "seaice/assimilation/observed_trajectories.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "seaice/model/time_utils.h"
+
+namespace seaice {
+
+namespace {
+
+std::string trim(const std::string& text) {
+  const auto begin = text.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return "";
+  const auto end = text.find_last_not_of(" \t\r\n");
+  return text.substr(begin, end - begin + 1);
+}
+
+void appendCommaSeparated(const std::string& text, std::vector<std::string>& ids) {
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    item = trim(item);
+    if (!item.empty()) ids.push_back(item);
+  }
+}
+
+}  // namespace
+
+bool ObservationErrors::IsValid(std::string* error) const {
+  // The fixes of IABP buoys and RGPS points are good to 200-300 m; a smaller error would make the
+  // whitened residuals claim a precision the data do not have.
+  if (!(position >= 200.0) || !std::isfinite(position)) {
+    if (error) *error = "observation position error must be at least 200 m (IABP/RGPS: 200-300 m)";
+    return false;
+  }
+  return true;
+}
+
+bool BuoySelection::IsValid(std::string* error) const {
+  const bool no_split = split_part == 0 && split_parts == 0;
+  if (!no_split && (split_parts < 1 || split_part < 1 || split_part > split_parts)) {
+    if (error) *error = "split part must satisfy 1 <= K <= N";
+    return false;
+  }
+  return true;
+}
+
+int splitPartOf(const std::string& id, int parts) {
+  // FNV-1a, 64 bit: a fixed, platform-independent hash of the id text, so a buoy's part does not
+  // depend on the other buoys, their order or the standard library.
+  std::uint64_t hash = 14695981039346656037ull;
+  for (unsigned char c : id) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return static_cast<int>(hash % static_cast<std::uint64_t>(parts)) + 1;
+}
+
+bool BuoySelection::uses(const std::string& id) const {
+  if (std::find(exclude.begin(), exclude.end(), id) != exclude.end()) return false;
+  if (split_parts > 0) return splitPartOf(id, split_parts) == split_part;
+  return true;
+}
+
+std::vector<std::string> parseBuoyList(const std::string& file_or_list) {
+  std::vector<std::string> ids;
+  if (std::filesystem::is_regular_file(file_or_list)) {
+    std::ifstream in(file_or_list);
+    if (!in) throw std::runtime_error(file_or_list + ": cannot read the buoy list");
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      const std::size_t before = ids.size();
+      appendCommaSeparated(line, ids);
+      for (std::size_t k = before; k < ids.size(); ++k) {
+        if (ids[k].find_first_of(" \t") != std::string::npos) {
+          throw std::runtime_error(file_or_list + ": line " + std::to_string(number) +
+                                   ": buoy id '" + ids[k] + "' contains a space");
+        }
+      }
+    }
+    return ids;
+  }
+  if (file_or_list.find('/') != std::string::npos) {
+    throw std::runtime_error(file_or_list + ": no such buoy list file");
+  }
+  appendCommaSeparated(file_or_list, ids);
+  return ids;
+}
+
+void parseSplit(const std::string& text, BuoySelection& selection) {
+  const auto slash = text.find('/');
+  std::size_t used_k = 0, used_n = 0;
+  int k = 0, n = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    k = std::stoi(text.substr(0, slash), &used_k);
+    n = std::stoi(text.substr(slash + 1), &used_n);
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--split '" + text + "': expected K/N, e.g. 1/2");
+  }
+  if (used_k != slash || used_n != text.size() - slash - 1 || n < 1 || k < 1 || k > n) {
+    throw std::invalid_argument("--split '" + text + "': expected K/N with 1 <= K <= N");
+  }
+  selection.split_part = k;
+  selection.split_parts = n;
+}
+
+bool ObservedTrajectory::positionAt(double t, double max_gap, double& px, double& py) const {
+  if (time.empty() || t < time.front() || t > time.back()) return false;
+  const auto upper = std::lower_bound(time.begin(), time.end(), t);
+  const std::size_t k = static_cast<std::size_t>(upper - time.begin());
+  if (time[k] == t) {
+    px = x[k];
+    py = y[k];
+    return true;
+  }
+  const double dt = time[k] - time[k - 1];
+  if (dt > max_gap) return false;
+  const double s = (t - time[k - 1]) / dt;
+  px = x[k - 1] + s * (x[k] - x[k - 1]);
+  py = y[k - 1] + s * (y[k] - y[k - 1]);
+  return true;
+}
+
+std::size_t ObservationSet::usedCount() const {
+  return static_cast<std::size_t>(std::count_if(trajectories.begin(), trajectories.end(),
+                                                [](const auto& t) { return t.used; }));
+}
+
+std::size_t ObservationSet::withheldCount() const { return trajectories.size() - usedCount(); }
+
+std::vector<std::string> ObservationSet::usedIds() const {
+  std::vector<std::string> ids;
+  for (const auto& t : trajectories)
+    if (t.used) ids.push_back(t.id);
+  return ids;
+}
+
+std::vector<std::string> ObservationSet::withheldIds() const {
+  std::vector<std::string> ids;
+  for (const auto& t : trajectories)
+    if (!t.used) ids.push_back(t.id);
+  return ids;
+}
+
+bool ObservationLoadOptions::IsValid(std::string* error) const {
+  if (buoys.empty()) {
+    if (error) *error = "no buoy source given";
+    return false;
+  }
+  if (!(end > begin)) {
+    if (error) *error = "the observation window is empty (end <= begin)";
+    return false;
+  }
+  if (min_records < 2) {
+    if (error) *error = "min_records must be at least 2";
+    return false;
+  }
+  return selection.IsValid(error) && qc.IsValid(error) && csv_mapping.IsValid(error) &&
+         errors.IsValid(error);
+}
+
+ObservationSet loadObservations(const ObservationLoadOptions& options, const Scene& scene,
+                                const MapProjection& projection) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(options.buoys + ": " + error);
+  std::vector<ReadIssue> issues;
+  std::vector<Trajectory> raw = readTrajectorySource(options.buoys, options.csv_mapping, &issues);
+  if (raw.empty()) {
+    std::string message = options.buoys + ": no buoy trajectories could be read";
+    if (!issues.empty())
+      message += " (" + issues.front().file + ": " + issues.front().message + ")";
+    throw std::runtime_error(message);
+  }
+  // The scene clock: s since 00 UTC of the scene's start date.
+  const double epoch_of_start = unixTime(scene.info.start_date, 0.0);  // s since 1970
+  const double first = epoch_of_start + options.begin, last = epoch_of_start + options.end;
+  // Cut to the window first (with a margin for QC's spike and stationarity tests), then QC.
+  const double margin = options.qc.stationary_window;
+  for (auto& trajectory : raw) {
+    std::vector<bool> keep(trajectory.size());
+    for (std::size_t k = 0; k < trajectory.size(); ++k) {
+      keep[k] = trajectory.time[k] >= first - margin && trajectory.time[k] <= last + margin;
+    }
+    trajectory.keepOnly(keep);
+  }
+  std::erase_if(raw, [](const Trajectory& t) { return t.size() == 0; });
+  qualityControl(raw, options.qc);
+
+  ObservationSet set;
+  set.errors = options.errors;
+  for (const auto& trajectory : raw) {
+    ObservedTrajectory observed;
+    observed.id = trajectory.id;
+    observed.used = options.selection.uses(trajectory.id);
+    for (std::size_t k = 0; k < trajectory.size(); ++k) {
+      const double t = trajectory.time[k];
+      if (t < first || t > last) continue;
+      const Point2 p = projection.forward(trajectory.longitude[k], trajectory.latitude[k]);
+      observed.time.push_back(t - epoch_of_start);
+      observed.x.push_back(p.x());
+      observed.y.push_back(p.y());
+      observed.longitude.push_back(trajectory.longitude[k]);
+      observed.latitude.push_back(trajectory.latitude[k]);
+    }
+    if (static_cast<int>(observed.size()) >= options.min_records) {
+      set.trajectories.push_back(std::move(observed));
+    }
+  }
+  std::sort(set.trajectories.begin(), set.trajectories.end(),
+            [](const auto& a, const auto& b) { return a.id < b.id; });
+  // Two sources may carry the same buoy: a repeated id would be tracked twice and counted twice.
+  for (std::size_t k = 1; k < set.trajectories.size(); ++k) {
+    if (set.trajectories[k].id == set.trajectories[k - 1].id) {
+      throw std::runtime_error(options.buoys + ": buoy id '" + set.trajectories[k].id +
+                               "' appears in more than one trajectory");
+    }
+  }
+  if (set.trajectories.empty()) {
+    throw std::runtime_error(options.buoys + ": no buoy has " +
+                             std::to_string(options.min_records) +
+                             " records inside the assimilation window after quality control");
+  }
+  return set;
+}
+
+}  // namespace seaice

@@ -1,0 +1,178 @@
+#include "seaice/assimilation/passive_points.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace seaice {
+
+namespace {
+
+struct PointProgress {
+  bool started = false;
+  bool valid = true;
+  double x = 0.0, y = 0.0;    // m
+  std::size_t next_time = 0;  // first requested time not yet recorded
+};
+
+}  // namespace
+
+struct PassivePointTracker::Impl {
+  ObservationOperatorSettings settings;
+  std::vector<PassivePoint> points;
+  std::vector<std::vector<TrackedPosition>> recorded;
+  std::vector<PointProgress> progress;
+  double time = std::numeric_limits<double>::quiet_NaN();  // s
+  // The velocity field at `time` (one snapshot), and the one being stepped to.
+  std::unique_ptr<SphObservationOperator> field;
+
+  static std::unique_ptr<SphObservationOperator> makeField(const ObservationOperatorSettings& s,
+                                                           CellSnapshot snapshot) {
+    auto op = std::make_unique<SphObservationOperator>(s, SnapshotVelocity::kInstantaneous);
+    op->add(std::move(snapshot));
+    return op;
+  }
+};
+
+PassivePointTracker::PassivePointTracker(const ObservationOperatorSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  std::string error;
+  if (!settings.IsValid(&error)) throw std::invalid_argument("passive points: " + error);
+  impl_->settings = settings;
+}
+
+PassivePointTracker::~PassivePointTracker() = default;
+PassivePointTracker::PassivePointTracker(PassivePointTracker&&) noexcept = default;
+PassivePointTracker& PassivePointTracker::operator=(PassivePointTracker&&) noexcept = default;
+
+std::size_t PassivePointTracker::add(PassivePoint point) {
+  for (std::size_t k = 0; k < point.times.size(); ++k) {
+    if (!(point.times[k] >= point.start_time) ||
+        (k > 0 && !(point.times[k] > point.times[k - 1]))) {
+      throw std::invalid_argument("passive point '" + point.label +
+                                  "': requested times must increase and not precede its start");
+    }
+  }
+  if (!std::isfinite(point.start_x) || !std::isfinite(point.start_y)) {
+    throw std::invalid_argument("passive point '" + point.label + "': start position not finite");
+  }
+  impl_->points.push_back(std::move(point));
+  impl_->recorded.emplace_back();
+  impl_->progress.emplace_back();
+  return impl_->points.size() - 1;
+}
+
+std::size_t PassivePointTracker::size() const { return impl_->points.size(); }
+const PassivePoint& PassivePointTracker::point(std::size_t index) const {
+  return impl_->points.at(index);
+}
+
+void PassivePointTracker::start(double time, const IceCells& cells) {
+  impl_->field = Impl::makeField(impl_->settings, CellSnapshot::fromCells(time, cells));
+  impl_->time = time;
+}
+
+void PassivePointTracker::reset() {
+  for (auto& r : impl_->recorded) r.clear();
+  for (auto& p : impl_->progress) p = PointProgress{};
+}
+
+SubstepObserver PassivePointTracker::observer() {
+  return [this](const SubstepView& view) { observe(view); };
+}
+
+double PassivePointTracker::time() const { return impl_->time; }
+
+const std::vector<TrackedPosition>& PassivePointTracker::recorded(std::size_t index) const {
+  return impl_->recorded.at(index);
+}
+
+TrackedPosition PassivePointTracker::current(std::size_t index) const {
+  const PointProgress& p = impl_->progress.at(index);
+  return TrackedPosition{impl_->time, p.x, p.y, p.started && p.valid};
+}
+
+void PassivePointTracker::relocate(std::size_t index, double x, double y) {
+  PointProgress& p = impl_->progress.at(index);
+  if (!p.started) throw std::logic_error("passive point: relocating a point that has not started");
+  p.x = x;
+  p.y = y;
+}
+
+void PassivePointTracker::observe(const SubstepView& view) {
+  Impl& m = *impl_;
+  if (!m.field) throw std::logic_error("passive points: start() must precede the first view");
+  const double t_a = m.time, t_b = view.time;  // s
+  if (!(t_b > t_a)) throw std::invalid_argument("passive points: view times must increase");
+  CellSnapshot snapshot;
+  snapshot.time = t_b;
+  snapshot.id.assign(view.id.begin(), view.id.end());
+  snapshot.x.assign(view.x.begin(), view.x.end());
+  snapshot.y.assign(view.y.begin(), view.y.end());
+  snapshot.u.assign(view.u.begin(), view.u.end());
+  snapshot.v.assign(view.v.begin(), view.v.end());
+  snapshot.area.assign(view.area.begin(), view.area.end());
+  std::unique_ptr<SphObservationOperator> next = Impl::makeField(m.settings, std::move(snapshot));
+  const SphObservationOperator& field_a = *m.field;
+  const SphObservationOperator& field_b = *next;
+
+  // Velocity at a fixed point, linear in time between the two fields; a field with zero weight
+  // need not cover the point.
+  auto velocity = [&](double t, double x, double y, double& u, double& v) {
+    const double s = (t - t_a) / (t_b - t_a);
+    u = v = 0.0;
+    if (s < 1.0) {
+      const PointVelocity a = field_a.velocityAt(std::size_t{0}, x, y);
+      if (!a.valid) return false;
+      u += (1.0 - s) * a.u;
+      v += (1.0 - s) * a.v;
+    }
+    if (s > 0.0) {
+      const PointVelocity b = field_b.velocityAt(std::size_t{0}, x, y);
+      if (!b.valid) return false;
+      u += s * b.u;
+      v += s * b.v;
+    }
+    return true;
+  };
+  // Heun's rule from t0 to t1 inside [t_a, t_b].
+  auto stepPoint = [&](PointProgress& p, double t0, double t1) {
+    const double dt = t1 - t0;  // s
+    if (!p.valid || dt <= 0.0) return;
+    double u0, v0, u1, v1;
+    if (!velocity(t0, p.x, p.y, u0, v0) || !velocity(t1, p.x + dt * u0, p.y + dt * v0, u1, v1)) {
+      p.valid = false;  // left the ice: the point stops where it was last covered
+      return;
+    }
+    p.x += 0.5 * dt * (u0 + u1);
+    p.y += 0.5 * dt * (v0 + v1);
+  };
+
+  for (std::size_t k = 0; k < m.points.size(); ++k) {
+    const PassivePoint& point = m.points[k];
+    PointProgress& p = m.progress[k];
+    double t = t_a;  // s, where point k is now
+    if (!p.started) {
+      if (point.start_time > t_b) continue;
+      // A point whose start precedes the tracked period starts when the tracking does.
+      t = std::max(point.start_time, t_a);
+      p.started = true;
+      p.valid = true;
+      p.x = point.start_x;
+      p.y = point.start_y;
+    }
+    auto& records = m.recorded[k];
+    while (p.next_time < point.times.size() && point.times[p.next_time] <= t_b) {
+      const double t_record = std::max(point.times[p.next_time], t);
+      stepPoint(p, t, t_record);
+      t = t_record;
+      records.push_back(TrackedPosition{point.times[p.next_time], p.x, p.y, p.valid});
+      ++p.next_time;
+    }
+    stepPoint(p, t, t_b);
+  }
+  m.field = std::move(next);
+  m.time = t_b;
+}
+
+}  // namespace seaice

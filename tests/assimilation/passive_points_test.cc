@@ -1,0 +1,196 @@
+// Passive observation points (passive_points.h) against exact trajectories, and synthetic buoys
+// (synthetic_buoys.h) from a truth run.
+#include "seaice/assimilation/passive_points.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "seaice/assimilation/synthetic_buoys.h"
+#include "seaice/model/model.h"
+
+namespace seaice {
+namespace {
+
+// A regular lattice of cells (spacing 50 km over 1000 km) carrying the velocity field (u, v)(x, y).
+struct Lattice {
+  std::vector<std::int64_t> id;
+  std::vector<double> x, y, u, v, area;
+};
+
+template <class Field>
+Lattice lattice(Field field) {
+  Lattice l;
+  const double spacing = 50e3;  // m
+  std::int64_t next = 0;
+  for (double y = -500e3; y <= 500e3 + 1; y += spacing) {
+    for (double x = -500e3; x <= 500e3 + 1; x += spacing) {
+      const auto [u, v] = field(x, y);
+      l.id.push_back(next++);
+      l.x.push_back(x);
+      l.y.push_back(y);
+      l.u.push_back(u);
+      l.v.push_back(v);
+      l.area.push_back(spacing * spacing);
+    }
+  }
+  return l;
+}
+
+IceCells cellsOf(const Lattice& l) {
+  IceCells cells;
+  for (std::size_t i = 0; i < l.id.size(); ++i) {
+    cells.push_back(l.id[i], l.x[i], l.y[i], l.u[i], l.v[i], l.area[i], l.area[i], l.area[i], 0.0,
+                    0);
+  }
+  return cells;
+}
+
+SubstepView viewOf(double time, const Lattice& l) {
+  return SubstepView{time, l.id, l.x, l.y, l.u, l.v, l.area};
+}
+
+TEST(PassivePoints, UniformFieldLinearInTimeIsIntegratedExactlyToRequestedTimes) {
+  // U(t) = (0.1 + 1e-6 t, -0.05) m/s, uniform: the Shepard interpolation reproduces it exactly and
+  // Heun's rule integrates a field linear in time exactly, also to times inside an interval.
+  auto at = [](double t) {
+    return lattice([t](double, double) { return std::pair{0.1 + 1e-6 * t, -0.05}; });
+  };
+  PassivePointTracker tracker;
+  const std::vector<double> times = {1800.0, 3600.0, 9000.0, 10800.0};
+  tracker.add(PassivePoint{"a", 0.0, 10e3, -20e3, times});
+  tracker.add(PassivePoint{"late", 5400.0, 0.0, 0.0, {5400.0, 10800.0}});
+  tracker.start(0.0, cellsOf(at(0.0)));
+  for (double t = 3600.0; t <= 10800.0; t += 3600.0) tracker.observe(viewOf(t, at(t)));
+  auto x_of = [](double t0, double t1) {  // integral of u from t0 to t1
+    return 0.1 * (t1 - t0) + 0.5e-6 * (t1 * t1 - t0 * t0);
+  };
+  ASSERT_EQ(tracker.recorded(0).size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TrackedPosition& p = tracker.recorded(0)[k];
+    EXPECT_TRUE(p.valid);
+    EXPECT_DOUBLE_EQ(p.time, times[k]);
+    EXPECT_NEAR(p.x, 10e3 + x_of(0.0, times[k]), 1e-6);  // m
+    EXPECT_NEAR(p.y, -20e3 - 0.05 * times[k], 1e-6);     // m
+  }
+  ASSERT_EQ(tracker.recorded(1).size(), 2u);
+  EXPECT_NEAR(tracker.recorded(1)[0].x, 0.0, 1e-9);
+  EXPECT_NEAR(tracker.recorded(1)[1].x, x_of(5400.0, 10800.0), 1e-6);
+  EXPECT_DOUBLE_EQ(tracker.time(), 10800.0);
+}
+
+TEST(PassivePoints, SolidBodyRotationKeepsTheRadiusAndTurnsByTheAngle) {
+  // u = -Omega y, v = Omega x: a circle of radius r at angular speed Omega. On the lattice's
+  // interior the interpolation of a linear field is exact; Heun's rule with dt = 1 h and
+  // Omega dt = 0.0036 has a relative error per step of (Omega dt)^3 / 6 in radius, so 24 steps
+  // keep the radius to 1e-7 r and the angle to 1e-5 rad.
+  const double omega = 1e-6;  // 1/s
+  const Lattice field = lattice([omega](double x, double y) {
+    return std::pair{-omega * y, omega * x};
+  });
+  PassivePointTracker tracker;
+  const double r = 100e3;  // m
+  tracker.add(PassivePoint{"ring", 0.0, r, 0.0, {86400.0}});
+  tracker.start(0.0, cellsOf(field));
+  for (int h = 1; h <= 24; ++h) tracker.observe(viewOf(3600.0 * h, field));
+  const TrackedPosition& p = tracker.recorded(0).at(0);
+  ASSERT_TRUE(p.valid);
+  EXPECT_NEAR(std::hypot(p.x, p.y), r, 1e-7 * r);
+  EXPECT_NEAR(std::atan2(p.y, p.x), omega * 86400.0, 1e-5);
+}
+
+TEST(PassivePoints, PointOutsideTheIceIsInvalidAndStops) {
+  const Lattice field = lattice([](double, double) { return std::pair{0.2, 0.0}; });
+  PassivePointTracker tracker;  // coverage radius 200 km
+  tracker.add(PassivePoint{"far", 0.0, 900e3, 0.0, {3600.0}});
+  tracker.add(PassivePoint{"edge", 0.0, 640e3, 0.0, {3600.0, 7200.0}});
+  tracker.start(0.0, cellsOf(field));
+  tracker.observe(viewOf(3600.0, field));
+  tracker.observe(viewOf(7200.0, field));
+  EXPECT_FALSE(tracker.recorded(0).at(0).valid);
+  EXPECT_DOUBLE_EQ(tracker.recorded(0).at(0).x, 900e3);
+  // 640 km is 140 km beyond the last column: covered, then carried to 640 + 0.72 km.
+  EXPECT_TRUE(tracker.recorded(1).at(1).valid);
+  EXPECT_NEAR(tracker.recorded(1).at(1).x, 640e3 + 0.2 * 7200.0, 1e-6);
+}
+
+TEST(PassivePoints, RefusesUnsortedTimesAndViewsBeforeStart) {
+  PassivePointTracker tracker;
+  EXPECT_THROW(tracker.add(PassivePoint{"a", 100.0, 0.0, 0.0, {50.0}}), std::invalid_argument);
+  EXPECT_THROW(tracker.add(PassivePoint{"b", 0.0, 0.0, 0.0, {20.0, 10.0}}), std::invalid_argument);
+  const Lattice field = lattice([](double, double) { return std::pair{0.0, 0.0}; });
+  EXPECT_THROW(tracker.observe(viewOf(10.0, field)), std::logic_error);
+  tracker.start(10.0, cellsOf(field));
+  EXPECT_THROW(tracker.observe(viewOf(10.0, field)), std::invalid_argument);
+}
+
+Scene freeDrift() {
+  return loadScene(std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/free-drift.toml",
+                   {"scene.duration_days=1"});
+}
+
+TEST(PassivePoints, FollowTheCellsOfAFreeDriftModelThroughEverySubstep) {
+  // Free drift under a uniform wind and current. During the first full step every cell has the same
+  // velocity at every substep (the SPH divergence of a uniform field is zero, so no area, mass or
+  // drag differs), the interpolation of a uniform field is exact, and the mEVP solver's
+  // trapezoidal position update is Heun's rule on the same velocities: a point started on a cell
+  // stays on it to rounding. After the Voronoi reset the edge cells have other areas and masses
+  // and the field is no longer uniform (v from 0.0195 to 0.0247 m/s across the box, measured), so
+  // over the second half day the point leaves the cell by about 20 m in 30 km.
+  Model model(freeDrift(), ModelOptions{.threads = 1});
+  const std::size_t centre = model.cells().size() / 2;
+  const double x0 = model.cells().x[centre], y0 = model.cells().y[centre];
+  PassivePointTracker tracker;
+  tracker.add(PassivePoint{"on-cell", 0.0, x0, y0, {43200.0, 86400.0}});
+  tracker.start(0.0, model.cells());
+  int views = 0;
+  model.advanceTo(43200.0, [&](const SubstepView& view) {
+    ++views;
+    tracker.observe(view);
+  });
+  ASSERT_EQ(views, 6);  // one view per 2 h mEVP outer step
+  const TrackedPosition& half = tracker.recorded(0).at(0);
+  ASSERT_TRUE(half.valid);
+  EXPECT_GT(std::hypot(model.cells().x[centre] - x0, model.cells().y[centre] - y0), 5e3);
+  EXPECT_NEAR(half.x, model.cells().x[centre], 1e-6);  // m
+  EXPECT_NEAR(half.y, model.cells().y[centre], 1e-6);  // m
+  model.advanceTo(86400.0, tracker.observer());
+  const TrackedPosition& day = tracker.recorded(0).at(1);
+  ASSERT_TRUE(day.valid);
+  EXPECT_NEAR(day.x, model.cells().x[centre], 30.0);  // m
+  EXPECT_NEAR(day.y, model.cells().y[centre], 30.0);  // m
+}
+
+TEST(SyntheticBuoys, TruthPositionsPlusNoiseOfTheStatedSize) {
+  Model noiseless(freeDrift(), ModelOptions{.threads = 1});
+  Model noisy(freeDrift(), ModelOptions{.threads = 1});
+  SyntheticBuoySettings settings;
+  settings.spacing = 300e3;
+  settings.noise = 0.0;
+  const ObservationErrors errors;
+  const ObservationSet truth = syntheticObservations(noiseless, 86400.0, settings, errors);
+  settings.noise = 250.0;
+  const ObservationSet observed = syntheticObservations(noisy, 86400.0, settings, errors);
+  ASSERT_EQ(truth.trajectories.size(), observed.trajectories.size());
+  ASSERT_GE(truth.trajectories.size(), 9u);
+  double sum2 = 0.0;
+  long n = 0;
+  for (std::size_t k = 0; k < truth.trajectories.size(); ++k) {
+    const auto& a = truth.trajectories[k];
+    const auto& b = observed.trajectories[k];
+    ASSERT_EQ(a.size(), 25u);  // hourly over one day, both ends
+    EXPECT_EQ(a.id, b.id);
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      sum2 += std::pow(b.x[j] - a.x[j], 2) + std::pow(b.y[j] - a.y[j], 2);
+      n += 2;
+    }
+  }
+  // The sample standard deviation of n >= 450 normal draws is within 4 / sqrt(2 n) of sigma with
+  // probability > 0.9999; the draws are fixed by the seed anyway.
+  EXPECT_NEAR(std::sqrt(sum2 / n), 250.0, 250.0 * 4.0 / std::sqrt(2.0 * n));
+  EXPECT_THROW(syntheticObservations(noisy, 1000.0, settings, errors), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace seaice
