@@ -447,6 +447,13 @@ const std::vector<KeySpec>& schema() {
        "h",
        "T, the corrective velocity is (1 - 2 sqrt(2) sigma / |e|)+ e / T for a position "
        "difference e"},
+      {"assimilation.grid_spacing_km",
+       0.0,
+       0.0,
+       1.0e4,
+       {},
+       "km",
+       "spacing of gridded_daily.nc (0: numerics.initial_spacing_km)"},
       // --- end of [assimilation] ---
       {"output.interval_hours", 24.0, 1.0 / 3600.0, 8784.0, {}, "h", "cells.nc record interval"},
       {"output.restart_interval_days",

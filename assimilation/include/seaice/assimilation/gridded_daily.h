@@ -1,0 +1,63 @@
+#pragma once
+// Daily ice velocity and deformation on a regular grid of the scene's plane
+// (DIR/gridded_daily.nc of `seaice assimilate`): the cells' daily velocities (the validation's
+// daily fields, model_run.h: each cell's displacement over the UTC day) interpolated to the grid
+// points by SPH, and their gradients by the corrected SPH gradient.
+//
+// At a grid point p, with the cells k within 3 L (Gaussian kernel of length L; the weights left
+// out are below 1.2e-4 of the centre's):
+//   u(p) = sum_k a_k W_k u_k / sum_k a_k W_k                     (Shepard-normalised, sph.h)
+//   grad u(p) = sum_k a_k (u_k - u(p)) grad W_k M^-1,  M = sum_k a_k (x_k - p) (x) grad W_k
+// (difference form about u(p), Bonet and Lok 1999 correction: exact for linear fields wherever
+// the interpolated u(p) is, i.e. where the neighbourhood is point-symmetric about p), and
+//   divergence = du/dx + dv/dy,  vorticity = dv/dx - du/dy,
+//   shear = sqrt((du/dx - dv/dy)^2 + (du/dy + dv/dx)^2)                    (1/s).
+// A grid point is filled only when at least `min_cells` cells lie within `coverage_radius` of it
+// (so the gradient's moment matrix is well posed); its count is that number of cells (0 where
+// not filled).
+#include <string>
+#include <vector>
+
+#include "seaice/model/scene.h"
+
+namespace seaice {
+
+struct GridSpec {
+  double x0 = 0.0, y0 = 0.0;  // m, first grid point (model plane)
+  double spacing = 100e3;     // m
+  int nx = 0, ny = 0;
+  bool IsValid(std::string* error) const;
+};
+
+struct GriddingSettings {
+  double length = 100e3;           // m, Gaussian kernel length L
+  double coverage_radius = 150e3;  // m
+  int min_cells = 3;               // cells within coverage_radius for a filled point
+  bool IsValid(std::string* error) const;
+};
+
+// One day's fields, row-major [j * nx + i] (j along y); NaN where not filled.
+struct GriddedFields {
+  std::vector<double> u, v;                          // m/s
+  std::vector<double> divergence, vorticity, shear;  // 1/s
+  std::vector<int> count;                            // cells in the sums
+};
+
+// The fields of one set of cells (x, y in m, area in m^2, u, v in m/s) on the grid.
+GriddedFields gridCells(const GridSpec& grid, const GriddingSettings& settings,
+                        const std::vector<double>& x, const std::vector<double>& y,
+                        const std::vector<double>& area, const std::vector<double>& u,
+                        const std::vector<double>& v);
+
+// A grid covering the box [x_min, x_max] x [y_min, y_max] (m) at `spacing`, points on multiples of
+// the spacing.
+GridSpec gridCovering(double x_min, double x_max, double y_min, double y_max, double spacing);
+
+// Reads RUN_DIR/cells.nc, grids every UTC day that cells cover, and writes PATH (CF-1.8: x, y in
+// m, time in days since the scene's start date at 12 UTC of each day, u, v, divergence, shear,
+// vorticity, cell_count on (time, y, x); the scene's CRS as grid mapping), via PATH.tmp. The grid
+// covers the cells of all days at `spacing`. Throws std::runtime_error naming the file.
+void writeGriddedDaily(const std::string& run_directory, const std::string& path,
+                       const Scene& scene, double spacing, const GriddingSettings& settings);
+
+}  // namespace seaice

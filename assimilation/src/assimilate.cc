@@ -1,0 +1,460 @@
+// `seaice assimilate` (assimilate.h): nudged and free runs, their observation counterparts, the
+// daily gridded fields and the innovation statistics.
+#include "seaice/assimilation/assimilate.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "seaice/assimilation/gridded_daily.h"
+#include "seaice/assimilation/observations_output.h"
+#include "seaice/assimilation/passive_points.h"
+#include "seaice/model/model.h"
+#include "seaice/model/simulation.h"
+#include "seaice/model/time_utils.h"
+#include "seaice/observations/model_run.h"
+#include "seaice/observations/statistics.h"
+
+namespace seaice {
+
+namespace fs = std::filesystem;
+
+bool AssimilateOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (output.empty()) return fail("no output directory given");
+  if (method != "nudging") return fail("--method " + method + ": only \"nudging\" is available");
+  if (threads < 0) return fail("--threads must be >= 1");
+  return selection.IsValid(error);
+}
+
+namespace {
+
+double runDays(const Scene& scene, const AssimilateOptions& options) {
+  return options.days >= 0.0 ? options.days : scene.info.duration / 86400.0;
+}
+
+// The passive points of every trajectory (used and withheld) from its first observation in
+// [0, end] to its last one there. A trajectory without one there gets a point that never starts
+// (start after the end), so point k is trajectory k (BuoyNudging's position relaxation).
+PassivePointTracker makeTracker(const ObservationSet& observations, const NudgingSettings& settings,
+                                double end) {
+  PassivePointTracker tracker(settings.model_operator);
+  for (const ObservedTrajectory& t : observations.trajectories) {
+    PassivePoint point;
+    point.label = t.id;
+    std::size_t first = t.size();
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (t.time[j] >= 0.0 && t.time[j] <= end) {
+        if (first == t.size()) first = j;
+        point.times.push_back(t.time[j]);
+      }
+    }
+    if (first < t.size()) {
+      point.start_time = t.time[first];
+      point.start_x = t.x[first];
+      point.start_y = t.y[first];
+    } else {
+      point.start_time = end + 86400.0;  // never reached
+      point.start_x = t.size() > 0 ? t.x[0] : 0.0;
+      point.start_y = t.size() > 0 ? t.y[0] : 0.0;
+    }
+    tracker.add(std::move(point));
+  }
+  return tracker;
+}
+
+// The model positions of the passive points at each observation time (NaN where none).
+std::vector<ModelCounterpart> counterparts(const ObservationSet& observations,
+                                           const PassivePointTracker& tracker) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ModelCounterpart> out(observations.trajectories.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    out[k].x.assign(t.size(), nan);
+    out[k].y.assign(t.size(), nan);
+    const auto& recorded = tracker.recorded(k);
+    std::size_t j = 0;
+    for (const TrackedPosition& p : recorded) {
+      while (j < t.size() && t.time[j] < p.time - 1e-6) ++j;
+      if (j == t.size()) break;
+      if (std::abs(t.time[j] - p.time) <= 1e-6 && p.valid) {
+        out[k].x[j] = p.x;
+        out[k].y[j] = p.y;
+      }
+    }
+  }
+  return out;
+}
+
+// RMS over the used (or withheld) trajectories of the distance between the last observed position
+// in the run and the passive point's model position then (m; 0 when none).
+double finalPositionRms(const ObservationSet& observations,
+                        const std::vector<ModelCounterpart>& model, bool used) {
+  double sum = 0.0;
+  long count = 0;
+  for (std::size_t k = 0; k < model.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    if (t.used != used) continue;
+    for (std::size_t j = t.size(); j-- > 0;) {
+      if (std::isfinite(model[k].x[j]) && std::isfinite(model[k].y[j])) {
+        const double dx = model[k].x[j] - t.x[j], dy = model[k].y[j] - t.y[j];
+        sum += dx * dx + dy * dy;
+        ++count;
+        break;
+      }
+    }
+  }
+  return count > 0 ? std::sqrt(sum / count) : 0.0;
+}
+
+// One buoy-day scored in both runs.
+struct ScoredDay {
+  std::size_t trajectory = 0;
+  long model_day = 0;  // days since the scene start
+  VelocityPair free, nudged;
+};
+
+// The observed daily velocities (positions.h's definition: displacement from 00 to 24 UTC over
+// one day, at the 12 UTC position, positions bridged over gaps up to 12 h) of every trajectory on
+// every day of the run, with the free and nudged models' daily velocity there (model_run.h), where
+// both runs cover the buoy. ObservationSet is already on the model plane and clock, which the
+// lon/lat Trajectory of positions.h is not (and synthetic buoys on an idealized plane have no
+// lon/lat at all), so the three positions are taken here with the same rule.
+std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& observations,
+                                 double days, const std::string& nudged_dir,
+                                 const std::string& free_dir,
+                                 const ObservationOperatorSettings& operator_settings) {
+  const ModelRun nudged_run = ModelRun::read(nudged_dir, ModelVelocityKind::kDisplacement);
+  const ModelRun free_run = ModelRun::read(free_dir, ModelVelocityKind::kDisplacement);
+  const ModelVelocityOperator nudged_op(nudged_run, operator_settings);
+  const ModelVelocityOperator free_op(free_run, operator_settings);
+  const long first_epoch_day = static_cast<long>(daysFromDateString(scene.info.start_date));
+  const double max_gap = 12.0 * 3600.0;  // s, FixedTimeSettings' default
+  std::vector<ScoredDay> out;
+  const long whole_days = static_cast<long>(std::floor(days + 1e-9));
+  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    for (long d = 0; d < whole_days; ++d) {
+      const double t0 = d * 86400.0;
+      double x0, y0, x1, y1, xm, ym;
+      if (!t.positionAt(t0, max_gap, x0, y0) || !t.positionAt(t0 + 86400.0, max_gap, x1, y1) ||
+          !t.positionAt(t0 + 43200.0, max_gap, xm, ym)) {
+        continue;
+      }
+      const long epoch_day = first_epoch_day + d;
+      const ModelSample f = free_op.at(epoch_day, xm, ym);
+      const ModelSample n = nudged_op.at(epoch_day, xm, ym);
+      if (!f.valid || !n.valid) continue;
+      VelocityPair pair;
+      pair.id = t.id;
+      pair.day = epoch_day;
+      pair.time = epoch_day * 86400.0 + 43200.0;
+      pair.x = xm;
+      pair.y = ym;
+      pair.buoy_u = (x1 - x0) / 86400.0;
+      pair.buoy_v = (y1 - y0) / 86400.0;
+      ScoredDay s{k, d, pair, pair};
+      s.free.model_u = f.u;
+      s.free.model_v = f.v;
+      s.nudged.model_u = n.u;
+      s.nudged.model_v = n.v;
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+InnovationStatistics statistics(const std::vector<const VelocityPair*>& pairs) {
+  InnovationStatistics s;
+  double su = 0.0, sv = 0.0, s2 = 0.0;
+  for (const VelocityPair* p : pairs) {
+    const double du = p->buoy_u - p->model_u, dv = p->buoy_v - p->model_v;
+    su += du;
+    sv += dv;
+    s2 += du * du + dv * dv;
+  }
+  s.count = static_cast<long>(pairs.size());
+  if (s.count > 0) {
+    s.mean_u = su / s.count;
+    s.mean_v = sv / s.count;
+    s.rms = std::sqrt(s2 / s.count);
+  }
+  return s;
+}
+
+nlohmann::ordered_json toJson(const InnovationStatistics& s) {
+  nlohmann::ordered_json j;
+  j["count"] = s.count;
+  j["mean_u_m_per_s"] = s.mean_u;
+  j["mean_v_m_per_s"] = s.mean_v;
+  j["rms_m_per_s"] = s.rms;
+  return j;
+}
+
+nlohmann::ordered_json skillJson(const std::vector<const VelocityPair*>& pairs) {
+  std::vector<VelocityPair> copy;
+  copy.reserve(pairs.size());
+  for (const VelocityPair* p : pairs) copy.push_back(*p);
+  const SkillMetrics m = computeSkill(copy, SkillSettings{});
+  nlohmann::ordered_json j;
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  j["n_observations"] = m.n_observations;
+  j["rms_vector_difference_m_per_s"] = number(m.rms_vector_difference);
+  j["speed_bias_fraction"] = number(m.speed_bias_fraction);
+  j["angle_bias_deg"] = number(m.angle_bias_deg);
+  j["vector_correlation"] = number(m.vector_correlation);
+  j["mean_buoy_speed_m_per_s"] = number(m.mean_buoy_speed);
+  j["mean_model_speed_m_per_s"] = number(m.mean_model_speed);
+  return j;
+}
+
+void writeJsonAtomically(const fs::path& path, const nlohmann::ordered_json& j) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    out << j.dump(2) << "\n";
+    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+ObservationSet loadAssimilationObservations(const Scene& scene, const ModelInputs& inputs,
+                                            const AssimilateOptions& options) {
+  if (inputs.projection() == nullptr) {
+    throw std::runtime_error(scene.source_path +
+                             ": `seaice assimilate --buoys` needs a "
+                             "map-projected scene (domain.type = \"coastline\"); idealized planes "
+                             "take synthetic buoys (runAssimilation with an ObservationSet)");
+  }
+  const NudgingSettings nudging = NudgingSettings::fromScene(scene);
+  ObservationLoadOptions load;
+  load.buoys = options.buoys;
+  // Half a velocity window either side, so the observed velocity (1) exists from the start.
+  load.begin = -0.5 * nudging.velocity_window - nudging.max_gap;
+  load.end = runDays(scene, options) * 86400.0 + 0.5 * nudging.velocity_window + nudging.max_gap;
+  load.selection = options.selection;
+  load.errors.position = nudging.position_error;
+  return loadObservations(load, scene, *inputs.projection());
+}
+
+AssimilationResult runAssimilation(const Scene& scene, const AssimilateOptions& options,
+                                   std::shared_ptr<const ModelInputs> inputs) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (options.buoys.empty()) throw std::invalid_argument("no buoy source given (--buoys)");
+  if (!fs::exists(options.buoys)) {
+    throw std::runtime_error(options.buoys + ": no such buoy file or directory");
+  }
+  if (!inputs) inputs = ModelInputs::load(scene);
+  const ObservationSet observations = loadAssimilationObservations(scene, *inputs, options);
+  return runAssimilation(scene, observations, options, inputs);
+}
+
+AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& observations,
+                                   const AssimilateOptions& options,
+                                   std::shared_ptr<const ModelInputs> inputs) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const NudgingSettings nudging = NudgingSettings::fromScene(scene);
+  if (!nudging.IsValid(&error)) throw std::invalid_argument(error);
+  if (observations.usedCount() == 0) {
+    throw std::invalid_argument("no buoy is used for the nudging (all excluded or withheld)");
+  }
+  const double days = runDays(scene, options);
+  const double end = days * 86400.0;  // s
+  if (!inputs) inputs = ModelInputs::load(scene);
+
+  const fs::path dir(options.output), free_dir = dir / "free";
+  std::error_code ec;
+  fs::create_directories(free_dir, ec);
+  if (ec) throw std::runtime_error(free_dir.string() + ": cannot create: " + ec.message());
+  fs::remove(dir / "assimilation.json", ec);  // never a complete-looking stale directory
+
+  PassivePointTracker nudged_points = makeTracker(observations, nudging, end);
+  PassivePointTracker free_points = makeTracker(observations, nudging, end);
+  auto relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
+
+  int threads = options.threads;
+  if (threads == 0)
+    threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+  auto simulation = [&](const fs::path& out, PassivePointTracker& points, bool nudged) {
+    SimulationOptions s;
+    s.output_dir = out.string();
+    s.days = days;
+    s.threads = threads;
+    s.quiet = options.quiet;
+    s.inputs = inputs;
+    s.setup = [&points, nudged, relaxation](Model& model) {
+      points.start(model.time(), model.cells());
+      if (nudged) model.setVelocityRelaxation(relaxation);
+    };
+    s.observer = points.observer();
+    return s;
+  };
+  const SimulationOptions nudged_options = simulation(dir, nudged_points, true);
+  const SimulationOptions free_options = simulation(free_dir, free_points, false);
+
+  spdlog::info("assimilate: {} buoys used, {} withheld; nudged run in {}, free run in {}",
+               observations.usedCount(), observations.withheldCount(), dir.string(),
+               free_dir.string());
+  const auto model_start = std::chrono::steady_clock::now();
+  std::exception_ptr free_failure;
+  std::thread free_thread([&] {
+    try {
+      runSimulation(scene, free_options);
+    } catch (...) {
+      free_failure = std::current_exception();
+    }
+  });
+  std::exception_ptr nudged_failure;
+  try {
+    runSimulation(scene, nudged_options);
+  } catch (...) {
+    nudged_failure = std::current_exception();
+  }
+  free_thread.join();
+  if (nudged_failure) std::rethrow_exception(nudged_failure);
+  if (free_failure) std::rethrow_exception(free_failure);
+  const double model_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - model_start).count();
+
+  const MapProjection* projection = inputs->projection();
+  const std::vector<ModelCounterpart> nudged_positions = counterparts(observations, nudged_points);
+  const std::vector<ModelCounterpart> free_positions = counterparts(observations, free_points);
+  writeObservationsNetcdf((dir / "observations.nc").string(), observations, nudged_positions, scene,
+                          projection);
+  writeObservationsNetcdf((free_dir / "observations.nc").string(), observations, free_positions,
+                          scene, projection);
+  GriddingSettings gridding;
+  gridding.length = nudging.model_operator.interpolation_length;
+  gridding.coverage_radius = 1.5 * scene.numerics.initial_spacing;
+  const double spacing = scene.number("assimilation.grid_spacing_km") > 0.0
+                             ? scene.number("assimilation.grid_spacing_km") * 1e3
+                             : scene.numerics.initial_spacing;
+  if (days >= 1.0) {
+    writeGriddedDaily(dir.string(), (dir / "gridded_daily.nc").string(), scene, spacing, gridding);
+    writeGriddedDaily(free_dir.string(), (free_dir / "gridded_daily.nc").string(), scene, spacing,
+                      gridding);
+  }
+
+  // Innovation statistics, per day and over the run, at the used and the withheld buoys.
+  const std::vector<ScoredDay> scored =
+      scoreDays(scene, observations, days, dir.string(), free_dir.string(), nudging.model_operator);
+  struct Groups {
+    std::vector<const VelocityPair*> free_used, free_withheld, nudged_used, nudged_withheld;
+  };
+  Groups all;
+  std::map<long, Groups> per_day;
+  for (const ScoredDay& s : scored) {
+    const bool used = observations.trajectories[s.trajectory].used;
+    Groups& day = per_day[s.model_day];
+    for (Groups* g : {&all, &day}) {
+      (used ? g->free_used : g->free_withheld).push_back(&s.free);
+      (used ? g->nudged_used : g->nudged_withheld).push_back(&s.nudged);
+    }
+  }
+  AssimilationResult result;
+  result.free_used = statistics(all.free_used);
+  result.free_withheld = statistics(all.free_withheld);
+  result.nudged_used = statistics(all.nudged_used);
+  result.nudged_withheld = statistics(all.nudged_withheld);
+  result.reduction_withheld = result.free_withheld.rms > 0.0
+                                  ? 1.0 - result.nudged_withheld.rms / result.free_withheld.rms
+                                  : 0.0;
+  result.position_rms_free_used = finalPositionRms(observations, free_positions, true);
+  result.position_rms_free_withheld = finalPositionRms(observations, free_positions, false);
+  result.position_rms_nudged_used = finalPositionRms(observations, nudged_positions, true);
+  result.position_rms_nudged_withheld = finalPositionRms(observations, nudged_positions, false);
+  result.used = observations.usedCount();
+  result.withheld = observations.withheldCount();
+  result.model_wall_seconds = model_wall;
+
+  nlohmann::ordered_json j;
+  j["method"] = options.method;
+  j["scene"] = scene.info.name;
+  j["scene_file"] = scene.source_path;
+  j["buoys"] = options.buoys;
+  j["start"] = formatDateTime(scene.info.start_date, 0.0);
+  j["end"] = formatDateTime(scene.info.start_date, end);
+  j["model_days"] = days;
+  j["nudged_run"] = dir.string();
+  j["free_run"] = free_dir.string();
+  nlohmann::ordered_json settings;
+  for (const auto& [key, value] : scene.values) {
+    if (key.rfind("assimilation.", 0) != 0) continue;
+    std::visit([&](const auto& v) { settings[key] = v; }, value);
+  }
+  j["settings"] = settings;
+  nlohmann::ordered_json obs;
+  obs["used_count"] = observations.usedCount();
+  obs["withheld_count"] = observations.withheldCount();
+  obs["split"] = options.selection.split_parts > 0
+                     ? std::to_string(options.selection.split_part) + "/" +
+                           std::to_string(options.selection.split_parts)
+                     : "";
+  obs["excluded"] = options.selection.exclude;
+  obs["used"] = observations.usedIds();
+  obs["withheld"] = observations.withheldIds();
+  obs["position_error_m"] = observations.errors.position;
+  j["observations"] = obs;
+  nlohmann::ordered_json summary;
+  summary["free"] = {{"used", toJson(result.free_used)},
+                     {"withheld", toJson(result.free_withheld)}};
+  summary["nudged"] = {{"used", toJson(result.nudged_used)},
+                       {"withheld", toJson(result.nudged_withheld)}};
+  j["innovations"] = summary;
+  j["withheld_rms_free_m_per_s"] = result.free_withheld.rms;
+  j["withheld_rms_nudged_m_per_s"] = result.nudged_withheld.rms;
+  j["withheld_rms_reduction"] = result.reduction_withheld;
+  j["final_position_rms_m"] = {
+      {"free",
+       {{"used", result.position_rms_free_used}, {"withheld", result.position_rms_free_withheld}}},
+      {"nudged",
+       {{"used", result.position_rms_nudged_used},
+        {"withheld", result.position_rms_nudged_withheld}}}};
+  nlohmann::ordered_json skill;
+  skill["free"] = {{"used", skillJson(all.free_used)}, {"withheld", skillJson(all.free_withheld)}};
+  skill["nudged"] = {{"used", skillJson(all.nudged_used)},
+                     {"withheld", skillJson(all.nudged_withheld)}};
+  j["skill"] = skill;
+  nlohmann::ordered_json daily = nlohmann::ordered_json::array();
+  for (const auto& [d, g] : per_day) {
+    nlohmann::ordered_json day;
+    day["day"] = formatDateTime(scene.info.start_date, d * 86400.0).substr(0, 10);
+    day["free"] = {{"used", toJson(statistics(g.free_used))},
+                   {"withheld", toJson(statistics(g.free_withheld))}};
+    day["nudged"] = {{"used", toJson(statistics(g.nudged_used))},
+                     {"withheld", toJson(statistics(g.nudged_withheld))}};
+    daily.push_back(day);
+  }
+  j["daily"] = daily;
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  j["wall_seconds"] = {
+      {"total", result.wall_seconds}, {"model_runs", model_wall}, {"threads_per_model", threads}};
+  writeJsonAtomically(dir / "assimilation.json", j);
+  spdlog::info(
+      "assimilate: daily-velocity RMS at the {} withheld buoys {:.4f} m/s free, {:.4f} m/s "
+      "nudged ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; {:.1f} s",
+      result.withheld, result.free_withheld.rms, result.nudged_withheld.rms,
+      -100.0 * result.reduction_withheld, result.used, result.free_used.rms, result.nudged_used.rms,
+      result.wall_seconds);
+  return result;
+}
+
+}  // namespace seaice

@@ -1,0 +1,74 @@
+// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
+//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]`: parses and calls
+// runAssimilation (assimilation/assimilate.h), which does the work.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "commands.h"
+#include "seaice/assimilation/assimilate.h"
+#include "seaice/model/scene.h"
+
+namespace seaice::cli {
+
+void addAssimilateCommand(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string scene, buoys, output, method = "nudging", exclude, split;
+    double days = -1.0;
+    int threads = 0;
+    bool quiet = false;
+    std::vector<std::string> sets;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "assimilate",
+      "nudge the scene toward observed buoys; writes the nudged run (DIR), the free run "
+      "(DIR/free), observations.nc, gridded_daily.nc and assimilation.json");
+  cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
+  cmd->add_option("--buoys", args->buoys, "buoys: IABP CSV directory, CSV or trajectory .nc")
+      ->required();
+  cmd->add_option("--output,-o", args->output, "output directory")->required();
+  cmd->add_option("--days", args->days, "length of the run in days (default: the scene's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--method", args->method, "assimilation method (nudging)");
+  cmd->add_option("--exclude-buoys", args->exclude,
+                  "buoys never used: a file of ids or a comma-separated list");
+  cmd->add_option("--split", args->split,
+                  "use only part K of a deterministic N-way split of the buoy ids (K/N)");
+  cmd->add_option("--threads", args->threads, "OpenMP threads of each of the two models")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
+  cmd->callback([args, &exit_code] {
+    try {
+      AssimilateOptions options;
+      options.buoys = args->buoys;
+      options.output = args->output;
+      options.days = args->days;
+      options.method = args->method;
+      options.threads = args->threads;
+      options.quiet = args->quiet;
+      if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
+      if (!args->split.empty()) parseSplit(args->split, options.selection);
+      std::string error;
+      if (!options.IsValid(&error)) throw std::invalid_argument(error);
+      const Scene scene = loadScene(args->scene, args->sets);
+      const AssimilationResult result = runAssimilation(scene, options);
+      std::cout << "outputs in " << args->output << " (nudged), " << args->output
+                << "/free (free run); withheld daily-velocity RMS " << result.free_withheld.rms
+                << " -> " << result.nudged_withheld.rms << " m/s\n";
+      exit_code = 0;
+    } catch (const SceneError& e) {
+      spdlog::error("scene refused: {}", e.what());
+      exit_code = 2;
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("assimilate: {}", e.what());
+      exit_code = 2;
+    } catch (const std::exception& e) {
+      spdlog::error("assimilate failed: {}", e.what());
+      exit_code = 1;
+    }
+  });
+}
+
+}  // namespace seaice::cli
