@@ -405,7 +405,7 @@ const std::vector<KeySpec>& schema() {
        "km",
        "R, Gaussian spreading weight exp(-(r/R)^2) of a buoy's correction (cut at 3 R)"},
       {"assimilation.time_scale_hours",
-       6.0,
+       0.03,
        0.01,
        1.0e5,
        {},

@@ -54,11 +54,14 @@
 namespace seaice {
 
 struct NudgingSettings {
-  std::string form = "innovation";             // "innovation" or "target" (see above)
-  double velocity_window = 86400.0;            // s, W in (1)
-  double max_gap = 6.0 * 3600.0;               // s, longest gap between fixes bridged
-  double radius = 300e3;                       // m, R in (2)
-  double time_scale = 6.0 * 3600.0;            // s, tau in (3)
+  std::string form = "innovation";   // "innovation" or "target" (see above)
+  double velocity_window = 86400.0;  // s, W in (1)
+  double max_gap = 6.0 * 3600.0;     // s, longest gap between fixes bridged
+  double radius = 300e3;             // m, R in (2)
+  // s, tau in (3). Far below the water-drag time of the ice, m / (rho_w C_w |u|) ~ 1 h for 2 m
+  // at 0.1 m/s, or the drag undoes the pull (docs/assimilation-nudging.md: 6 h moves the ice by
+  // 13% of the misfit); tuned on the 2024 Arctic (108 s).
+  double time_scale = 0.03 * 3600.0;
   ObservationOperatorSettings model_operator;  // U(p) at a buoy (SPH, 100 km)
   bool position_relaxation = false;            // TRAM (4)
   double position_time_scale = 2.0 * 86400.0;  // s, T in (4)
