@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "point_tree_internal.h"
+#include "seaice/model/neighbours.h"
 
 namespace seaice {
 
@@ -341,7 +341,10 @@ struct ProjectedLandMask::Impl {
   std::vector<std::uint8_t> flags;                    // [row][column]
   std::vector<std::vector<std::uint32_t>> row_edges;  // edges overlapping each row's y range
   std::vector<std::uint32_t> sample_edge;
-  std::unique_ptr<internal::PointTree> samples;
+  // Coast samples (m) for the distance search; ties by index, so the nearest point is
+  // deterministic.
+  std::vector<double> sample_x, sample_y;
+  std::unique_ptr<NeighbourSearch> samples;
 
   bool rayCast(const Point2& p, const std::vector<std::uint32_t>& edges) const {
     bool inside = false;
@@ -430,7 +433,11 @@ ProjectedLandMask::ProjectedLandMask(const std::vector<std::vector<Point2>>& rin
   }
   if (points.empty())
     throw std::invalid_argument("ProjectedLandMask: no polygon with 3 or more vertices");
-  m.samples = std::make_unique<internal::PointTree>(std::move(points));
+  for (const Point2& p : points) {
+    m.sample_x.push_back(p.x());
+    m.sample_y.push_back(p.y());
+  }
+  m.samples = std::make_unique<NeighbourSearch>(m.sample_x, m.sample_y);
 }
 
 ProjectedLandMask ProjectedLandMask::fromShapefile(const MapProjection& projection,
@@ -508,16 +515,13 @@ bool ProjectedLandMask::isLandBruteForce(const Point2& xy) const { return impl_-
 
 Point2 ProjectedLandMask::nearestCoastPoint(const Point2& xy) const {
   const Impl& m = *impl_;
-  std::vector<size_t> nearest;
-  std::vector<double> squared;
-  m.samples->nearest(xy, 1, nearest, squared);
+  const std::int32_t nearest = m.samples->nearest(xy.x(), xy.y(), 1).front();
+  Point2 best(m.sample_x[nearest], m.sample_y[nearest]);
+  double best2 = (best - xy).squaredNorm();  // m^2
   // The true nearest coast point has a sample within half a sample spacing on its edge, so every
   // candidate edge has a sample within this radius.
-  const double radius = std::sqrt(squared[0]) + m.options.coast_sample_spacing;  // m
-  Point2 best = m.samples->point(nearest[0]);
-  double best2 = squared[0];
-  for (const auto& [sample, d2] : m.samples->withinRadius(xy, radius)) {
-    (void)d2;
+  const double radius = std::sqrt(best2) + m.options.coast_sample_spacing;  // m
+  for (const std::int32_t sample : m.samples->withinRadius(xy.x(), xy.y(), radius)) {
     const std::uint32_t e = m.sample_edge[sample];
     const Point2 q = closestOnSegment(xy, m.edge_a[e], m.edge_b[e]);
     const double q2 = (q - xy).squaredNorm();

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "point_tree_internal.h"
+#include "seaice/model/neighbours.h"
 
 namespace seaice {
 
@@ -16,10 +16,11 @@ static_assert(std::endian::native == std::endian::little,
               "PIOMAS reader assumes a little-endian host (the file is little-endian float32)");
 
 struct PiomasThickness::MonthTree {
-  std::vector<size_t> cell;  // tree index -> grid index
-  internal::PointTree tree;
-  MonthTree(std::vector<size_t> cells, std::vector<Point2> points)
-      : cell(std::move(cells)), tree(std::move(points)) {}
+  std::vector<size_t> cell;  // search index -> grid index
+  std::vector<double> x, y;  // m, the ice-covered grid cells' centres
+  NeighbourSearch search;    // over (x, y): ties by index, so lookups are deterministic
+  MonthTree(std::vector<size_t> cells, std::vector<double> xs, std::vector<double> ys)
+      : cell(std::move(cells)), x(std::move(xs)), y(std::move(ys)), search(x, y) {}
 };
 
 bool PiomasOptions::IsValid(std::string* error) const {
@@ -98,14 +99,16 @@ PiomasThickness::PiomasThickness(const std::string& directory, const MapProjecti
 
   for (int month = 1; month <= kMonths; ++month) {
     std::vector<size_t> ice_cells;
-    std::vector<Point2> points;
+    std::vector<double> xs, ys;
     for (size_t i = 0; i < cells; ++i) {
       if (thickness_[(month - 1) * cells + i] > 0.0f) {
         ice_cells.push_back(i);
-        points.push_back(position_[i]);
+        xs.push_back(position_[i].x());
+        ys.push_back(position_[i].y());
       }
     }
-    trees_.push_back(std::make_unique<MonthTree>(std::move(ice_cells), std::move(points)));
+    trees_.push_back(
+        std::make_unique<MonthTree>(std::move(ice_cells), std::move(xs), std::move(ys)));
   }
 }
 
@@ -163,10 +166,14 @@ double PiomasThickness::gridMaximum(int month) const {
 double PiomasThickness::thicknessAt(int month, const Point2& xy) const {
   checkMonth(month);
   const MonthTree& month_tree = *trees_[month - 1];
-  if (month_tree.tree.size() == 0) return 0.0;
-  std::vector<size_t> found;
-  std::vector<double> squared;
-  month_tree.tree.nearest(xy, static_cast<size_t>(options_.neighbour_count), found, squared);
+  if (month_tree.search.size() == 0) return 0.0;
+  const std::vector<std::int32_t> found =
+      month_tree.search.nearest(xy.x(), xy.y(), options_.neighbour_count);
+  std::vector<double> squared(found.size());  // m^2
+  for (size_t k = 0; k < found.size(); ++k) {
+    const double dx = month_tree.x[found[k]] - xy.x(), dy = month_tree.y[found[k]] - xy.y();
+    squared[k] = dx * dx + dy * dy;
+  }
   if (found.empty() || std::sqrt(squared[0]) > options_.open_water_distance) return 0.0;
   const size_t cells = static_cast<size_t>(kRows) * kColumns;
   const float* month_values = thickness_.data() + (month - 1) * cells;
