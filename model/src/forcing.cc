@@ -8,6 +8,11 @@
 
 namespace seaice {
 
+SumField::SumField(std::shared_ptr<const VectorField> a, std::shared_ptr<const VectorField> b)
+    : a_(std::move(a)), b_(std::move(b)) {
+  if (!a_ || !b_) throw std::invalid_argument("SumField: null field");
+}
+
 namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kHunkeCells = 80.0;  // grid cells across the box in CICE's box2001

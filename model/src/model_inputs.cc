@@ -66,23 +66,42 @@ std::vector<std::pair<std::string, std::string>> definingValues(const Scene& s) 
 }  // namespace
 
 ModelInputs::ModelInputs(const Scene& scene) : defining_values_(definingValues(scene)) {
+  std::unique_ptr<MapProjection> projection;
   if (scene.domain.type == "coastline") {
-    projection_ = std::make_unique<MapProjection>(scene.domain.projection);
+    projection = std::make_unique<MapProjection>(scene.domain.projection);
   }
   if (needsPiomas(scene)) {
-    if (!projection_) {
+    if (!projection) {
       throw SceneError(
           "initial.type / cells.creation_mask = \"piomas\" need domain.type = \"coastline\"");
     }
     const std::string dir = scene.initial.piomas_directory.empty()
                                 ? PiomasThickness::defaultDirectory()
                                 : scene.initial.piomas_directory;
-    piomas_ = std::make_unique<PiomasThickness>(dir, *projection_);
+    piomas_ = std::make_shared<PiomasThickness>(dir, *projection);
   }
-  shore_ = makeShore(scene, projection_.get());
-  wind_ = makeWindField(scene, projection_.get());
-  current_ = makeCurrentField(scene, projection_.get());
+  shore_ = makeShore(scene, projection.get());
+  wind_ = makeWindField(scene, projection.get());
+  current_ = makeCurrentField(scene, projection.get());
   coast_ = shore_->coastalCellPositions();
+  projection_ = std::move(projection);
+}
+
+std::shared_ptr<const ModelInputs> ModelInputs::withCurrentCorrection(
+    const std::shared_ptr<const ModelInputs>& base, std::shared_ptr<const VectorField> correction) {
+  if (!base || !correction) {
+    throw std::invalid_argument("ModelInputs::withCurrentCorrection: null inputs or correction");
+  }
+  // std::make_shared cannot reach the private constructor.
+  std::shared_ptr<ModelInputs> derived(new ModelInputs());
+  derived->defining_values_ = base->defining_values_;
+  derived->projection_ = base->projection_;
+  derived->piomas_ = base->piomas_;
+  derived->shore_ = base->shore_;
+  derived->wind_ = base->wind_;
+  derived->current_ = std::make_shared<SumField>(base->current_, std::move(correction));
+  derived->coast_ = base->coast_;
+  return derived;
 }
 
 ModelInputs::~ModelInputs() = default;

@@ -32,6 +32,25 @@ class VectorField {
   virtual bool isThreadSafe() const { return true; }
 };
 
+// The sum of two fields, a(x, t) + b(x, t): a scene's field plus an estimated correction.
+class SumField final : public VectorField {
+ public:
+  SumField(std::shared_ptr<const VectorField> a, std::shared_ptr<const VectorField> b);
+  std::string name() const override { return a_->name() + "+" + b_->name(); }
+  Eigen::Vector2d at(double x, double y, double t) const override {
+    return a_->at(x, y, t) + b_->at(x, y, t);
+  }
+  bool isSteady() const override { return a_->isSteady() && b_->isSteady(); }
+  void checkCoverage(double t_begin, double t_end) const override {
+    a_->checkCoverage(t_begin, t_end);
+    b_->checkCoverage(t_begin, t_end);
+  }
+  bool isThreadSafe() const override { return a_->isThreadSafe() && b_->isThreadSafe(); }
+
+ private:
+  std::shared_ptr<const VectorField> a_, b_;
+};
+
 class UniformField final : public VectorField {
  public:
   UniformField(double u /* m/s */, double v /* m/s */) : value_(u, v) {}

@@ -47,12 +47,22 @@ class ModelInputs {
   // PIOMAS). Physics and numerics otherwise may differ freely.
   void checkServes(const Scene& scene) const;
 
+  // The same inputs with `correction` (m/s, model plane) added to the ocean current, U_w + dU,
+  // sharing everything else (coast, land mask, PIOMAS, wind) with `base`: the hook through which a
+  // forcing correction estimated from trajectories (a mean current the scene lacks) enters the
+  // model. checkServes() answers as for `base`.
+  static std::shared_ptr<const ModelInputs> withCurrentCorrection(
+      const std::shared_ptr<const ModelInputs>& base,
+      std::shared_ptr<const VectorField> correction);
+
  private:
+  ModelInputs() = default;
   std::vector<std::pair<std::string, std::string>> defining_values_;  // key, value
-  std::unique_ptr<MapProjection> projection_;
-  std::unique_ptr<PiomasThickness> piomas_;
-  std::unique_ptr<Shore> shore_;
-  std::unique_ptr<VectorField> wind_, current_;
+  // Shared, so that inputs derived from these (withCurrentCorrection) hold the same objects.
+  std::shared_ptr<const MapProjection> projection_;
+  std::shared_ptr<const PiomasThickness> piomas_;
+  std::shared_ptr<const Shore> shore_;
+  std::shared_ptr<const VectorField> wind_, current_;
   std::vector<Point2> coast_;
 };
 

@@ -1,0 +1,67 @@
+#pragma once
+// A low-dimensional correction of the ocean current, estimated from trajectories (issue: the
+// largest 2024 drift errors lie along the East Greenland Current, where the scene has no current
+// at all). The correction is steady and made of Gaussian radial basis functions centred on a
+// coarse regular grid of the model plane,
+//   dU(p) = sum_k c_k phi_k(p),  phi_k(p) = exp(-|p - p_k|^2 / (2 R^2)),
+// with one coefficient pair c_k = (a_k, b_k) (m/s) per centre; R is the grid spacing times
+// `width_factor`, so neighbouring functions overlap and the field has no ripple at the grid
+// scale. It enters the model through ModelInputs::withCurrentCorrection.
+//
+// The prior keeps it smooth and small (a Gaussian Markov random field on the grid):
+//   r_smooth = (c_k - c_l) / sigma_difference  for every pair of grid neighbours (k, l),
+//   r_size   = c_k / sigma_amplitude            for every centre,
+// both components alike. The residuals are linear in the coefficients, so their Jacobian is
+// constant (SmoothnessPrior, a ceres::CostFunction, checked with ceres::GradientChecker).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "seaice/model/forcing.h"
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace seaice {
+
+struct CurrentCorrectionGrid {
+  double x_min = 0.0, x_max = 1.0e6;  // m, centres span [x_min, x_max]
+  double y_min = 0.0, y_max = 1.0e6;  // m
+  int nx = 3, ny = 3;                 // centres per direction (>= 1)
+  double width_factor = 1.0;          // R / grid spacing
+  double sigma_difference = 0.02;     // m/s, prior difference of neighbouring coefficients
+  double sigma_amplitude = 0.1;       // m/s, prior size of a coefficient
+  bool IsValid(std::string* error) const;
+  int centres() const { return nx * ny; }
+  int coefficients() const { return 2 * nx * ny; }  // a_0..a_{K-1}, then b_0..b_{K-1}
+  double spacingX() const;                          // m
+  double spacingY() const;                          // m
+  double radius() const;                            // m, R
+  double centreX(int k) const;                      // m
+  double centreY(int k) const;                      // m
+};
+
+class RadialBasisCurrent final : public VectorField {
+ public:
+  // Throws std::invalid_argument for an invalid grid or a coefficient count other than
+  // grid.coefficients().
+  RadialBasisCurrent(const CurrentCorrectionGrid& grid, std::vector<double> coefficients);
+  std::string name() const override { return "radial-basis-correction"; }
+  Eigen::Vector2d at(double x, double y, double t) const override;
+  bool isSteady() const override { return true; }
+  const std::vector<double>& coefficients() const { return coefficients_; }
+  const CurrentCorrectionGrid& grid() const { return grid_; }
+
+ private:
+  CurrentCorrectionGrid grid_;
+  std::vector<double> coefficients_;  // m/s
+};
+
+// The prior residuals above for one parameter block of grid.coefficients() values; the caller owns
+// the returned cost function (give it to a ceres::Problem, which takes ownership).
+ceres::CostFunction* newSmoothnessPrior(const CurrentCorrectionGrid& grid);
+// The number of prior residuals: 2 x (neighbour pairs + centres).
+int smoothnessPriorResiduals(const CurrentCorrectionGrid& grid);
+
+}  // namespace seaice

@@ -1,0 +1,140 @@
+#include "seaice/assimilation/current_correction.h"
+
+#include <ceres/cost_function.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace seaice {
+
+namespace {
+
+// The grid-neighbour pairs (k, l), k < l: east and north neighbours of every centre.
+std::vector<std::pair<int, int>> neighbourPairs(const CurrentCorrectionGrid& g) {
+  std::vector<std::pair<int, int>> pairs;
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const int k = j * g.nx + i;
+      if (i + 1 < g.nx) pairs.emplace_back(k, k + 1);
+      if (j + 1 < g.ny) pairs.emplace_back(k, k + g.nx);
+    }
+  }
+  return pairs;
+}
+
+// Linear residuals r = A c with a constant A (stored densely: a few hundred by a few tens).
+class SmoothnessPriorCost final : public ceres::CostFunction {
+ public:
+  explicit SmoothnessPriorCost(const CurrentCorrectionGrid& grid) : n_(grid.coefficients()) {
+    const int centres = grid.centres();
+    const auto pairs = neighbourPairs(grid);
+    for (int component = 0; component < 2; ++component) {
+      const int offset = component * centres;
+      for (const auto& [k, l] : pairs) {
+        std::vector<double> row(n_, 0.0);
+        row[offset + k] = 1.0 / grid.sigma_difference;
+        row[offset + l] = -1.0 / grid.sigma_difference;
+        rows_.push_back(std::move(row));
+      }
+      for (int k = 0; k < centres; ++k) {
+        std::vector<double> row(n_, 0.0);
+        row[offset + k] = 1.0 / grid.sigma_amplitude;
+        rows_.push_back(std::move(row));
+      }
+    }
+    set_num_residuals(static_cast<int>(rows_.size()));
+    mutable_parameter_block_sizes()->push_back(n_);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* c = parameters[0];
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      double sum = 0.0;
+      for (int q = 0; q < n_; ++q) sum += rows_[r][q] * c[q];
+      residuals[r] = sum;
+      if (jacobians != nullptr && jacobians[0] != nullptr) {
+        for (int q = 0; q < n_; ++q) jacobians[0][r * n_ + q] = rows_[r][q];
+      }
+    }
+    return true;
+  }
+
+ private:
+  int n_;
+  std::vector<std::vector<double>> rows_;  // 1/(m/s)
+};
+
+}  // namespace
+
+bool CurrentCorrectionGrid::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = "current correction grid: " + message;
+    return false;
+  };
+  if (nx < 1 || ny < 1) return fail("nx and ny must be at least 1");
+  if (!(x_max >= x_min) || !(y_max >= y_min)) return fail("the grid's extent is empty");
+  if ((nx > 1 && !(x_max > x_min)) || (ny > 1 && !(y_max > y_min))) {
+    return fail("several centres need an extent");
+  }
+  if (!(width_factor > 0.0)) return fail("width_factor must be positive");
+  if (!(sigma_difference > 0.0) || !(sigma_amplitude > 0.0)) {
+    return fail("prior standard deviations must be positive");
+  }
+  return true;
+}
+
+double CurrentCorrectionGrid::spacingX() const { return nx > 1 ? (x_max - x_min) / (nx - 1) : 0.0; }
+double CurrentCorrectionGrid::spacingY() const { return ny > 1 ? (y_max - y_min) / (ny - 1) : 0.0; }
+double CurrentCorrectionGrid::radius() const {
+  // One centre in a direction: the extent of the other one sets the scale (a single centre: the
+  // larger side).
+  double spacing = std::max(spacingX(), spacingY());
+  if (spacing <= 0.0) spacing = std::max(x_max - x_min, y_max - y_min);
+  if (spacing <= 0.0) spacing = 1.0e6;  // m, a point grid: a broad bump
+  return width_factor * spacing;
+}
+double CurrentCorrectionGrid::centreX(int k) const { return x_min + (k % nx) * spacingX(); }
+double CurrentCorrectionGrid::centreY(int k) const { return y_min + (k / nx) * spacingY(); }
+
+int smoothnessPriorResiduals(const CurrentCorrectionGrid& grid) {
+  return 2 * static_cast<int>(neighbourPairs(grid).size() + grid.centres());
+}
+
+ceres::CostFunction* newSmoothnessPrior(const CurrentCorrectionGrid& grid) {
+  std::string error;
+  if (!grid.IsValid(&error)) throw std::invalid_argument(error);
+  return new SmoothnessPriorCost(grid);
+}
+
+RadialBasisCurrent::RadialBasisCurrent(const CurrentCorrectionGrid& grid,
+                                       std::vector<double> coefficients)
+    : grid_(grid), coefficients_(std::move(coefficients)) {
+  std::string error;
+  if (!grid_.IsValid(&error)) throw std::invalid_argument(error);
+  if (static_cast<int>(coefficients_.size()) != grid_.coefficients()) {
+    throw std::invalid_argument("current correction: " + std::to_string(coefficients_.size()) +
+                                " coefficients for a grid of " +
+                                std::to_string(grid_.coefficients()));
+  }
+  for (double c : coefficients_) {
+    if (!std::isfinite(c))
+      throw std::invalid_argument("current correction: a coefficient is not finite");
+  }
+}
+
+Eigen::Vector2d RadialBasisCurrent::at(double x, double y, double) const {
+  const int centres = grid_.centres();
+  const double r = grid_.radius();
+  const double inverse_two_r2 = 1.0 / (2.0 * r * r);  // 1/m^2
+  Eigen::Vector2d value(0.0, 0.0);
+  for (int k = 0; k < centres; ++k) {
+    const double dx = x - grid_.centreX(k), dy = y - grid_.centreY(k);
+    const double phi = std::exp(-(dx * dx + dy * dy) * inverse_two_r2);
+    value.x() += coefficients_[k] * phi;
+    value.y() += coefficients_[centres + k] * phi;
+  }
+  return value;
+}
+
+}  // namespace seaice
