@@ -8,6 +8,7 @@ void addRunCommand(CLI::App& app, int& exit_code);
 void addSceneKeysCommand(CLI::App& app, int& exit_code);
 #ifdef SEAICE_HAVE_OBSERVATIONS
 void addValidateCommand(CLI::App& app, int& exit_code);
+void addClimatologyCommand(CLI::App& app, int& exit_code);
 #endif
 
 }  // namespace seaice::cli

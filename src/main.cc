@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   // The SLP analysis behind `forcing slp` lives in the observations library (IABP reader and QC).
   seaice::cli::addForcingCommand(app, exit_code);
   seaice::cli::addValidateCommand(app, exit_code);
+  seaice::cli::addClimatologyCommand(app, exit_code);
 #endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;
