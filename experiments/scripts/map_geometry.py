@@ -128,6 +128,21 @@ def arctic_coastlines(path=GSHHG_COASTLINES, south_limit_deg=30.0):
     return projected
 
 
+def draw_arctic_land(ax, caller, scale=1e3):
+    """Fills the GSHHG land and draws its shore under the data of an EPSG:3413 map whose axes are
+    in units of `scale` metres (km by default). Returns False, with a warning naming `caller` on
+    stderr, when the coastline file cannot be read."""
+    try:
+        rings = arctic_coastlines()
+    except ShapefileError as error:
+        print(f"{caller}: warning: no coastlines: {error}", file=sys.stderr)
+        return False
+    for x, y, shore in rings:
+        ax.fill(x / scale, y / scale, facecolor="0.85", edgecolor="none", zorder=0)
+        ax.plot(shore[0] / scale, shore[1] / scale, color="0.35", linewidth=0.5, zorder=0)
+    return True
+
+
 if __name__ == "__main__":
     for argument in sys.argv[1:]:
         lon, lat = (float(v) for v in argument.split(","))

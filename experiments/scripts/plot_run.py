@@ -206,14 +206,7 @@ def draw_coast(run, ax):
     """GSHHG land for EPSG:3413; the domain box and the coastal cells for cartesian runs.
     Call after set_extent (the land polygons are clipped to the axes)."""
     if run.projection == "EPSG:3413":
-        try:
-            rings = map_geometry.arctic_coastlines()
-        except map_geometry.ShapefileError as error:
-            print(f"plot_run.py: warning: no coastlines: {error}", file=sys.stderr)
-            return
-        for x, y, shore in rings:
-            ax.fill(x / KM, y / KM, facecolor="0.85", edgecolor="none", zorder=0)
-            ax.plot(shore[0] / KM, shore[1] / KM, color="0.35", linewidth=0.5, zorder=0)
+        map_geometry.draw_arctic_land(ax, "plot_run.py", KM)
     elif run.projection == "cartesian":
         box = run.domain_box()
         if box is not None:

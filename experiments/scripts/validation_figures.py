@@ -36,16 +36,8 @@ KM = 1e3
 def draw_land(ax, projection, extent):
     """GSHHG land and coastline under the data of an EPSG:3413 map, clipped to `extent` (km:
     x_min, x_max, y_min, y_max); nothing for other planes."""
-    if projection != "EPSG:3413":
+    if projection != "EPSG:3413" or not map_geometry.draw_arctic_land(ax, "validation_figures.py", KM):
         return
-    try:
-        rings = map_geometry.arctic_coastlines()
-    except map_geometry.ShapefileError as error:
-        print(f"validation_figures.py: warning: no coastlines: {error}", file=sys.stderr)
-        return
-    for x, y, shore in rings:
-        ax.fill(x / KM, y / KM, facecolor="0.85", edgecolor="none", zorder=0)
-        ax.plot(shore[0] / KM, shore[1] / KM, color="0.35", linewidth=0.5, zorder=0)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
 

@@ -1,0 +1,112 @@
+#!/usr/bin/python3
+"""Figures and the results table of the climatology study (experiments/climatology/run.sh).
+
+Reads COMPARISON/climatology.json and COMPARISON/climatology_points.csv written by
+`seaice compare-climatology` and writes into OUT:
+  monthly_skill.png   vector RMS difference, speed ratio and pattern correlation per month
+  drift_maps.png      monthly mean drift of the model and the NSIDC-0116 climatology (4 months)
+  results.md          the table of monthly statistics
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import map_geometry  # noqa: E402
+
+KM = 1e3
+MONTHS = "Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec".split()
+
+
+def save(fig, path):
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("comparison", help="output directory of seaice compare-climatology")
+    parser.add_argument("--output", required=True)
+    parser.add_argument("--header", default="", help="text placed above the table")
+    args = parser.parse_args()
+    with open(os.path.join(args.comparison, "climatology.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(args.comparison, "climatology_points.csv")) as f:
+        points = list(csv.DictReader(f))
+    os.makedirs(args.output, exist_ok=True)
+    months = summary["months"]
+
+    def value(m, key):
+        v = m[key]
+        return float("nan") if v is None else v
+
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    labels = [MONTHS[m["month"] - 1] for m in months]
+    for ax, key, label in zip(axes, ["rms_difference_m_per_s", "speed_ratio", "vector_correlation"],
+                              ["vector RMS difference (m/s)", "speed ratio model/clim.",
+                               "pattern correlation"]):
+        ax.bar(labels, [value(m, key) for m in months], color="tab:blue")
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+    axes[1].axhline(1.0, color="black", linewidth=0.8)
+    fig.suptitle("Model monthly mean drift against the NSIDC-0116 climatology")
+    save(fig, os.path.join(args.output, "monthly_skill.png"))
+
+    shown = [m for m in (1, 4, 7, 10) if any(int(p["month"]) == m for p in points)]
+    if shown:
+        fig, axes = plt.subplots(1, len(shown), figsize=(4.2 * len(shown), 4.6), squeeze=False)
+        for ax, month in zip(axes[0], shown):
+            sel = [p for p in points if int(p["month"]) == month]
+            x = [float(p["x_m"]) / KM for p in sel]
+            y = [float(p["y_m"]) / KM for p in sel]
+            map_geometry.draw_arctic_land(ax, "climatology figures.py", KM)
+            scale = 1.0  # m/s per unit of quiver length (scale_units = "xy": 1 m/s = 1000 km)
+            ax.quiver(x, y, [float(p["climatology_u"]) for p in sel],
+                      [float(p["climatology_v"]) for p in sel], color="tab:red", angles="xy",
+                      scale_units="xy", scale=scale / 1000.0 * 100.0, width=0.004,
+                      label="NSIDC-0116")
+            ax.quiver(x, y, [float(p["model_u"]) for p in sel], [float(p["model_v"]) for p in sel],
+                      color="tab:blue", angles="xy", scale_units="xy",
+                      scale=scale / 1000.0 * 100.0, width=0.004, label="model")
+            margin = 300.0
+            ax.set_xlim(min(x) - margin, max(x) + margin)
+            ax.set_ylim(min(y) - margin, max(y) + margin)
+            ax.set_aspect("equal")
+            ax.set_title(MONTHS[month - 1] + " (arrow 100 km = 1 cm/s)")
+            ax.set_xlabel("x (km, EPSG:3413)")
+        axes[0][0].set_ylabel("y (km)")
+        axes[0][0].legend(loc="lower left", fontsize=8)
+        save(fig, os.path.join(args.output, "drift_maps.png"))
+
+    lines = [args.header, "",
+             "| month | days | points | model speed (m/s) | clim. speed (m/s) | speed ratio | "
+             "vector RMS (m/s) | pattern corr. |",
+             "|---|---|---|---|---|---|---|---|"]
+
+    def row(name, m):
+        def f(key, digits):
+            v = m[key]
+            return "n/a" if v is None else f"{v:.{digits}f}"
+        return (f"| {name} | {m['days']} | {m['points']} | {f('model_speed_m_per_s', 4)} | "
+                f"{f('climatology_speed_m_per_s', 4)} | {f('speed_ratio', 2)} | "
+                f"{f('rms_difference_m_per_s', 4)} | {f('vector_correlation', 3)} |")
+    for m in months:
+        lines.append(row(MONTHS[m["month"] - 1], m))
+    lines.append(row("all", summary["all"]))
+    tmp = os.path.join(args.output, "results.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, os.path.join(args.output, "results.md"))
+
+
+if __name__ == "__main__":
+    main()

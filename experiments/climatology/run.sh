@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The climatology study (issue "Experiments"): a climatological year forced by the FNOC monthly
+# winds (experiments/scenes/arctic-fnoc-climatology.toml), its monthly mean drift against the
+# NSIDC-0116 monthly motion climatology, figures and table into docs/climatology/.
+#   bash experiments/climatology/run.sh [DAYS]      (default 365; about 3-6 minutes on 2 cores)
+# Needs a build (bash scripts/build.sh).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+days="${1:-365}"
+work="${SEAICE_WORK:-$root/build/experiments/climatology}"
+out="$root/docs/climatology"
+mkdir -p "$work" "$out"
+export OMP_WAIT_POLICY=passive
+load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+start=$(date +%s)
+"$root/build/bin/seaice" run "$root/experiments/scenes/arctic-fnoc-climatology.toml" \
+  --output "$work/run" --days "$days" --threads 2
+run_end=$(date +%s)
+"$root/build/bin/seaice" compare-climatology --run "$work/run" --output "$work/comparison"
+end=$(date +%s)
+header="Run of $days days on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), \
+load average before the run $load_before; model run $((run_end - start)) s, \
+comparison $((end - run_end)) s. Made by experiments/climatology/run.sh on $(date -u +%Y-%m-%d)."
+/usr/bin/python3 "$root/experiments/climatology/figures.py" "$work/comparison" --output "$out" \
+  --header "$header"
+cp "$work/comparison/climatology.json" "$out/climatology.json"
+echo "results in $out (results.md, monthly_skill.png, drift_maps.png, climatology.json)"
