@@ -63,27 +63,31 @@ def main():
 
     shown = [m for m in (1, 4, 7, 10) if any(int(p["month"]) == m for p in points)]
     if shown:
-        fig, axes = plt.subplots(1, len(shown), figsize=(4.2 * len(shown), 4.6), squeeze=False)
-        for ax, month in zip(axes[0], shown):
-            sel = [p for p in points if int(p["month"]) == month]
+        # Every other point (200 km apart), arrows of 100 km per 2 cm/s: quiver's scale is the
+        # velocity per unit of arrow length, here (m/s) per km.
+        per_km = 0.02 / 100.0
+        fig, axes = plt.subplots(2, 2, figsize=(11, 11), squeeze=False)
+        for ax, month in zip(axes.flat, shown):
+            sel = [p for p in points if int(p["month"]) == month
+                   and round(float(p["x_m"]) / 1e5) % 2 == 0 and round(float(p["y_m"]) / 1e5) % 2 == 0]
+            if not sel:
+                sel = [p for p in points if int(p["month"]) == month]
             x = [float(p["x_m"]) / KM for p in sel]
             y = [float(p["y_m"]) / KM for p in sel]
             map_geometry.draw_arctic_land(ax, "climatology figures.py", KM)
-            scale = 1.0  # m/s per unit of quiver length (scale_units = "xy": 1 m/s = 1000 km)
-            ax.quiver(x, y, [float(p["climatology_u"]) for p in sel],
-                      [float(p["climatology_v"]) for p in sel], color="tab:red", angles="xy",
-                      scale_units="xy", scale=scale / 1000.0 * 100.0, width=0.004,
-                      label="NSIDC-0116")
-            ax.quiver(x, y, [float(p["model_u"]) for p in sel], [float(p["model_v"]) for p in sel],
-                      color="tab:blue", angles="xy", scale_units="xy",
-                      scale=scale / 1000.0 * 100.0, width=0.004, label="model")
+            for u_key, v_key, colour, label in (("climatology_u", "climatology_v", "tab:red",
+                                                 "NSIDC-0116 climatology"),
+                                                ("model_u", "model_v", "tab:blue", "model")):
+                ax.quiver(x, y, [float(p[u_key]) for p in sel], [float(p[v_key]) for p in sel],
+                          color=colour, angles="xy", scale_units="xy", scale=per_km, width=0.003,
+                          label=label)
             margin = 300.0
             ax.set_xlim(min(x) - margin, max(x) + margin)
             ax.set_ylim(min(y) - margin, max(y) + margin)
             ax.set_aspect("equal")
-            ax.set_title(MONTHS[month - 1] + " (arrow 100 km = 1 cm/s)")
+            ax.set_title(MONTHS[month - 1] + " mean drift (arrow of 100 km = 2 cm/s)")
             ax.set_xlabel("x (km, EPSG:3413)")
-        axes[0][0].set_ylabel("y (km)")
+            ax.set_ylabel("y (km)")
         axes[0][0].legend(loc="lower left", fontsize=8)
         save(fig, os.path.join(args.output, "drift_maps.png"))
 

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The climatology study (issue "Experiments"): a climatological year forced by the FNOC monthly
-# winds (experiments/scenes/arctic-fnoc-climatology.toml), its monthly mean drift against the
-# NSIDC-0116 monthly motion climatology, figures and table into docs/climatology/.
+# winds averaged per calendar month over 1980-1990 (make_fnoc_climatology.py; the scene
+# experiments/scenes/arctic-fnoc-climatology.toml otherwise, which alone runs the actual months of
+# 1985), its monthly mean drift against the NSIDC-0116 monthly motion climatology, figures and
+# table into docs/climatology/.
 #   bash experiments/climatology/run.sh [DAYS]      (default 365; about 3-6 minutes on 2 cores)
 # Needs a build (bash scripts/build.sh).
 set -euo pipefail
@@ -13,8 +15,10 @@ mkdir -p "$work" "$out"
 export OMP_WAIT_POLICY=passive
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 start=$(date +%s)
+/usr/bin/python3 "$root/experiments/climatology/make_fnoc_climatology.py" "$work/fnoc_climatology.nc"
 "$root/build/bin/seaice" run "$root/experiments/scenes/arctic-fnoc-climatology.toml" \
-  --output "$work/run" --days "$days" --threads 2
+  --output "$work/run" --days "$days" --threads 2 \
+  --set "forcing.wind.file=\"$work/fnoc_climatology.nc\""
 run_end=$(date +%s)
 "$root/build/bin/seaice" compare-climatology --run "$work/run" --output "$work/comparison"
 end=$(date +%s)
