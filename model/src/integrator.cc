@@ -13,12 +13,21 @@
 namespace seaice {
 
 namespace {
+// The GSL steppers by scene name (numerics.integrator), the one list of them.
+struct NamedStepper {
+  const char* name;
+  const gsl_odeiv2_step_type* const* type;  // GSL's stepper objects are globals: point to them
+};
+constexpr NamedStepper kSteppers[] = {{"rkf45", &gsl_odeiv2_step_rkf45},
+                                      {"rk2", &gsl_odeiv2_step_rk2},
+                                      {"rk4", &gsl_odeiv2_step_rk4},
+                                      {"rkck", &gsl_odeiv2_step_rkck},
+                                      {"rk8pd", &gsl_odeiv2_step_rk8pd}};
+
 const gsl_odeiv2_step_type* stepperType(const std::string& name) {
-  if (name == "rkf45") return gsl_odeiv2_step_rkf45;
-  if (name == "rk2") return gsl_odeiv2_step_rk2;
-  if (name == "rk4") return gsl_odeiv2_step_rk4;
-  if (name == "rkck") return gsl_odeiv2_step_rkck;
-  if (name == "rk8pd") return gsl_odeiv2_step_rk8pd;
+  for (const NamedStepper& s : kSteppers) {
+    if (name == s.name) return *s.type;
+  }
   return nullptr;
 }
 
@@ -53,9 +62,19 @@ struct EvolveDeleter {
 };
 }  // namespace
 
+std::vector<std::string> AdaptiveIntegrator::stepperNames() {
+  std::vector<std::string> names;
+  for (const NamedStepper& s : kSteppers) names.emplace_back(s.name);
+  return names;
+}
+
 bool AdaptiveIntegrator::Options::IsValid(std::string* error) const {
   if (stepperType(stepper) == nullptr) {
-    if (error) *error = "unknown integrator \"" + stepper + "\" (rkf45, rk2, rk4, rkck, rk8pd)";
+    if (error) {
+      std::string names;
+      for (const std::string& name : stepperNames()) names += (names.empty() ? "" : ", ") + name;
+      *error = "unknown integrator \"" + stepper + "\" (" + names + ")";
+    }
     return false;
   }
   if (!(position_tolerance > 0.0) || !(velocity_tolerance > 0.0)) {

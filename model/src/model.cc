@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "seaice/model/initial_state.h"
 #include "seaice/model/sph.h"
 #include "seaice/model/threads.h"
 #include "seaice/model/time_utils.h"
@@ -55,6 +56,7 @@ void Model::buildProcesses() {
   wind_ = &inputs_->wind();
   current_ = &inputs_->current();
   rheology_ = makeRheology(scene_.physics);
+  coriolis_ = makeCoriolis(scene_.physics, projection_);
   for (const auto& gate : scene_.gates) {
     if (!projection_) throw SceneError("[[gates]] need a map-projected domain");
     gate_segments_.emplace_back(projection_->forward(gate.lon1, gate.lat1),
@@ -133,20 +135,15 @@ int Model::month() const {
 
 void Model::initialiseCells() {
   const auto& init = scene_.initial;
-  const AnalyticFrame& frame = scene_.frame;  // origin and side of the analytic initial fields
-  const auto* coastline = dynamic_cast<const CoastlineShore*>(shore_);
+  const std::unique_ptr<InitialState> initial = makeInitialState(scene_, piomas_, month());
   std::vector<Point2> positions;
   for (const Point2& p : lattice()) {
     if (shore_->classify(p) != Shore::Place::kWater) continue;
     if (!init.ice_region.contains(p)) continue;
-    if (coastline != nullptr && coastline->landMask().distanceToCoast(p) <
-                                    init.coast_distance_fraction * scene_.localSpacing(p)) {
+    if (shore_->distanceToCoastline(p) < init.coast_distance_fraction * scene_.localSpacing(p)) {
       continue;  // real coast: no cell starts closer to land than this
     }
-    if (init.type == "piomas" &&
-        init.thickness_scale * piomas_->thicknessAt(month(), p) < init.minimum_ice_thickness) {
-      continue;  // open water in PIOMAS
-    }
+    if (!initial->hasIce(p)) continue;  // open water in PIOMAS
     // Keep half a coastal spacing off the coast, so no cell starts on a coastal cell.
     bool near_coast = false;
     for (std::size_t k = 0; k < coast_.size() && !near_coast; ++k) {
@@ -157,28 +154,11 @@ void Model::initialiseCells() {
   }
   cells_ = IceCells{};
   for (const auto& p : positions) {
-    double h = init.thickness, a = init.compactness;
-    if (init.type == "hunke2001") {
-      // A = x / L (0 west to 1 east) and 2 m floes: h = 2 A (CICE box2001).
-      a = std::clamp((p.x() - frame.x0) / frame.side, 0.0, 1.0);
-      h = 2.0 * a;
-    } else if (init.type == "mehlmann2021") {
-      // h = 0.3 + 0.005 (sin(0.06 x) + sin(0.03 y)), x, y in km; A = 1.
-      const double xk = (p.x() - frame.x0) * 1e-3, yk = (p.y() - frame.y0) * 1e-3;
-      h = 0.3 + 0.005 * (std::sin(0.06 * xk) + std::sin(0.03 * yk));
-      a = 1.0;
-    } else if (init.type == "piomas") {
-      // PIOMAS mean thickness of the start month, scaled; compactness from the documented rule
-      // A = min(1, h / h_full) (docs/arctic.md).
-      h = init.thickness_scale * piomas_->thicknessAt(month(), p);
-      a = std::min(1.0, h / init.full_compactness_thickness);
-    } else if (init.type != "uniform") {
-      throw SceneError("initial.type = \"" + init.type + "\" needs a real-data scene");
-    }
+    const InitialIce ice = initial->iceAt(p);
     const int tracer = scene_.tracerAt(p);
     // Area is set from the Voronoi tessellation below; h and A are what the scene prescribes.
-    cells_.push_back(next_id_++, p.x(), p.y(), init.u, init.v, 1.0, h, a, init.snow_thickness * a,
-                     tracer);
+    cells_.push_back(next_id_++, p.x(), p.y(), init.u, init.v, 1.0, ice.thickness, ice.compactness,
+                     init.snow_thickness * ice.compactness, tracer);
   }
   // Initial areas from the tessellation, so that h and A start exactly as prescribed.
   const std::vector<double> h0 = cells_.ice_volume, a0 = cells_.ice_area, s0 = cells_.snow_volume;
@@ -197,26 +177,6 @@ double Model::iceVolume() const {
 }
 
 double Model::timeOfYear() const { return secondsSinceYearStart(scene_.info.start_date, time_); }
-
-std::vector<double> Model::coriolisAtCells() const {
-  const auto& p = scene_.physics;
-  if (p.coriolis == "latitude") {
-    // f = 2 Omega sin(latitude) of each cell at the start of the full step (a cell moves a few
-    // tens of km in a full step: < 0.1% change in f).
-    if (!projection_)
-      throw SceneError("physics.coriolis = \"latitude\" needs a map-projected domain");
-    std::vector<double> f(cells_.size());
-    for (std::size_t i = 0; i < cells_.size(); ++i) {
-      f[i] = MapProjection::coriolisParameter(
-          projection_->inverse({cells_.x[i], cells_.y[i]}).lat_deg);
-    }
-    return f;
-  }
-  const double f = p.coriolis_parameter > 0.0
-                       ? p.coriolis_parameter
-                       : 2.0 * MapProjection::kEarthRotationRate * std::sin(p.coriolis_latitude);
-  return std::vector<double>(cells_.size(), f);
-}
 
 // Each ice cell's list: itself and its N nearest ice cells, then (numerics.coast_neighbours > 0)
 // its nearest coastal cells, so that a coast cannot crowd ice cells out of the SPH sums. With
@@ -265,7 +225,7 @@ void Model::rebuildNeighbours() {
 void Model::integrateFullStep() {
   const std::size_t n = cells_.size();
   const double t_end = time_ + scene_.numerics.full_step;
-  equation_->setCells(cells_, coast_, neighbours_, coriolisAtCells());
+  equation_->setCells(cells_, coast_, neighbours_, coriolis_->atCells(cells_));
   if (!scene_.refinements.empty()) equation_->setLocalSpacing(localSpacings());
   std::vector<double> y(4 * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -423,7 +383,7 @@ void Model::smoothFields() {
 }
 
 void Model::applyThermodynamics() {
-  if (scene_.physics.thermodynamics == "none") return;
+  if (!thermodynamics_) return;  // physics.thermodynamics = "none"
   const double toy = timeOfYear();
   const double dt = scene_.numerics.full_step;
   double change = 0.0;
@@ -514,7 +474,7 @@ void Model::manageCells() {
   // 3. Creation in open water that freezes: a lattice point of the initial spacing farther than the
   // creation distance from every cell (ice or coastal) gets a new, still ice-free cell; its ice
   // then grows by the open-water growth rate (booked as thermodynamics).
-  if (thermodynamics_->openWaterGrowthRate(timeOfYear()) > 0.0) {
+  if (thermodynamics_ && thermodynamics_->openWaterGrowthRate(timeOfYear()) > 0.0) {
     std::vector<double> x(cells_.x), y(cells_.y);
     x.insert(x.end(), coast_.x.begin(), coast_.x.end());
     y.insert(y.end(), coast_.y.begin(), coast_.y.end());
@@ -596,8 +556,8 @@ void Model::notifySubstep(double time, const double* state) {
     observed_u_[i] = state[4 * i + 2];
     observed_v_[i] = state[4 * i + 3];
   }
-  notifySubstep(
-      SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_, cells_.area});
+  notifySubstep(SubstepView{time, cells_.id, observed_x_, observed_y_, observed_u_, observed_v_,
+                            cells_.area});
 }
 
 void Model::notifySubstep(const SubstepView& view) const {

@@ -45,6 +45,8 @@ StressTensor ViscousPlasticRheology::stress(const Eigen::Matrix2d& g, double p,
   return {2.0 * eta * exx + trace_term, 2.0 * eta * eyy + trace_term, 2.0 * eta * exy};
 }
 
+std::vector<std::string> rheologyNames() { return {"viscous-plastic", "none"}; }
+
 std::unique_ptr<Rheology> makeRheology(const PhysicsParameters& physics) {
   if (physics.rheology == "none") return std::make_unique<NoRheology>();
   if (physics.rheology == "viscous-plastic") {

@@ -1,6 +1,15 @@
 // The scene schema (scene_schema.h): the one table of scene keys.
 #include "scene_schema.h"
 
+// Choice lists come from the factories that build the processes.
+#include "seaice/model/coriolis.h"
+#include "seaice/model/initial_state.h"
+#include "seaice/model/integrator.h"
+#include "seaice/model/kernel.h"
+#include "seaice/model/rheology.h"
+#include "seaice/model/stress_solver.h"
+#include "seaice/model/thermodynamics.h"
+
 namespace seaice::scene_schema {
 
 namespace {
@@ -49,19 +58,9 @@ const std::vector<KeySpec>& schema() {
        "",
        "coastal cells' h and A enter the stress-point interpolation (paper; off: they are only "
        "the wall)"},
-      {"physics.rheology",
-       std::string("viscous-plastic"),
-       0,
-       0,
-       {"viscous-plastic", "none"},
-       "",
+      {"physics.rheology", std::string("viscous-plastic"), 0, 0, rheologyNames(), "",
        "internal stress"},
-      {"physics.thermodynamics",
-       std::string("growth-table"),
-       0,
-       0,
-       {"growth-table", "none"},
-       "",
+      {"physics.thermodynamics", std::string("growth-table"), 0, 0, thermodynamicsNames(), "",
        "ice growth and melt"},
       {"physics.growth_table_file",
        std::string(""),
@@ -70,12 +69,7 @@ const std::vector<KeySpec>& schema() {
        {},
        "path",
        "growth table CSV (empty: shipped default)"},
-      {"physics.coriolis",
-       std::string("constant"),
-       0,
-       0,
-       {"constant", "latitude"},
-       "",
+      {"physics.coriolis", std::string("constant"), 0, 0, coriolisNames(), "",
        "constant f, or f from each cell's latitude"},
       {"physics.coriolis_latitude_deg", 75.0, -90.0, 90.0, {}, "deg", "latitude for constant f"},
       {"physics.coriolis_parameter_per_s", 0.0, 0.0, 1.0e-3, {}, "1/s", "if > 0, overrides f"},
@@ -110,13 +104,7 @@ const std::vector<KeySpec>& schema() {
       {"numerics.neighbours", 20LL, 3.0, 200.0, {}, "1", "N_neibs"},
       {"numerics.sph_length_km", 150.0, 0.01, 5000.0, {}, "km", "L, SPH length scale"},
       {"numerics.smoothing_length_km", 100.0, 0.0, 5000.0, {}, "km", "L_smth (0 = off)"},
-      {"numerics.kernel",
-       std::string("gaussian"),
-       0,
-       0,
-       {"gaussian", "wendland-c2", "cubic-spline"},
-       "",
-       "SPH kernel"},
+      {"numerics.kernel", std::string("gaussian"), 0, 0, Kernel::names(), "", "SPH kernel"},
       {"numerics.gradient",
        std::string("corrected"),
        0,
@@ -139,12 +127,7 @@ const std::vector<KeySpec>& schema() {
        {"linear", "shepard"},
        "",
        "h and A at stress points: linearly corrected weights, or Shepard (paper)"},
-      {"numerics.stress_solver",
-       std::string("mevp"),
-       0,
-       0,
-       {"mevp", "explicit"},
-       "",
+      {"numerics.stress_solver", std::string("mevp"), 0, 0, stressSolverNames(), "",
        "modified EVP (Kimmritz et al. 2015) with implicit drag and Coriolis, or the explicit "
        "adaptive Runge-Kutta integration of the full equation (paper)"},
       {"numerics.mevp_outer_step_s",
@@ -164,12 +147,7 @@ const std::vector<KeySpec>& schema() {
        {},
        "1",
        "c in the adaptive alpha = beta = sqrt(c gamma) (Kimmritz et al. 2016)"},
-      {"numerics.integrator",
-       std::string("rkf45"),
-       0,
-       0,
-       {"rkf45", "rk2", "rk4", "rkck", "rk8pd"},
-       "",
+      {"numerics.integrator", std::string("rkf45"), 0, 0, AdaptiveIntegrator::stepperNames(), "",
        "GSL odeiv2 stepper"},
       {"numerics.position_tolerance_m", 25.0, 1.0e-3, 1.0e4, {}, "m", "e_x"},
       {"numerics.velocity_tolerance_m_per_s", 1.0e-4, 1.0e-8, 0.1, {}, "m/s", "e_u"},
@@ -222,13 +200,7 @@ const std::vector<KeySpec>& schema() {
        "1",
        "new cell in freezing gaps wider than this x Delta x"},
 
-      {"initial.type",
-       std::string("uniform"),
-       0,
-       0,
-       {"uniform", "hunke2001", "mehlmann2021", "piomas"},
-       "",
-       "initial ice state"},
+      {"initial.type", std::string("uniform"), 0, 0, initialStateNames(), "", "initial ice state"},
       {"initial.thickness_m", 2.0, 0.0, 100.0, {}, "m", "mean thickness (uniform)"},
       {"initial.compactness", 1.0, 0.0, 1.0, {}, "1", "compactness (uniform)"},
       {"initial.snow_thickness_m", 0.0, 0.0, 10.0, {}, "m", "snow on the ice-covered part"},

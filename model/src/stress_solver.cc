@@ -243,6 +243,8 @@ StressSolverStats ExplicitStressSolver::advance(MomentumEquation& equation, doub
   return stats;
 }
 
+std::vector<std::string> stressSolverNames() { return {"mevp", "explicit"}; }
+
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene) {
   const auto& n = scene.numerics;
   if (n.stress_solver == "explicit") {

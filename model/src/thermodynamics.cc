@@ -351,11 +351,11 @@ ThermodynamicChange GrowthTableThermodynamics::step(double ice_volume, double ic
   return change;
 }
 
-bool NoThermodynamics::IsValid(std::string* /*error*/) const { return true; }
+std::vector<std::string> thermodynamicsNames() { return {"growth-table", "none"}; }
 
 std::unique_ptr<Thermodynamics> makeThermodynamics(const std::string& name,
                                                    const ThermodynamicsOptions& options) {
-  if (name == "none") return std::make_unique<NoThermodynamics>();
+  if (name == "none") return nullptr;  // off: absent, costs nothing
   if (name == "growth-table") {
     std::string error;
     if (!options.IsValid(&error)) throw std::invalid_argument(error);

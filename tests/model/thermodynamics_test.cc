@@ -361,13 +361,10 @@ TEST(GrowthTableThermodynamics, RejectsBadInput) {
                std::invalid_argument);
 }
 
-TEST(Thermodynamics, NoneChangesNothing) {
-  const auto none = makeThermodynamics("none", ThermodynamicsOptions{});
-  EXPECT_EQ(none->name(), "none");
-  const ThermodynamicChange change = none->step(1.0e8, 3.0e8, kCellArea, 1.0e6, kFullStep);
-  EXPECT_EQ(change.volume_change, 0.0);
-  EXPECT_EQ(change.ice_area_change, 0.0);
-  EXPECT_EQ(none->openWaterGrowthRate(0.0), 0.0);
+TEST(Thermodynamics, NoneIsAbsent) {
+  // A process that is off is absent: the model then skips thermodynamics and never freezes open
+  // water (model_test.cc runs scenes with physics.thermodynamics = "none").
+  EXPECT_EQ(makeThermodynamics("none", ThermodynamicsOptions{}), nullptr);
 }
 
 TEST(Thermodynamics, FactoryByName) {

@@ -9,13 +9,11 @@ struct VolumeBudget {
   double dynamics = 0.0;        // m^3, change by dynamics and smoothing (zero up to rounding)
   double thermodynamics = 0.0;  // m^3, growth minus melt
   double cells_removed =
-      0.0;  // m^3, (negative) volume of cells removed for holding (almost) no ice
-  double left_domain = 0.0;    // m^3, (negative) volume of cells leaving through open boundaries
-  double on_land = 0.0;        // m^3, (negative) volume of cells pushed onto land and removed
+      0.0;                   // m^3, (negative) volume of cells removed for holding (almost) no ice
+  double left_domain = 0.0;  // m^3, (negative) volume of cells leaving through open boundaries
+  double on_land = 0.0;      // m^3, (negative) volume of cells pushed onto land and removed
 
-  double total() const {
-    return dynamics + thermodynamics + cells_removed + left_domain + on_land;
-  }
+  double total() const { return dynamics + thermodynamics + cells_removed + left_domain + on_land; }
 };
 
 // Counters of what the run did, for summary.json and the restart file.

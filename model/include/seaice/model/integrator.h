@@ -25,6 +25,8 @@ class AdaptiveIntegrator {
     bool IsValid(std::string* error) const;
   };
   explicit AdaptiveIntegrator(const Options& options);
+  // The stepper names Options::stepper accepts (numerics.integrator's choices).
+  static std::vector<std::string> stepperNames();
 
   // Integrates y from t to t_end, calling after_step(t, dt, y) after every accepted substep (the
   // model updates area, compactness and thickness there). `step` carries the adaptive step size (s)

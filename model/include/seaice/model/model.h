@@ -29,6 +29,7 @@
 
 #include "seaice/model/budget.h"
 #include "seaice/model/cell_state.h"
+#include "seaice/model/coriolis.h"
 #include "seaice/model/dynamics.h"
 #include "seaice/model/forcing.h"
 #include "seaice/model/integrator.h"
@@ -141,7 +142,6 @@ class Model {
   std::vector<Point2> lattice() const;        // initial/creation lattice, refinements included
   std::vector<double> localSpacings() const;  // m, each cell's local initial spacing
   void bookGateCrossings(const std::vector<double>& x0, const std::vector<double>& y0);
-  std::vector<double> coriolisAtCells() const;
 
   Scene scene_;
   int threads_ = 1;
@@ -153,7 +153,8 @@ class Model {
   const VectorField* wind_ = nullptr;
   const VectorField* current_ = nullptr;
   std::unique_ptr<Rheology> rheology_;
-  std::unique_ptr<Thermodynamics> thermodynamics_;
+  std::unique_ptr<Coriolis> coriolis_;
+  std::unique_ptr<Thermodynamics> thermodynamics_;  // nullptr: thermodynamics off
   std::unique_ptr<MomentumEquation> equation_;
   std::unique_ptr<StressSolver> solver_;
 

@@ -37,8 +37,8 @@ struct ModelState {
 
 // A restart file: the model state plus the simulation's clock and the scene it ran.
 struct RestartState : ModelState {
-  std::string scene_toml;          // the fully resolved scene the run used
-  double next_output_time = 0.0;   // s since the scene start
+  std::string scene_toml;         // the fully resolved scene the run used
+  double next_output_time = 0.0;  // s since the scene start
   // The Simulation's cells.nc bookkeeping: where each live cell's current output interval starts
   // (interval_velocity.h). Optional in a file (older files lack it: empty).
   IntervalAnchors output_anchors;

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "seaice/model/scene.h"
 
@@ -73,6 +74,8 @@ class NoRheology final : public Rheology {
   }
 };
 
+// The names makeRheology accepts (physics.rheology's choices).
+std::vector<std::string> rheologyNames();
 std::unique_ptr<Rheology> makeRheology(const PhysicsParameters& physics);
 
 }  // namespace seaice

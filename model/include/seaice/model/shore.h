@@ -5,6 +5,7 @@
 // Shore supplies those cells, tells whether a point is water, land or beyond an open boundary, and
 // gives the convex polygon that bounds the Voronoi tessellation. Idealized scenes use BoxShore (a
 // rectangle with wall or open sides and optional headlands); real scenes use the coastline.
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -25,6 +26,11 @@ class Shore {
   virtual Place classify(const Point2& p) const = 0;
   // The water point nearest to a land point, `margin` (m) away from the coast.
   virtual Point2 returnToWater(const Point2& p, double margin) const = 0;
+  // Distance (m) from p to the nearest real coastline; +infinity for a shore without one (an
+  // idealized box, whose walls are only its rows of coastal cells).
+  virtual double distanceToCoastline(const Point2& /*p*/) const {
+    return std::numeric_limits<double>::infinity();
+  }
 };
 
 // A rectangle whose sides are open boundaries or straight walls (coastal cells along the side),
@@ -57,6 +63,7 @@ class CoastlineShore final : public Shore {
   Polygon tessellationDomain() const override { return region_; }
   Place classify(const Point2& p) const override;
   Point2 returnToWater(const Point2& p, double margin) const override;
+  double distanceToCoastline(const Point2& p) const override { return land_.distanceToCoast(p); }
   const ProjectedLandMask& landMask() const { return land_; }
 
  private:

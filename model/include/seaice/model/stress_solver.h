@@ -112,6 +112,8 @@ class MevpStressSolver final : public StressSolver {
   std::vector<double> div_x_, div_y_;    // N/m^2
 };
 
+// The names makeStressSolver accepts (numerics.stress_solver's choices).
+std::vector<std::string> stressSolverNames();
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene);
 
 }  // namespace seaice

@@ -149,17 +149,12 @@ class GrowthTableThermodynamics final : public Thermodynamics {
   int substeps_;
 };
 
-// Thermodynamics switched off: no change, open water never freezes (costs nothing).
-class NoThermodynamics final : public Thermodynamics {
- public:
-  std::string name() const override { return "none"; }
-  ThermodynamicChange step(double, double, double, double, double) const override { return {}; }
-  double openWaterGrowthRate(double) const override { return 0.0; }
-  bool IsValid(std::string* error) const override;
-};
+// The names makeThermodynamics accepts (physics.thermodynamics's choices).
+std::vector<std::string> thermodynamicsNames();
 
-// Chooses the thermodynamics by its scene name: "growth-table" or "none". Throws
-// std::invalid_argument naming the accepted names, or the invalid option.
+// Chooses the thermodynamics by its scene name: "growth-table", or "none" for none (nullptr: a
+// process that is off is absent). Throws std::invalid_argument naming the accepted names, or the
+// invalid option.
 std::unique_ptr<Thermodynamics> makeThermodynamics(const std::string& name,
                                                    const ThermodynamicsOptions& options);
 
