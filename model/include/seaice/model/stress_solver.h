@@ -118,6 +118,8 @@ class MevpStressSolver final : public StressSolver {
   std::vector<double> relax_u_, relax_v_;  // m/s
 };
 
+// The names makeStressSolver accepts (numerics.stress_solver's choices).
+std::vector<std::string> stressSolverNames();
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene);
 
 }  // namespace seaice
