@@ -1,4 +1,5 @@
 #include "seaice/model/coastline.h"
+#include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
 #include <shapefil.h>
@@ -35,6 +36,8 @@ Point2 closestOnSegment(const Point2& p, const Point2& a, const Point2& b) {
 }
 
 class NetcdfFile {
+  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
+
  public:
   explicit NetcdfFile(const std::string& path) : path_(path) {
     const int status = nc_open(path.c_str(), NC_NOWRITE, &id_);

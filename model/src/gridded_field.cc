@@ -1,4 +1,5 @@
 #include "seaice/model/gridded_field.h"
+#include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
 
@@ -88,6 +89,8 @@ std::optional<UnitConversion> unitConversion(const std::string& file_units, cons
 }
 
 class Netcdf {
+  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
+
  public:
   explicit Netcdf(const std::string& path) : path_(path) {
     const int status = nc_open(path.c_str(), NC_NOWRITE, &id_);

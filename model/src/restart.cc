@@ -14,6 +14,7 @@
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
+#include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
 
@@ -85,6 +86,8 @@ void visitCellArrays(C& c, F&& f) {
 }
 
 class RestartFile {
+  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
+
  public:
   explicit RestartFile(std::string path) : path_(std::move(path)) {}
 

@@ -7,6 +7,7 @@
 // the variable definitions and the writing, so a field cannot be defined without being written or
 // the other way round (the Oceananigans convention of the design).
 #include "seaice/model/trajectory_output.h"
+#include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
 
@@ -453,6 +454,7 @@ struct TrajectoryWriter::Impl {
 
 TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutputOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  const NetcdfLock lock;  // netcdf_lock.h
   if (!(options.output_interval > 0.0))
     throw std::invalid_argument("cells.nc writer: " + path + ": output_interval must be positive");
   impl_->path = path;
@@ -472,6 +474,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutp
 }
 
 TrajectoryWriter::~TrajectoryWriter() {
+  const NetcdfLock lock;  // netcdf_lock.h
   if (!impl_ || impl_->ncid < 0) return;
   // Not closed: the run failed, so leave no file that looks complete (a reopened file keeps its
   // previous, complete contents under the final name).
@@ -481,10 +484,12 @@ TrajectoryWriter::~TrajectoryWriter() {
 }
 
 void TrajectoryWriter::append(double time, const IceCells& cells, const TrajectoryExtras& extras) {
+  const NetcdfLock lock;  // netcdf_lock.h
   impl_->append(time, cells, extras);
 }
 
 void TrajectoryWriter::close() {
+  const NetcdfLock lock;  // netcdf_lock.h
   if (impl_->ncid < 0) return;
   const int status = nc_close(impl_->ncid);
   impl_->ncid = -1;
@@ -501,6 +506,7 @@ void TrajectoryWriter::close() {
 }
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& path) {
+  const NetcdfLock lock;  // netcdf_lock.h
   std::unique_ptr<TrajectoryWriter> writer(new TrajectoryWriter());
   writer->impl_ = std::make_unique<Impl>();
   Impl& impl = *writer->impl_;

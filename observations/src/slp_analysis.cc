@@ -1,6 +1,7 @@
 // Daily SLP analysis by optimal interpolation of buoy pressures and the geostrophic wind; see
 // slp_analysis.h for the method and docs/forcing-slp.md for parameters and the 2024 numbers.
 #include "seaice/observations/slp_analysis.h"
+#include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
 #include <spdlog/spdlog.h>
@@ -636,6 +637,8 @@ SlpAnalysisResult analyseDailySlp(const std::vector<PressureObservation>& observ
 namespace {
 
 class NcWriter {
+  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
+
  public:
   explicit NcWriter(std::string path) : path_(std::move(path)) {}
   void check(int status, const std::string& what, const std::string& variable) const {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "seaice/model/netcdf_lock.h"
 #include "seaice/observations/time.h"
 
 namespace seaice::netcdf {
@@ -20,6 +21,8 @@ inline void check(int status, const std::string& path, const std::string& what) 
 }
 
 class File {
+  NetcdfLock lock_;  // held while the file is open (seaice/model/netcdf_lock.h)
+
  public:
   File(const std::string& path, int mode, bool create) : path_(path) {
     if (create) {
