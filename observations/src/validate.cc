@@ -199,6 +199,18 @@ int runValidation(const ValidateOptions& options) {
     return 2;
   }
   try {
+    runValidationOrThrow(options);
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("validate: {}", e.what());
+    return 1;
+  }
+}
+
+void runValidationOrThrow(const ValidateOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  {
     const fs::path out_dir(options.output);
     fs::create_directories(out_dir);
 
@@ -561,10 +573,6 @@ int runValidation(const ValidateOptions& options) {
     writeAtomically(out_dir / "report.md", md.str());
     spdlog::info("validate: {} buoy-days, {} buoys, RMS {:.4f} m/s; wrote {}", observations.size(),
                  used_buoys.size(), run_skill[0].rms_vector_difference, out_dir.string());
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("validate: {}", e.what());
-    return 1;
   }
 }
 

@@ -55,5 +55,9 @@ struct ValidateOptions {
 // DIR/figures/*.png (each under a temporary name, then renamed). Returns 0 on success, 2 for
 // invalid options, 1 for a failure (the message is logged with spdlog).
 int runValidation(const ValidateOptions& options);
+// The same, for callers that report the error themselves (a sweep's member row): throws
+// std::invalid_argument (the IsValid message) for invalid options, std::runtime_error for a
+// failure.
+void runValidationOrThrow(const ValidateOptions& options);
 
 }  // namespace seaice
