@@ -9,5 +9,8 @@ void addSceneKeysCommand(CLI::App& app, int& exit_code);
 #ifdef SEAICE_HAVE_OBSERVATIONS
 void addValidateCommand(CLI::App& app, int& exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+void addSweepCommand(CLI::App& app, int& exit_code);
+#endif
 
 }  // namespace seaice::cli

@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   seaice::cli::addForcingCommand(app, exit_code);
   seaice::cli::addValidateCommand(app, exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+  seaice::cli::addSweepCommand(app, exit_code);
+#endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -15,7 +15,8 @@ function(seaice_add_test_folder folder library)
     target_compile_definitions(${target} PRIVATE
       SEAICE_SOURCE_DIR="${SEAICE_SOURCE_DIR}"
       SEAICE_BINARY="$<TARGET_FILE:seaice>"
-      SEAICE_SHARED_DATA_DIR="${SEAICE_SOURCE_DIR}/../shared/data")
+      SEAICE_SHARED_DATA_DIR="${SEAICE_SOURCE_DIR}/../shared/data"
+      SEAICE_MPIEXEC="${MPIEXEC_EXECUTABLE}")  # FindMPI's mpirun, for the tests that use ranks
     if(name MATCHES "_long_test$")
       gtest_discover_tests(${target} PROPERTIES LABELS long DISCOVERY_TIMEOUT 60)
     else()
