@@ -10,3 +10,6 @@ target_compile_definitions(seaice_model PUBLIC SEAICE_SOURCE_DIR="${SEAICE_SOURC
 # shapelib (Debian libshp-dev) reads the GSHHG land polygons of python-cartopy-data (coastline.cc).
 find_library(SHP_LIBRARY shp REQUIRED)
 target_link_libraries(seaice_model PRIVATE ${SHP_LIBRARY})
+# HDF5 (under NetCDF-4) directly only to silence its per-thread error printing (netcdf_lock.cc).
+pkg_check_modules(SEAICE_HDF5 REQUIRED IMPORTED_TARGET hdf5)
+target_link_libraries(seaice_model PRIVATE PkgConfig::SEAICE_HDF5)

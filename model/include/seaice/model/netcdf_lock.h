@@ -12,10 +12,14 @@ namespace seaice {
 
 std::recursive_mutex& netcdfMutex();
 
-// Holds netcdfMutex() for its lifetime (recursive: nested uses in one thread are fine).
+// Holds netcdfMutex() for its lifetime (recursive: nested uses in one thread are fine). The
+// first lock in a thread also switches off HDF5's automatic error printing in that thread:
+// Debian's HDF5 is built thread-safe, with an error stack per thread, and NetCDF switches the
+// printing off only in the thread that first used it, so a second thread printed "HDF5-DIAG"
+// traces for every attribute NetCDF probes for and does not find (errors NetCDF handles).
 class NetcdfLock {
  public:
-  NetcdfLock() : lock_(netcdfMutex()) {}
+  NetcdfLock();
   NetcdfLock(const NetcdfLock&) = delete;
   NetcdfLock& operator=(const NetcdfLock&) = delete;
 
