@@ -1,0 +1,42 @@
+#!/bin/sh
+# The paper's sensitivity study (Tables 2 and 3) on the 2024 scene, as one `seaice sweep`, then
+# docs/sensitivity.md from its sweep.csv. From the repository root, after building:
+#
+#   experiments/sensitivity/run.sh [DAYS [EXPLICIT_DAYS]]
+#
+# DAYS (default 60, 1 January to 1 March 2024): the mEVP members of members.csv; EXPLICIT_DAYS
+# (default 5; 0 skips them): the explicit-solver members of members-explicit.csv (the e_u rows).
+#
+# Environment: SEAICE (the program, default build/bin/seaice), BUOYS (default
+# ../shared/data/iabp-2024, else data/iabp-2024-6h), OUT (default runs/sensitivity), THREADS
+# (members at once, default 2), MPIRUN (e.g. "mpirun -np 2" to spread members over ranks instead).
+set -eu
+DAYS=${1:-60}
+EXPLICIT_DAYS=${2:-5}
+SEAICE=${SEAICE:-build/bin/seaice}
+BUOYS=${BUOYS:-../shared/data/iabp-2024}
+[ -d "$BUOYS" ] || BUOYS=data/iabp-2024-6h
+OUT=${OUT:-runs/sensitivity}
+THREADS=${THREADS:-2}
+MPIRUN=${MPIRUN:-}
+export OMP_WAIT_POLICY=passive
+start=$(date +%s)
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+$MPIRUN "$SEAICE" sweep experiments/scenes/arctic-2024.toml \
+  --members experiments/sensitivity/members.csv --days "$DAYS" \
+  --validate-buoys "$BUOYS" --threads "$THREADS" --model-threads 1 --output "$OUT"
+if [ "$EXPLICIT_DAYS" != 0 ]; then
+  $MPIRUN "$SEAICE" sweep experiments/scenes/arctic-2024.toml \
+    --members experiments/sensitivity/members-explicit.csv --days "$EXPLICIT_DAYS" \
+    --validate-buoys "$BUOYS" --threads "$THREADS" --model-threads 1 --output "$OUT-explicit"
+  EXPLICIT="--explicit-csv $OUT-explicit/sweep.csv --explicit-days $EXPLICIT_DAYS"
+else
+  EXPLICIT=""
+fi
+end=$(date +%s)
+load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+/usr/bin/python3 experiments/sensitivity/tables.py "$OUT/sweep.csv" \
+  --days "$DAYS" --buoys "$BUOYS" --wall-seconds $((end - start)) \
+  --load-before "$load_before" --load-after "$load_after" \
+  --threads "$THREADS" --mpirun "$MPIRUN" $EXPLICIT \
+  --figure docs/figures/sensitivity.png --output docs/sensitivity.md
