@@ -99,7 +99,7 @@ def main():
         lines.append(f"| {c} | {d:.2f} | {d2:.2f} | {d / d2:.2f} | {1000 * d / c:.3f} |")
     cpu = sorted((round(float(k[len("cpu_"):]) / 100) ** 2,
                   (float(v.split()[0]) + float(v.split()[1])) / args.days, float(v.split()[2]))
-                 for k, v in t.items() if k.startswith("cpu_"))
+                 for k, v in t.items() if k.startswith("cpu_") and k[4:].isdigit())
     if cpu:
         cpu_exp = fit_exponent([c for c, *_ in cpu], [d for _, d, _ in cpu])
         lines += ["", "CPU time (user + system) of `seaice run` on 1 thread, per model day, the "
@@ -153,10 +153,13 @@ def main():
     for k, marker in ((1, "o-"), (2, "s-")):
         ax.loglog([c for c, *_ in series[k]], [d for _, d, *_ in series[k]], marker,
                   label=f"{k} thread{'s' if k > 1 else ''} (N^{exps[k]:.2f})")
+    if cpu:
+        ax.loglog([c for c, *_ in cpu], [d for _, d, _ in cpu], "^-",
+                  label=f"1 thread, CPU time (N^{cpu_exp:.2f})")
     c0, d0 = series[1][0][0], series[1][0][1]
     ax.loglog(cells, [d0 * c / c0 for c in cells], "k:", label="N^1 from the smallest")
     ax.set_xlabel("ice cells")
-    ax.set_ylabel("wall seconds per model day")
+    ax.set_ylabel("seconds per model day (wall, or CPU)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()

@@ -189,7 +189,8 @@ def main():
            f"- Machine: {machine()}; members {args.threads} at a time"
            + (f" under `{args.mpirun}`" if args.mpirun else " on std::threads")
            + ", 1 OpenMP thread each.",
-           f"- Wall time of the whole sweep: **{args.wall_seconds:.0f} s** "
+           f"- Wall time of the sweeps (the mEVP members, then the explicit ones): "
+           f"**{args.wall_seconds:.0f} s** "
            f"(load average before {args.load_before}, after {args.load_after}: the machine was "
            f"shared with other jobs); commit {commit}.", "",
            "Each cell is *this model / the paper*. Angle bias: the unweighted mean of the "
