@@ -169,6 +169,8 @@ struct BadSweep {
   std::string expected;  // in the error message
 };
 
+void PrintTo(const BadSweep& bad, std::ostream* os) { *os << bad.name; }  // test names, not bytes
+
 class SweepCliRefuses : public testing::TestWithParam<BadSweep> {};
 
 TEST_P(SweepCliRefuses, BeforeAnythingRuns) {
