@@ -10,5 +10,8 @@ void addSceneKeysCommand(CLI::App& app, int& exit_code);
 void addValidateCommand(CLI::App& app, int& exit_code);
 void addClimatologyCommand(CLI::App& app, int& exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+void addSweepCommand(CLI::App& app, int& exit_code);
+#endif
 
 }  // namespace seaice::cli

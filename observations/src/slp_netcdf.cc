@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "seaice/model/netcdf_lock.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/observations/land_mask.h"
 #include "seaice/observations/time.h"
@@ -32,6 +33,8 @@ namespace seaice {
 namespace {
 
 class NcWriter {
+  NetcdfLock lock_;  // held while the file is open (seaice/model/netcdf_lock.h)
+
  public:
   explicit NcWriter(std::string path) : path_(std::move(path)) {}
   void check(int status, const std::string& what, const std::string& variable) const {

@@ -1,0 +1,30 @@
+#pragma once
+// NetCDF-C as Debian builds it (4.9 over an HDF5 without thread safety) is not thread-safe: two
+// threads inside the library at once (two sweep members on std::threads, each creating its
+// cells.nc) crash in NC_create. Every use of the library in the project holds this process-wide
+// lock while it is inside the library: the small file classes for the lifetime of the open file
+// (a read or write of well under a second), the cells.nc writer, which stays open for a whole
+// run, for each of its operations. Members in different MPI ranks are processes and do not share
+// it. This is the project's one piece of process-wide mutable state, because the library's is.
+#include <mutex>
+
+namespace seaice {
+
+std::recursive_mutex& netcdfMutex();
+
+// Holds netcdfMutex() for its lifetime (recursive: nested uses in one thread are fine). The
+// first lock in a thread also switches off HDF5's automatic error printing in that thread:
+// Debian's HDF5 is built thread-safe, with an error stack per thread, and NetCDF switches the
+// printing off only in the thread that first used it, so a second thread printed "HDF5-DIAG"
+// traces for every attribute NetCDF probes for and does not find (errors NetCDF handles).
+class NetcdfLock {
+ public:
+  NetcdfLock();
+  NetcdfLock(const NetcdfLock&) = delete;
+  NetcdfLock& operator=(const NetcdfLock&) = delete;
+
+ private:
+  std::lock_guard<std::recursive_mutex> lock_;
+};
+
+}  // namespace seaice
