@@ -12,6 +12,7 @@ void addClimatologyCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
 void addAssimilateCommand(CLI::App& app, int& exit_code);
+void addSweepCommand(CLI::App& app, int& exit_code);
 #endif
 
 }  // namespace seaice::cli

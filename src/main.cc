@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
   seaice::cli::addAssimilateCommand(app, exit_code);
+  seaice::cli::addSweepCommand(app, exit_code);
 #endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;
