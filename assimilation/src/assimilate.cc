@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -293,10 +292,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   int threads = options.threads;
   if (threads == 0)
     threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
-  std::mutex netcdf_io;  // the two runs write their files from two threads (NetCDF: not safe)
   auto simulation = [&](const fs::path& out, PassivePointTracker& points, bool nudged) {
     SimulationOptions s;
-    s.io_mutex = &netcdf_io;
     s.output_dir = out.string();
     s.days = days;
     s.threads = threads;

@@ -8,8 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <functional>
-#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "seaice/model/interval_velocity.h"
@@ -89,11 +87,6 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     throw std::runtime_error(dir.string() + ": cannot create output directory: " + ec.message());
   fs::remove(dir / "summary.json", ec);
 
-  // NetCDF is not thread-safe: runs in threads of one process hold one mutex around file I/O.
-  auto io_lock = [&options] {
-    return options.io_mutex != nullptr ? std::unique_lock<std::mutex>(*options.io_mutex)
-                                       : std::unique_lock<std::mutex>();
-  };
   ModelOptions model_options;
   model_options.threads = options.threads;
   std::unique_ptr<Model> model;
@@ -102,10 +95,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     model = options.inputs ? std::make_unique<Model>(scene, options.inputs, model_options)
                            : std::make_unique<Model>(scene, model_options);
   } else {
-    const RestartState restart = [&] {
-      const auto lock = io_lock();
-      return readRestart(options.restart_file);
-    }();
+    const RestartState restart = readRestart(options.restart_file);
     tracker.restore(restart.output_anchors);
     model = std::make_unique<Model>(scene, restart, model_options);
   }
@@ -132,16 +122,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   }
   const fs::path cells_path = dir / "cells.nc";
   std::unique_ptr<TrajectoryWriter> writer;
-  // The writer closes its file when destroyed (also on an exception): under the lock too.
-  struct CloseUnderLock {
-    std::unique_ptr<TrajectoryWriter>& writer;
-    std::function<std::unique_lock<std::mutex>()> lock;
-    ~CloseUnderLock() {
-      const auto held = lock();
-      writer.reset();
-    }
-  } close_under_lock{writer, io_lock};
-  if (auto lock = io_lock(); !options.restart_file.empty() && fs::exists(cells_path)) {
+  if (!options.restart_file.empty() && fs::exists(cells_path)) {
     writer = TrajectoryWriter::reopen(cells_path.string());
   } else {
     writer = std::make_unique<TrajectoryWriter>(cells_path.string(), out);
@@ -172,7 +153,6 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     const double t = model->time();
     tracker.observe(t, model->cells());  // anchors the cells born in this step
     if (t >= next_output - eps) {
-      const auto lock = io_lock();
       appendRecord(*writer, *model, tracker);
       while (next_output <= t + eps) next_output += scene.output.interval;
     }
@@ -180,7 +160,6 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
       RestartState r = model->restartState();
       r.next_output_time = next_output;
       r.output_anchors = tracker.anchors(model->cells());
-      const auto lock = io_lock();
       writeRestart((dir / ("restart_" + fileTimeStamp(scene.info.start_date, t) + ".nc")).string(),
                    r);
       while (next_restart <= t + eps) next_restart += scene.output.restart_interval;
@@ -193,13 +172,10 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   RestartState final_state = model->restartState();
   final_state.next_output_time = next_output;
   final_state.output_anchors = tracker.anchors(model->cells());
-  {
-    const auto lock = io_lock();
-    writeRestart(
-        (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string(),
-        final_state);
-    writer->close();
-  }
+  writeRestart(
+      (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string(),
+      final_state);
+  writer->close();
 
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

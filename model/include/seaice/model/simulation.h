@@ -4,7 +4,6 @@
 // Model and Simulation).
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "seaice/model/model.h"
@@ -26,9 +25,6 @@ struct SimulationOptions {
   std::function<void(Model&)> setup;          // once the model is built, before the first step
   SubstepObserver observer;                   // every accepted substep (Model::advanceTo)
   std::function<void(const Model&)> after_step;  // after every full step, before its output
-  // The NetCDF library is not thread-safe: runs in threads of one process pass the same mutex,
-  // held around every file read and write of the run (nullptr: none).
-  std::mutex* io_mutex = nullptr;
 };
 
 struct SimulationResult {
