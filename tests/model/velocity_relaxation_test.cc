@@ -66,7 +66,7 @@ struct Worst {
 
 Worst runRelaxation(const std::string& solver, double outer_step_s) {
   const Scene scene = relaxationScene(solver, outer_step_s);
-  Model model(scene);
+  Model model(scene, ModelOptions{.threads = 1});
   auto relaxation = std::make_shared<ConstantRelaxation>(kRate, kTargetU, kTargetV);
   model.setVelocityRelaxation(relaxation);
   Worst worst;
@@ -120,21 +120,21 @@ void expectUnchanged(const std::string& solver) {
                  "numerics.full_step_days=0.125", "numerics.stress_solver=\"" + solver + "\""});
   // Two full steps: the second starts from the first's smoothed, managed state.
   const double end = 2.0 * scene.numerics.full_step;
-  Model plain(scene);
+  Model plain(scene, ModelOptions{.threads = 1});
   plain.advanceTo(end);
-  Model cleared(scene);
+  Model cleared(scene, ModelOptions{.threads = 1});
   cleared.setVelocityRelaxation(std::make_shared<ConstantRelaxation>(kRate, 1.0, 1.0));
   cleared.setVelocityRelaxation(nullptr);
   cleared.advanceTo(end);
   auto zero = std::make_shared<ConstantRelaxation>(0.0, 0.3, -0.2);
-  Model zero_rate(scene);
+  Model zero_rate(scene, ModelOptions{.threads = 1});
   zero_rate.setVelocityRelaxation(zero);
   zero_rate.advanceTo(end);
   EXPECT_GT(zero->calls, 0);
   testing_support::expectSameState(plain.state(), cleared.state());
   testing_support::expectSameState(plain.state(), zero_rate.state());
   // And a nonzero rate does change it (the hook is live with the rheology on).
-  Model nudged(scene);
+  Model nudged(scene, ModelOptions{.threads = 1});
   nudged.setVelocityRelaxation(std::make_shared<ConstantRelaxation>(kRate, 0.05, 0.0));
   nudged.advanceTo(end);
   EXPECT_NE(plain.cells().u, nudged.cells().u);
@@ -145,7 +145,7 @@ TEST(VelocityRelaxation, AbsentOrZeroRateChangesNoBitExplicit) { expectUnchanged
 
 TEST(VelocityRelaxation, NegativeRateIsRefusedAndRolledBack) {
   const Scene scene = relaxationScene("mevp", 7200.0);
-  Model model(scene);
+  Model model(scene, ModelOptions{.threads = 1});
   const ModelState before = model.state();
   model.setVelocityRelaxation(std::make_shared<ConstantRelaxation>(-1e-4, 0.0, 0.0));
   EXPECT_THROW(model.step(), std::runtime_error);
