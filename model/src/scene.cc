@@ -571,7 +571,13 @@ std::string describeSceneKeys() {
       out << "  [" << k.min << ", " << k.max << "]";
     }
     if (!k.units.empty()) out << "  " << k.units;
-    out << "  " << k.description << "\n";
+    out << "  " << k.description;
+    if (k.estimation) {
+      out << "  (estimable: " << (k.estimation->log_space ? "ln, " : "") << "prior sd "
+          << k.estimation->prior_sd << ", bounds [" << k.estimation->lower << ", "
+          << k.estimation->upper << "])";
+    }
+    out << "\n";
   }
   out << "[[tracers]]  name, id, x_min_km, x_max_km, y_min_km, y_max_km  source regions\n";
   return out.str();

@@ -3,6 +3,7 @@
 // Private to scene.cc and scene_schema.cc.
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -17,6 +18,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using Value = SceneValue;
 
+// How an estimable key is estimated (seaice/model/estimable_parameters.h). The prior mean is the
+// key's default.
+struct EstimationSpec {
+  bool log_space = false;  // estimate ln(value): positive parameters spanning a factor
+  double prior_sd = 0.0;   // prior standard deviation: of ln(value) in log space, else key units
+  double lower = -kInf, upper = kInf;  // estimation bounds, key units, within [min, max]
+};
+
 // One scene key: its dotted path, default, allowed range or choices, units and meaning.
 struct KeySpec {
   std::string path;
@@ -25,6 +34,7 @@ struct KeySpec {
   std::vector<std::string> choices;
   std::string units;
   std::string description;
+  std::optional<EstimationSpec> estimation;  // set for the keys `seaice estimate` may estimate
 };
 
 // The table, in the order `seaice scene-keys` lists it and scene.toml is written.
