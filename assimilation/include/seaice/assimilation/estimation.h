@@ -1,0 +1,188 @@
+#pragma once
+// Variational estimation of model parameters from observed trajectories (`seaice estimate`,
+// `seaice twin`), with Ceres Solver (docs/assimilation-estimation.md).
+//
+// Observations. The run [0, D] is cut into windows [t_w, t_w + W], t_w = 0, W, 2W, ... Each used
+// trajectory with a position at t_w (linear interpolation between fixes at most `max_start_gap`
+// apart) becomes, for that window, a passive point (passive_points.h) started at its observed
+// position at t_w, whose model position is recorded at the trajectory's observation times in
+// (t_w, t_w + W], sub-sampled to one every `record_interval`. Because the model point starts at
+// the observed start position, model minus observed position at t_k is model minus observed
+// displacement over [t_w, t_k]. One forward run over [0, D] gives every residual: the model
+// state runs continuously, only the points restart at each window.
+//
+// Whitening. The observed displacement d_k = p(t_k) - p(t_w) of one point in one window shares the
+// start fix's error with every other d_k of that window, so the K displacements of one component
+// have the covariance
+//     C_ij = s^2 (1 + delta_ij) + q^2 tau_i tau_j,    tau_k = t_k - t_w,
+// with s the position error of a fix (ObservationErrors::position; a single displacement has
+// sqrt(2) s) and q an optional model velocity error (`model_error`, m/s) held for the window (a
+// wind or current error that persists over days gives a displacement error growing like q tau,
+// correlated along the window). The residuals are r = L^-1 (model - observed), C = L L^T (Cholesky),
+// separately for x and y. What this ignores: errors of the start position from the model's
+// deformation (a start error moves the point to a place that drifts slightly differently),
+// correlations between windows and between nearby buoys, and, with q = 0, every model error: the
+// standard errors are then those of a perfect model (right for twins, too small for real data;
+// `std_error_scaled` multiplies them by sqrt(chi^2 / (m - n)), the misfit's excess).
+//
+// Parameters. Each is an estimable scene key (estimable_parameters.h), estimated in its
+// estimation space z (ln(value) for positive ones), bounded by its estimation bounds, optionally
+// with the Gaussian prior (z - z_prior) / prior_sd as extra residuals.
+//
+// Jacobian. Central differences in z, with step h_j = finite_difference_fraction * prior_sd_j:
+// dr/dz_j = (r(z + h_j e_j) - r(z - h_j e_j)) / (2 h_j). The 2n perturbed runs and the base run
+// are independent models on one shared ModelInputs, each single-threaded, run by the MemberRunner
+// (std::threads, and MPI ranks under mpirun). The last evaluation is cached, so the Jacobian at an
+// accepted point reuses its base run and ceres::Covariance reuses the final Jacobian.
+//
+// Uncertainty. At the solution the whitened data Jacobian J (m x n) is decomposed by SVD
+// (Eigen::JacobiSVD). If a singular value is below `rank_tolerance` times the largest, the problem
+// is rank-deficient: the singular values and the right singular vectors of those values (the
+// unidentifiable combinations of the z_j) are reported, and no standard errors (unless the prior
+// makes the full problem regular, when ceres::Covariance still gives the prior-dominated ones).
+// Otherwise ceres::Covariance (dense SVD) gives the covariance of z; standard errors in key units
+// by the delta method (value * sd(z) in log space) and the correlation matrix.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "seaice/assimilation/member_runner.h"
+#include "seaice/assimilation/observed_trajectories.h"
+#include "seaice/model/estimable_parameters.h"
+#include "seaice/model/model_inputs.h"
+#include "seaice/model/observation_operator.h"
+#include "seaice/model/scene.h"
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace seaice {
+
+struct EstimationSettings {
+  std::vector<std::string> parameters;  // estimable scene keys (at least one)
+  double duration = 30.0 * 86400.0;     // s, D: the run from the scene start
+  double window = 3.0 * 86400.0;        // s, W
+  double record_interval = 6.0 * 3600.0;  // s, observation times kept per point at least this apart
+  double max_start_gap = 6.0 * 3600.0;    // s, longest gap between fixes that brackets t_w
+  double model_error = 0.0;               // m/s, q (0: none)
+  bool use_prior = false;                 // add the prior residuals
+  double finite_difference_fraction = 0.05;  // of prior_sd: the central-difference step in z
+  int max_iterations = 15;                   // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-4;          // relative cost change that ends the solve
+  double parameter_tolerance = 1e-4;         // relative step in z that ends the solve
+  double rank_tolerance = 1e-6;              // singular value / largest below this: deficient
+  int threads = 1;                           // members run at once per rank
+  ObservationOperatorSettings point_operator;  // the passive points' SPH interpolation
+  bool IsValid(std::string* error) const;
+};
+
+// One residual group: a passive point of one trajectory in one window.
+struct EstimationPoint {
+  std::string trajectory;           // observed id
+  int window = 0;                   // index w
+  double start_time = 0.0;          // s, t_w
+  double start_x = 0.0, start_y = 0.0;  // m, observed position at t_w
+  std::vector<double> times;        // s, recorded observation times t_k
+  std::vector<double> observed_x;   // m, observed positions at t_k
+  std::vector<double> observed_y;
+};
+
+// The forward model and the residuals of one estimation: points from the observations, one run per
+// parameter vector.
+class DisplacementProblem {
+ public:
+  // Throws std::invalid_argument naming the problem for bad settings or a parameter that is not
+  // estimable, and std::runtime_error when no used trajectory gives a point.
+  DisplacementProblem(const Scene& scene, std::shared_ptr<const ModelInputs> inputs,
+                      const ObservationSet& observations, const EstimationSettings& settings);
+  ~DisplacementProblem();
+  DisplacementProblem(const DisplacementProblem&) = delete;
+  DisplacementProblem& operator=(const DisplacementProblem&) = delete;
+
+  const std::vector<EstimableParameter>& parameters() const;
+  const std::vector<EstimationPoint>& points() const;
+  std::size_t residualCount() const;  // 2 sum_points K
+  // The parameters' values in the scene (key units).
+  std::vector<double> sceneValues() const;
+  // Runs the model with the parameters at `values` (key units) and returns the model positions at
+  // every point's recorded times, packed [x_00, y_00, x_01, ...]. Thread-safe.
+  std::vector<double> modelPositions(const std::vector<double>& values) const;
+  // Whitened residuals from model positions.
+  std::vector<double> residuals(const std::vector<double>& positions) const;
+  // Residuals and (if `jacobian` is not null) the whitened Jacobian d r / d z (row-major m x n) at
+  // z, running the members through the member runner. Caches the last z.
+  void evaluate(const std::vector<double>& z, std::vector<double>& residuals,
+                std::vector<double>* jacobian) const;
+  int modelRuns() const;  // forward runs made so far
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct ParameterEstimate {
+  std::string key;
+  double initial = 0.0;        // key units
+  double estimate = 0.0;       // key units
+  double std_error = 0.0;      // key units; NaN when not identifiable
+  double std_error_scaled = 0.0;  // times sqrt(chi^2 / (m - n)) (at least 1); NaN likewise
+  double lower = 0.0, upper = 0.0;  // estimation bounds
+};
+
+struct EstimationResult {
+  std::vector<ParameterEstimate> parameters;
+  double cost_initial = 0.0;  // 1/2 sum r^2, prior included when used
+  double cost_final = 0.0;
+  double data_cost_initial = 0.0;  // the observation residuals alone
+  double data_cost_final = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  std::string termination;  // Ceres' message
+  std::size_t residual_count = 0;
+  std::size_t point_count = 0;
+  std::size_t trajectory_count = 0;
+  int model_runs = 0;
+  std::vector<double> singular_values;  // of the whitened data Jacobian, largest first
+  bool rank_deficient = false;
+  // Right singular vectors of the singular values below the tolerance, in z, one per row,
+  // length n (parameters' order).
+  std::vector<std::vector<double>> null_space;
+  std::vector<std::vector<double>> correlation;  // n x n; empty when not computed
+  double wall_seconds = 0.0;
+};
+
+// Estimates the parameters with Levenberg-Marquardt from their scene values. Throws like
+// DisplacementProblem.
+EstimationResult estimateParameters(const DisplacementProblem& problem,
+                                    const EstimationSettings& settings);
+
+// `seaice estimate`.
+struct EstimateOptions {
+  std::string scene_path;
+  std::vector<std::string> overrides;  // --set
+  std::string buoys;
+  std::string output;
+  EstimationSettings settings;
+  BuoySelection selection;
+  ObservationErrors errors;
+  bool validate = true;  // runs with the initial and estimated parameters, scored by validate
+  bool IsValid(std::string* error) const;
+};
+
+// Writes DIR/estimate.json (and DIR/initial, DIR/estimated, DIR/validation-*). Returns 0 on
+// success, 2 for bad input (logged, naming it; no estimate.json), 1 for a failure.
+int runEstimate(const EstimateOptions& options);
+
+// A result as JSON (estimate.json's core: parameters, costs, correlation, SVD).
+nlohmann::json estimationJson(const EstimationResult& result);
+
+// The cost functions of the estimation, for ceres::GradientChecker in the tests: the whitened
+// displacement residuals of `problem` (one parameter block of n values z; the problem must outlive
+// it), and the prior residuals (z_j - mean_j) / sd_j.
+std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem);
+std::unique_ptr<ceres::CostFunction> makePriorCost(const std::vector<double>& mean,
+                                                   const std::vector<double>& sd);
+
+}  // namespace seaice
