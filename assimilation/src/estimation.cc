@@ -233,7 +233,8 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
   if (candidates.empty()) {
     throw std::runtime_error(
         "estimation: no used trajectory has a position at a window start and a fix in the window "
-        "(" + std::to_string(observations.usedCount()) + " used trajectories, windows of " +
+        "(" +
+        std::to_string(observations.usedCount()) + " used trajectories, windows of " +
         valueText(settings.window / 86400) + " days over " + valueText(end / 86400) + " days)");
   }
   // Screening run at the scene's values: keep each point's times up to its first uncovered one
@@ -262,9 +263,10 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
     index += p.times.size();
   }
   if (impl_->points.empty()) {
-    throw std::runtime_error("estimation: no observed point is covered by the model's ice at its "
-                             "window start (" + std::to_string(candidates.size()) +
-                             " candidate points)");
+    throw std::runtime_error(
+        "estimation: no observed point is covered by the model's ice at its "
+        "window start (" +
+        std::to_string(candidates.size()) + " candidate points)");
   }
   if (dropped_records > 0) {
     spdlog::info("estimation: {} recorded times outside the model's ice cover dropped",
@@ -494,6 +496,8 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
   result.termination = summary.message;
   result.cost_initial = summary.initial_cost;
   result.cost_final = summary.final_cost;
+  result.residual_evaluations = summary.num_residual_evaluations;
+  result.jacobian_evaluations = summary.num_jacobian_evaluations;
   result.point_count = problem.points().size();
   result.residual_count = problem.residualCount();
   {
@@ -561,7 +565,8 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
     }
   }
   const double dof = static_cast<double>(m) - static_cast<double>(n);
-  const double misfit = dof > 0 ? std::sqrt(std::max(1.0, 2.0 * result.data_cost_final / dof)) : kNaN;
+  const double misfit =
+      dof > 0 ? std::sqrt(std::max(1.0, 2.0 * result.data_cost_final / dof)) : kNaN;
   for (std::size_t j = 0; j < n; ++j) {
     ParameterEstimate e;
     e.key = parameters[j].key;
@@ -604,6 +609,8 @@ nlohmann::json estimationJson(const EstimationResult& result) {
   out["points"] = result.point_count;
   out["trajectories"] = result.trajectory_count;
   out["model_runs"] = result.model_runs;
+  out["residual_evaluations"] = result.residual_evaluations;
+  out["jacobian_evaluations"] = result.jacobian_evaluations;
   out["correlation"] = result.correlation.empty() ? json(nullptr) : json(result.correlation);
   out["singular_values"] = result.singular_values;
   out["rank_deficient"] = result.rank_deficient;

@@ -18,9 +18,9 @@
 // with s the position error of a fix (ObservationErrors::position; a single displacement has
 // sqrt(2) s) and q an optional model velocity error (`model_error`, m/s) held for the window (a
 // wind or current error that persists over days gives a displacement error growing like q tau,
-// correlated along the window). The residuals are r = L^-1 (model - observed), C = L L^T (Cholesky),
-// separately for x and y. What this ignores: errors of the start position from the model's
-// deformation (a start error moves the point to a place that drifts slightly differently),
+// correlated along the window). The residuals are r = L^-1 (model - observed), C = L L^T
+// (Cholesky), separately for x and y. What this ignores: errors of the start position from the
+// model's deformation (a start error moves the point to a place that drifts slightly differently),
 // correlations between windows and between nearby buoys, and, with q = 0, every model error: the
 // standard errors are then those of a perfect model (right for twins, too small for real data;
 // `std_error_scaled` multiplies them by sqrt(chi^2 / (m - n)), the misfit's excess).
@@ -61,31 +61,31 @@ class CostFunction;
 namespace seaice {
 
 struct EstimationSettings {
-  std::vector<std::string> parameters;  // estimable scene keys (at least one)
-  double duration = 30.0 * 86400.0;     // s, D: the run from the scene start
-  double window = 3.0 * 86400.0;        // s, W
+  std::vector<std::string> parameters;    // estimable scene keys (at least one)
+  double duration = 30.0 * 86400.0;       // s, D: the run from the scene start
+  double window = 3.0 * 86400.0;          // s, W
   double record_interval = 6.0 * 3600.0;  // s, observation times kept per point at least this apart
   double max_start_gap = 6.0 * 3600.0;    // s, longest gap between fixes that brackets t_w
   double model_error = 0.0;               // m/s, q (0: none)
   bool use_prior = false;                 // add the prior residuals
-  double finite_difference_fraction = 0.05;  // of prior_sd: the central-difference step in z
-  int max_iterations = 15;                   // Levenberg-Marquardt iterations
-  double function_tolerance = 1e-4;          // relative cost change that ends the solve
-  double parameter_tolerance = 1e-4;         // relative step in z that ends the solve
-  double rank_tolerance = 1e-6;              // singular value / largest below this: deficient
-  int threads = 1;                           // members run at once per rank
+  double finite_difference_fraction = 0.05;    // of prior_sd: the central-difference step in z
+  int max_iterations = 15;                     // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-4;            // relative cost change that ends the solve
+  double parameter_tolerance = 1e-4;           // relative step in z that ends the solve
+  double rank_tolerance = 1e-6;                // singular value / largest below this: deficient
+  int threads = 1;                             // members run at once per rank
   ObservationOperatorSettings point_operator;  // the passive points' SPH interpolation
   bool IsValid(std::string* error) const;
 };
 
 // One residual group: a passive point of one trajectory in one window.
 struct EstimationPoint {
-  std::string trajectory;           // observed id
-  int window = 0;                   // index w
-  double start_time = 0.0;          // s, t_w
+  std::string trajectory;               // observed id
+  int window = 0;                       // index w
+  double start_time = 0.0;              // s, t_w
   double start_x = 0.0, start_y = 0.0;  // m, observed position at t_w
-  std::vector<double> times;        // s, recorded observation times t_k
-  std::vector<double> observed_x;   // m, observed positions at t_k
+  std::vector<double> times;            // s, recorded observation times t_k
+  std::vector<double> observed_x;       // m, observed positions at t_k
   std::vector<double> observed_y;
 };
 
@@ -124,10 +124,10 @@ class DisplacementProblem {
 
 struct ParameterEstimate {
   std::string key;
-  double initial = 0.0;        // key units
-  double estimate = 0.0;       // key units
-  double std_error = 0.0;      // key units; NaN when not identifiable
-  double std_error_scaled = 0.0;  // times sqrt(chi^2 / (m - n)) (at least 1); NaN likewise
+  double initial = 0.0;             // key units
+  double estimate = 0.0;            // key units
+  double std_error = 0.0;           // key units; NaN when not identifiable
+  double std_error_scaled = 0.0;    // times sqrt(chi^2 / (m - n)) (at least 1); NaN likewise
   double lower = 0.0, upper = 0.0;  // estimation bounds
 };
 
@@ -143,7 +143,9 @@ struct EstimationResult {
   std::size_t residual_count = 0;
   std::size_t point_count = 0;
   std::size_t trajectory_count = 0;
-  int model_runs = 0;
+  int model_runs = 0;            // forward runs, the screening run included
+  int residual_evaluations = 0;  // Ceres' counts
+  int jacobian_evaluations = 0;
   std::vector<double> singular_values;  // of the whitened data Jacobian, largest first
   bool rank_deficient = false;
   // Right singular vectors of the singular values below the tolerance, in z, one per row,

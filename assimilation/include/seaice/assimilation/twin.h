@@ -1,0 +1,57 @@
+#pragma once
+// Identical-twin experiments (`seaice twin`, docs/assimilation-estimation.md): a truth run with
+// known parameters generates synthetic buoys (synthetic_buoys.h: hourly fixes with Gaussian noise,
+// or a dense RGPS-like lattice every 3 days), and the estimation (estimation.h) starts from
+// perturbed parameters and must recover the truth. The truth, the start and the estimation run on
+// one ModelInputs: they differ only in parameters.
+#include <string>
+#include <vector>
+
+#include "seaice/assimilation/estimation.h"
+#include "seaice/assimilation/synthetic_buoys.h"
+#include "seaice/model/scene.h"
+
+namespace seaice {
+
+struct TwinSettings {
+  SceneOverrides truth;  // keys set in the truth run (on top of the scene)
+  SceneOverrides start;  // keys set at the estimation's start (on top of the truth)
+  EstimationSettings estimation;
+  SyntheticBuoySettings buoys;
+  ObservationErrors errors;  // the whitening's position error (stated, like real buoys)
+  bool IsValid(std::string* error) const;
+};
+
+struct TwinResult {
+  std::vector<double> truth;  // key units, the estimated parameters' truth values
+  std::vector<double> start;  // key units
+  EstimationResult estimation;
+  std::size_t buoys = 0;          // synthetic trajectories
+  std::size_t observations = 0;   // their fixes
+  double truth_wall_seconds = 0;  // s, the truth run with the synthetic buoys
+};
+
+// Runs the twin on `scene`. Throws std::invalid_argument (bad settings, keys) or SceneError.
+TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings);
+
+// The twin.json document of a result.
+nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings);
+
+// `seaice twin`.
+struct TwinOptions {
+  std::string scene_path;
+  std::vector<std::string> overrides;  // --set
+  std::string output;
+  TwinSettings settings;
+  bool IsValid(std::string* error) const;
+};
+
+// Writes DIR/twin.json (and DIR/scene.toml, the truth scene). Returns 0 on success, 2 for bad
+// input (logged, naming it; no twin.json), 1 for a failure.
+int runTwin(const TwinOptions& options);
+
+// Parses "KEY=VALUE[,KEY=VALUE...]" (--truth, --start); throws std::invalid_argument naming the
+// item without '='.
+SceneOverrides parseKeyValueList(const std::string& text);
+
+}  // namespace seaice
