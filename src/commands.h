@@ -9,5 +9,9 @@ void addSceneKeysCommand(CLI::App& app, int& exit_code);
 #ifdef SEAICE_HAVE_OBSERVATIONS
 void addValidateCommand(CLI::App& app, int& exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+void addEstimateCommand(CLI::App& app, int& exit_code);  // estimate_command.cc
+void addTwinCommand(CLI::App& app, int& exit_code);      // estimate_command.cc
+#endif
 
 }  // namespace seaice::cli

@@ -1,6 +1,6 @@
 // The `seaice` command-line program. Thin: parses arguments and calls the libraries.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdlib>
 #include <iostream>
@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
   // The SLP analysis behind `forcing slp` lives in the observations library (IABP reader and QC).
   seaice::cli::addForcingCommand(app, exit_code);
   seaice::cli::addValidateCommand(app, exit_code);
+#endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+  seaice::cli::addEstimateCommand(app, exit_code);
+  seaice::cli::addTwinCommand(app, exit_code);
 #endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;

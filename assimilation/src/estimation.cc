@@ -366,9 +366,12 @@ void DisplacementProblem::evaluate(const std::vector<double>& z, std::vector<dou
 
 namespace {
 
+// The whitened displacement residuals; a point outside the estimation bounds is refused (Ceres
+// then shortens the step).
 class DisplacementCost final : public ceres::CostFunction {
  public:
-  explicit DisplacementCost(const DisplacementProblem& problem) : problem_(problem) {
+  DisplacementCost(const DisplacementProblem& problem, bool enforce_bounds)
+      : problem_(problem), enforce_bounds_(enforce_bounds) {
     set_num_residuals(static_cast<int>(problem.residualCount()));
     mutable_parameter_block_sizes()->push_back(static_cast<int>(problem.parameters().size()));
   }
@@ -376,6 +379,11 @@ class DisplacementCost final : public ceres::CostFunction {
                 double** jacobians) const override {
     const std::size_t n = problem_.parameters().size();
     const std::vector<double> z(parameters[0], parameters[0] + n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto& p = problem_.parameters()[j];
+      const double value = p.fromEstimationSpace(z[j]);
+      if (enforce_bounds_ && !(value >= p.lower && value <= p.upper)) return false;
+    }
     std::vector<double> r, jacobian;
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
     try {
@@ -392,6 +400,7 @@ class DisplacementCost final : public ceres::CostFunction {
 
  private:
   const DisplacementProblem& problem_;
+  bool enforce_bounds_;
 };
 
 // The Gaussian prior in z: r_j = (z_j - mean_j) / sd_j, Jacobian diag(1 / sd).
@@ -418,6 +427,30 @@ class PriorCost final : public ceres::CostFunction {
   std::vector<double> mean_, sd_;
 };
 
+// Progress: one line per iteration, with the parameters in key units.
+class ProgressLog final : public ceres::IterationCallback {
+ public:
+  ProgressLog(const std::vector<EstimableParameter>& parameters, const std::vector<double>& z,
+              const DisplacementProblem& problem)
+      : parameters_(parameters), z_(z), problem_(problem) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    std::string values;
+    for (std::size_t j = 0; j < parameters_.size(); ++j) {
+      values += " " + parameters_[j].key + "=" +
+                std::to_string(parameters_[j].fromEstimationSpace(z_[j]));
+    }
+    spdlog::info("estimation: iteration {} cost {:.6g}{} ({}),{} ({} model runs)",
+                 summary.iteration, summary.cost, summary.step_is_successful ? "" : " rejected",
+                 summary.iteration == 0 ? "start" : "step", values, problem_.modelRuns());
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::vector<EstimableParameter>& parameters_;
+  const std::vector<double>& z_;
+  const DisplacementProblem& problem_;
+};
+
 double halfSumOfSquares(const std::vector<double>& r) {
   double sum = 0.0;
   for (const double v : r) sum += v * v;
@@ -426,8 +459,9 @@ double halfSumOfSquares(const std::vector<double>& r) {
 
 }  // namespace
 
-std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem) {
-  return std::make_unique<DisplacementCost>(problem);
+std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem,
+                                                          bool enforce_bounds) {
+  return std::make_unique<DisplacementCost>(problem, enforce_bounds);
 }
 
 std::unique_ptr<ceres::CostFunction> makePriorCost(const std::vector<double>& mean,
@@ -464,18 +498,15 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
   }
 
   ceres::Problem ceres_problem;
-  ceres_problem.AddResidualBlock(makeDisplacementCost(problem).release(), nullptr, z.data());
+  ceres_problem.AddResidualBlock(makeDisplacementCost(problem, true).release(), nullptr, z.data());
   if (settings.use_prior) {
     ceres_problem.AddResidualBlock(makePriorCost(prior_mean, prior_sd).release(), nullptr,
                                    z.data());
   }
-  for (std::size_t j = 0; j < n; ++j) {
-    const int index = static_cast<int>(j);
-    ceres_problem.SetParameterLowerBound(z.data(), index,
-                                         parameters[j].toEstimationSpace(parameters[j].lower));
-    ceres_problem.SetParameterUpperBound(z.data(), index,
-                                         parameters[j].toEstimationSpace(parameters[j].upper));
-  }
+  // The estimation bounds are not given to Ceres as bounds: a bounded problem makes its trust
+  // region evaluate every candidate with the Jacobian (a projected line search), 2n + 1 model
+  // runs where one would do. DisplacementCost instead refuses a point outside them, which the
+  // Levenberg-Marquardt loop treats as a failed step and retries with a smaller trust region.
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -487,6 +518,9 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
   options.num_threads = 1;  // the members are the parallel part
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
+  ProgressLog progress(parameters, z, problem);
+  options.callbacks.push_back(&progress);
+  options.update_state_every_iteration = true;  // so that the log shows the current values
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
 

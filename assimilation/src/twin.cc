@@ -127,17 +127,20 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
   return out;
 }
 
-int runTwin(const TwinOptions& options) {
+int runTwin(const TwinOptions& given) {
+  TwinOptions options = given;
   std::string error;
-  if (!options.IsValid(&error)) {
-    spdlog::error("twin: {}", error);
-    return 2;
-  }
   Scene scene;
   try {
     scene = loadScene(options.scene_path, options.overrides);
   } catch (const std::exception& e) {
     spdlog::error("twin: {}", e.what());
+    return 2;
+  }
+  options.settings.estimation.duration =
+      options.days >= 0.0 ? options.days * 86400.0 : scene.info.duration;
+  if (!options.IsValid(&error)) {
+    spdlog::error("twin: {}", error);
     return 2;
   }
   TwinResult result;

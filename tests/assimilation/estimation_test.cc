@@ -1,5 +1,6 @@
-// The estimation's cost functions (ceres::GradientChecker), its whitening and uncertainty, and the
-// fast identical twin on experiments/scenes/twin-box.toml.
+// The estimation (estimation.h): its cost functions checked with ceres::GradientChecker, the
+// whitening against the analytic inverse covariance, the rank check on a parameter the model does
+// not use, and the fast identical twin on experiments/scenes/twin-box.toml.
 #include "seaice/assimilation/estimation.h"
 
 #include <ceres/ceres.h>
@@ -15,19 +16,177 @@ namespace {
 
 const std::string kTwinBox = std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/twin-box.toml";
 
+const std::vector<const ceres::Manifold*>* kNoManifolds = nullptr;
+
+// Free drift on the twin box (rheology off: smooth in every parameter), open on every side (no
+// cell is returned from a wall, a discrete event), 2 days, synthetic buoys on a 300 km lattice.
+struct FreeDriftProblem {
+  Scene scene;
+  std::shared_ptr<const ModelInputs> inputs;
+  ObservationSet observations;
+  EstimationSettings settings;
+
+  explicit FreeDriftProblem(std::vector<std::string> parameters) {
+    scene = loadScene(
+        kTwinBox, {"physics.rheology=\"none\"", "domain.east=\"open\"", "domain.north=\"open\""});
+    inputs = ModelInputs::load(scene);
+    Model truth(scene, inputs, ModelOptions{.threads = 1});
+    SyntheticBuoySettings buoys;
+    buoys.spacing = 300e3;
+    observations = syntheticObservations(truth, 2 * 86400.0, buoys, ObservationErrors{});
+    settings.parameters = std::move(parameters);
+    settings.duration = 2 * 86400.0;
+    settings.window = 86400.0;
+    settings.threads = 2;
+  }
+};
+
+TEST(EstimationCost, PriorCostPassesTheGradientChecker) {
+  const auto cost = makePriorCost({std::log(0.0012), 30.0}, {0.5, 10.0});
+  ceres::NumericDiffOptions options;
+  ceres::GradientChecker checker(cost.get(), kNoManifolds, options);
+  std::vector<double> z = {std::log(0.0015), 21.0};
+  const double* blocks[] = {z.data()};
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(blocks, 1e-9, &results)) << results.error_log;
+  // The residuals themselves: (z - mean) / sd.
+  EXPECT_NEAR(results.residuals[0], (std::log(0.0015) - std::log(0.0012)) / 0.5, 1e-15);
+  EXPECT_NEAR(results.residuals[1], -0.9, 1e-15);
+  EXPECT_THROW(makePriorCost({1.0}, {0.0}), std::invalid_argument);
+}
+
+TEST(EstimationCost, DisplacementCostPassesTheGradientChecker) {
+  FreeDriftProblem fixture({"physics.air_drag_coefficient", "physics.air_turning_angle_deg",
+                            "physics.water_drag_coefficient"});
+  // Steps comparable to the checker's own (relative 2e-4 of z): 0.1% in ln C, 0.02 deg.
+  fixture.settings.finite_difference_fraction = 0.002;
+  const Scene start = withOverrides(fixture.scene, {{"physics.air_drag_coefficient", "0.0014"},
+                                                    {"physics.air_turning_angle_deg", "24"}});
+  const DisplacementProblem problem(start, fixture.inputs, fixture.observations, fixture.settings);
+  ASSERT_GT(problem.residualCount(), 100u);
+  // The checker's own probes may leave the estimation bounds: the model is checked without them.
+  const auto cost = makeDisplacementCost(problem, /*enforce_bounds=*/false);
+  ceres::NumericDiffOptions options;
+  options.relative_step_size = 2e-4;
+  ceres::GradientChecker checker(cost.get(), kNoManifolds, options);
+  std::vector<double> z = {std::log(0.0014), 24.0, std::log(0.0055)};
+  const double* blocks[] = {z.data()};
+  ceres::GradientChecker::ProbeResults results;
+  // Two central differences of a smooth model with steps a few times apart agree to 1e-3.
+  EXPECT_TRUE(checker.Probe(blocks, 1e-3, &results)) << results.error_log;
+  EXPECT_LT(results.maximum_relative_error, 1e-3);
+}
+
+TEST(EstimationCost, WhiteningIsTheInverseOfTheSharedStartCovariance) {
+  FreeDriftProblem fixture({"physics.air_drag_coefficient"});
+  const DisplacementProblem problem(fixture.scene, fixture.inputs, fixture.observations,
+                                    fixture.settings);
+  // Model positions = observed + a known offset per record: the whitened sum of squares of one
+  // point's component is d^T C^-1 d with C = s^2 (I + 1 1^T), C^-1 = (I - 1 1^T / (1 + K)) / s^2.
+  std::vector<double> positions;
+  double expected = 0.0;
+  const double s = fixture.observations.errors.position;
+  for (const auto& p : problem.points()) {
+    const std::size_t k_count = p.times.size();
+    double sum_x = 0, sum_x2 = 0, sum_y = 0, sum_y2 = 0;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double dx = 100.0 * std::sin(0.7 * k + p.window), dy = 50.0 + 10.0 * k;
+      positions.push_back(p.observed_x[k] + dx);
+      positions.push_back(p.observed_y[k] + dy);
+      sum_x += dx, sum_x2 += dx * dx, sum_y += dy, sum_y2 += dy * dy;
+    }
+    const double K = static_cast<double>(k_count);
+    expected += (sum_x2 - sum_x * sum_x / (1 + K) + sum_y2 - sum_y * sum_y / (1 + K)) / (s * s);
+  }
+  const auto r = problem.residuals(positions);
+  double sum = 0.0;
+  for (const double v : r) sum += v * v;
+  EXPECT_NEAR(sum, expected, 1e-9 * expected);
+}
+
+TEST(EstimationUncertainty, AParameterTheModelDoesNotUseIsReportedUnidentifiable) {
+  // P* with the rheology off changes nothing: its Jacobian column is exactly zero.
+  FreeDriftProblem fixture({"physics.air_drag_coefficient", "physics.ice_strength_pstar"});
+  fixture.settings.max_iterations = 3;
+  const Scene start = withOverrides(fixture.scene, {{"physics.air_drag_coefficient", "0.0013"}});
+  const DisplacementProblem problem(start, fixture.inputs, fixture.observations, fixture.settings);
+  const EstimationResult result = estimateParameters(problem, fixture.settings);
+  ASSERT_EQ(result.singular_values.size(), 2u);
+  EXPECT_TRUE(result.rank_deficient);
+  EXPECT_EQ(result.singular_values[1], 0.0);
+  ASSERT_EQ(result.null_space.size(), 1u);
+  EXPECT_EQ(result.null_space[0][0], 0.0);
+  EXPECT_NEAR(std::abs(result.null_space[0][1]), 1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(result.parameters[1].std_error));
+  EXPECT_TRUE(result.correlation.empty());
+  // The drag is still estimated (the data cost falls) and P* is not moved.
+  EXPECT_LT(result.data_cost_final, result.data_cost_initial);
+  EXPECT_NEAR(result.parameters[0].estimate, 0.0012, 0.02 * 0.0012);
+  EXPECT_NEAR(result.parameters[1].estimate, 5000.0, 1e-9);
+  const auto json = estimationJson(result);
+  EXPECT_TRUE(json["rank_deficient"].get<bool>());
+  EXPECT_TRUE(json["parameters"]["physics.ice_strength_pstar"]["std_error"].is_null());
+  EXPECT_TRUE(json["unidentifiable_combinations"][0].contains("physics.ice_strength_pstar"));
+}
+
+TEST(EstimationSettings, BadSettingsAndParametersAreRefused) {
+  EstimationSettings s;
+  std::string error;
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_NE(error.find("no parameters"), std::string::npos);
+  s.parameters = {"physics.air_drag_coefficient"};
+  EXPECT_TRUE(s.IsValid(&error)) << error;
+  s.window = 0.0;
+  EXPECT_FALSE(s.IsValid(&error));
+  s.window = 86400.0;
+  FreeDriftProblem fixture({"physics.ice_density_kg_per_m3"});
+  try {
+    DisplacementProblem problem(fixture.scene, fixture.inputs, fixture.observations,
+                                fixture.settings);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("physics.ice_density_kg_per_m3"), std::string::npos);
+  }
+  // No used trajectory: every buoy withheld.
+  FreeDriftProblem withheld({"physics.air_drag_coefficient"});
+  for (auto& t : withheld.observations.trajectories) t.used = false;
+  EXPECT_THROW(DisplacementProblem(withheld.scene, withheld.inputs, withheld.observations,
+                                   withheld.settings),
+               std::runtime_error);
+}
+
+// The fast twin: 2 days, hourly synthetic buoys with 250 m noise, air drag and turning angle from
+// a +30% start. The targets: C_a within 3%, alpha within 2 degrees.
 TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   const Scene scene = loadScene(kTwinBox);
   TwinSettings settings;
-  settings.estimation.parameters = {"physics.air_drag_coefficient", "physics.air_turning_angle_deg",
-                                    "physics.ice_strength_pstar"};
-  settings.estimation.duration = 5 * 86400.0;
-  settings.estimation.window = 1 * 86400.0;
+  settings.estimation.parameters = {"physics.air_drag_coefficient",
+                                    "physics.air_turning_angle_deg"};
+  settings.estimation.duration = 2 * 86400.0;
+  settings.estimation.window = 2 * 86400.0;
+  settings.estimation.function_tolerance = 1e-2;
+  settings.estimation.parameter_tolerance = 1e-3;
   settings.estimation.threads = 2;
   settings.start = {{"physics.air_drag_coefficient", "0.00156"},
-                    {"physics.air_turning_angle_deg", "21"},
-                    {"physics.ice_strength_pstar", "3500"}};
+                    {"physics.air_turning_angle_deg", "39"}};
   const TwinResult result = runTwinExperiment(scene, settings);
-  std::cout << twinJson(result, settings).dump(2) << "\n";
+  const auto& e = result.estimation;
+  ASSERT_EQ(e.parameters.size(), 2u);
+  EXPECT_EQ(result.truth[0], 0.0012);
+  EXPECT_EQ(result.start[1], 39.0);
+  EXPECT_NEAR(e.parameters[0].estimate, 0.0012, 0.03 * 0.0012);
+  EXPECT_NEAR(e.parameters[1].estimate, 30.0, 2.0);
+  EXPECT_FALSE(e.rank_deficient);
+  EXPECT_GT(e.parameters[0].std_error, 0.0);
+  // At the truth the whitened cost is chi^2 / 2 with m degrees of freedom: about m / 2.
+  EXPECT_LT(2.0 * e.data_cost_final / static_cast<double>(e.residual_count), 1.5);
+  const auto json = twinJson(result, settings);
+  EXPECT_EQ(json["parameters"]["physics.air_turning_angle_deg"]["truth"].get<double>(), 30.0);
+  EXPECT_TRUE(json["nudging"].contains("rms_free_m_per_s"));
+  std::cout << "fast twin: C_a " << e.parameters[0].estimate << " +- " << e.parameters[0].std_error
+            << ", alpha " << e.parameters[1].estimate << " +- " << e.parameters[1].std_error << ", "
+            << e.iterations << " iterations, " << e.model_runs << " runs, " << e.wall_seconds
+            << " s\n";
 }
 
 }  // namespace

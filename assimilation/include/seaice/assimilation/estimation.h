@@ -163,6 +163,7 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
 // `seaice estimate`.
 struct EstimateOptions {
   std::string scene_path;
+  double days = -1.0;  // D (day); < 0: the scene's duration. Sets settings.duration.
   std::vector<std::string> overrides;  // --set
   std::string buoys;
   std::string output;
@@ -182,8 +183,10 @@ nlohmann::json estimationJson(const EstimationResult& result);
 
 // The cost functions of the estimation, for ceres::GradientChecker in the tests: the whitened
 // displacement residuals of `problem` (one parameter block of n values z; the problem must outlive
-// it), and the prior residuals (z_j - mean_j) / sd_j.
-std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem);
+// it; with `enforce_bounds` a z outside the estimation bounds makes Evaluate return false, which
+// the solver treats as a failed step), and the prior residuals (z_j - mean_j) / sd_j.
+std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem,
+                                                          bool enforce_bounds = true);
 std::unique_ptr<ceres::CostFunction> makePriorCost(const std::vector<double>& mean,
                                                    const std::vector<double>& sd);
 

@@ -40,6 +40,7 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings);
 // `seaice twin`.
 struct TwinOptions {
   std::string scene_path;
+  double days = -1.0;  // D (day); < 0: the scene's duration. Sets settings.estimation.duration.
   std::vector<std::string> overrides;  // --set
   std::string output;
   TwinSettings settings;

@@ -1,0 +1,235 @@
+// `seaice estimate` (estimation.h, runEstimate): buoys, the estimation, the validation of the runs
+// with the initial and the estimated parameters on the used and the withheld buoys, estimate.json.
+// No Ceres here (estimation.cc holds it).
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "seaice/assimilation/estimation.h"
+#include "seaice/assimilation/member_runner.h"
+#include "seaice/model/model_inputs.h"
+#include "seaice/model/simulation.h"
+#include "seaice/model/time_utils.h"
+#include "seaice/observations/time.h"
+#include "seaice/observations/trajectory.h"
+#include "seaice/observations/validate.h"
+
+namespace seaice {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void writeJsonAtomically(const fs::path& path, const nlohmann::json& document) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream file(tmp);
+    file << document.dump(2) << "\n";
+    if (!file) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string valueText(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+// The validation (validate.h) of the initial and estimated runs on one set of buoys: `exclude`
+// holds every buoy id of the source outside the set. Returns metrics.json's run entries.
+nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
+                            const std::vector<std::string>& runs,
+                            const std::vector<std::string>& exclude, const std::string& name) {
+  ValidateOptions v;
+  v.runs = runs;
+  v.buoys = options.buoys;
+  v.output = (fs::path(options.output) / ("validation-" + name)).string();
+  v.exclude_buoys = exclude;
+  v.from = formatIsoDate(unixTime(scene.info.start_date, 0.0));
+  // validate's `to` is the last whole buoy-day (00 to 24 UTC) inside [0, D].
+  v.to = formatIsoDate(unixTime(scene.info.start_date, options.settings.duration - 86400.0));
+  v.projection = scene.domain.projection;
+  v.figures = false;
+  const int code = runValidation(v);
+  if (code != 0) {
+    return {{"error", "seaice validate failed (exit " + std::to_string(code) + ")"}};
+  }
+  std::ifstream file(fs::path(v.output) / "metrics.json");
+  const nlohmann::json metrics = nlohmann::json::parse(file);
+  nlohmann::json out = {{"n_observations", metrics["n_observations"]},
+                        {"n_buoys", metrics["n_buoys"]},
+                        {"directory", v.output},
+                        {"initial", metrics["runs"][0]},
+                        {"estimated", metrics["runs"][1]}};
+  const auto& a = metrics["runs"][0]["rms_vector_difference_m_per_s"];
+  const auto& b = metrics["runs"][1]["rms_vector_difference_m_per_s"];
+  if (a.is_number() && b.is_number() && a.get<double>() > 0) {
+    out["rms_reduction_fraction"] = 1.0 - b.get<double>() / a.get<double>();
+  }
+  return out;
+}
+
+}  // namespace
+
+bool EstimateOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (scene_path.empty()) return fail("no scene file");
+  if (buoys.empty()) return fail("no buoys (--buoys)");
+  if (output.empty()) return fail("no output directory (--output)");
+  if (!settings.IsValid(error)) return false;
+  if (!selection.IsValid(error)) return false;
+  return errors.IsValid(error);
+}
+
+int runEstimate(const EstimateOptions& given) {
+  EstimateOptions options = given;
+  std::string error;
+  Scene scene;
+  try {
+    scene = loadScene(options.scene_path, options.overrides);
+  } catch (const std::exception& e) {
+    spdlog::error("estimate: {}", e.what());
+    return 2;
+  }
+  if (options.days >= 0.0) options.settings.duration = options.days * 86400.0;
+  if (options.days < 0.0) options.settings.duration = scene.info.duration;
+  if (!options.IsValid(&error)) {
+    spdlog::error("estimate: {}", error);
+    return 2;
+  }
+  const bool root = MpiSession::rank() == 0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  // Bad input first, before anything runs: the scene, the parameters, the buoys.
+  std::shared_ptr<const ModelInputs> inputs;
+  ObservationSet observations;
+  std::unique_ptr<DisplacementProblem> problem;
+  try {
+    for (const auto& key : options.settings.parameters) estimableParameter(key);
+    inputs = ModelInputs::load(scene);
+    if (inputs->projection() == nullptr) {
+      throw std::invalid_argument("scene '" + options.scene_path +
+                                  "' is not map-projected (domain.type = \"coastline\"): real "
+                                  "buoys need a map projection; use `seaice twin` on a box");
+    }
+    ObservationLoadOptions load;
+    load.buoys = options.buoys;
+    load.begin = 0.0;
+    load.end = options.settings.duration;
+    load.selection = options.selection;
+    load.errors = options.errors;
+    observations = loadObservations(load, scene, *inputs->projection());
+    if (observations.usedCount() == 0) {
+      throw std::invalid_argument("no used buoys in " + options.buoys +
+                                  " between the scene start and day " +
+                                  valueText(options.settings.duration / 86400) + " (" +
+                                  std::to_string(observations.withheldCount()) + " withheld)");
+    }
+    spdlog::info("estimate: {} buoys used, {} withheld", observations.usedCount(),
+                 observations.withheldCount());
+    problem = std::make_unique<DisplacementProblem>(scene, inputs, observations, options.settings);
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("estimate: {}", e.what());
+    return 2;
+  } catch (const SceneError& e) {
+    spdlog::error("estimate: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    // No buoy readable, no point in the ice: the input does not allow an estimate.
+    spdlog::error("estimate: {}", e.what());
+    return 2;
+  }
+  try {
+    std::string names;
+    for (const auto& key : options.settings.parameters) names += (names.empty() ? "" : ", ") + key;
+    spdlog::info("estimate: {} points, {} residuals, parameters {}", problem->points().size(),
+                 problem->residualCount(), names);
+    const EstimationResult result = estimateParameters(*problem, options.settings);
+    for (const auto& p : result.parameters) {
+      spdlog::info("estimate: {} {} -> {} +- {}", p.key, p.initial, p.estimate, p.std_error);
+    }
+    spdlog::info("estimate: cost {} -> {}, {} iterations, {} model runs, {:.1f} s",
+                 result.cost_initial, result.cost_final, result.iterations, result.model_runs,
+                 result.wall_seconds);
+    if (!root) return 0;
+    fs::create_directories(options.output);
+    nlohmann::json out = estimationJson(result);
+    out["settings"] = {{"scene", options.scene_path},
+                       {"buoys", options.buoys},
+                       {"days", options.settings.duration / 86400.0},
+                       {"window_days", options.settings.window / 86400.0},
+                       {"record_interval_hours", options.settings.record_interval / 3600.0},
+                       {"position_error_m", options.errors.position},
+                       {"model_error_m_per_s", options.settings.model_error},
+                       {"prior", options.settings.use_prior},
+                       {"finite_difference_fraction", options.settings.finite_difference_fraction},
+                       {"rank_tolerance", options.settings.rank_tolerance},
+                       {"threads", options.settings.threads},
+                       {"mpi_ranks", MpiSession::size()},
+                       {"split_part", options.selection.split_part},
+                       {"split_parts", options.selection.split_parts},
+                       {"exclude_buoys", options.selection.exclude}};
+    out["buoys_used"] = observations.usedIds();
+    out["buoys_withheld"] = observations.withheldIds();
+    if (options.validate) {
+      const auto t0 = std::chrono::steady_clock::now();
+      // The runs with the initial and the estimated parameters over the same D days.
+      SceneOverrides estimated;
+      for (const auto& p : result.parameters) estimated.emplace_back(p.key, valueText(p.estimate));
+      const std::string initial_dir = (fs::path(options.output) / "initial").string();
+      const std::string estimated_dir = (fs::path(options.output) / "estimated").string();
+      SimulationOptions sim;
+      sim.days = options.settings.duration / 86400.0;
+      sim.threads = options.settings.threads;
+      sim.quiet = true;
+      sim.output_dir = initial_dir;
+      runSimulation(scene, sim);
+      sim.output_dir = estimated_dir;
+      runSimulation(withOverrides(scene, estimated), sim);
+      // Every buoy id in the source, so that each validation sees exactly its set.
+      std::vector<ReadIssue> issues;
+      std::set<std::string> all;
+      for (const auto& t : readTrajectorySource(options.buoys, CsvColumnMapping{}, &issues)) {
+        all.insert(t.id);
+      }
+      const auto used = observations.usedIds();
+      const std::set<std::string> used_set(used.begin(), used.end());
+      std::vector<std::string> not_used(all.size());
+      not_used.clear();
+      for (const auto& id : all) {
+        if (!used_set.count(id)) not_used.push_back(id);
+      }
+      out["validation"] = {
+          {"used", validateRuns(options, scene, {initial_dir, estimated_dir}, not_used, "used")},
+          {"withheld",
+           validateRuns(options, scene, {initial_dir, estimated_dir}, used, "withheld")}};
+      out["validation_wall_seconds"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const char* set : {"used", "withheld"}) {
+        if (out["validation"][set].contains("rms_reduction_fraction")) {
+          spdlog::info("estimate: RMS at the {} buoys {} -> {} m/s ({:.1f}% lower)", set,
+                       out["validation"][set]["initial"]["rms_vector_difference_m_per_s"].dump(),
+                       out["validation"][set]["estimated"]["rms_vector_difference_m_per_s"].dump(),
+                       100.0 * out["validation"][set]["rms_reduction_fraction"].get<double>());
+        }
+      }
+    }
+    out["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    writeJsonAtomically(fs::path(options.output) / "estimate.json", out);
+    spdlog::info("estimate: {}", (fs::path(options.output) / "estimate.json").string());
+  } catch (const std::exception& e) {
+    spdlog::error("estimate: {}", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace seaice

@@ -1,0 +1,154 @@
+// `seaice estimate SCENE.toml --buoys PATH --params NAME[,NAME...] --output DIR [--days D]
+// [--window-days W] [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]` and
+// `seaice twin SCENE.toml --truth KEY=VALUE[,...] --start KEY=VALUE[,...] --params NAME[,...]
+// --output DIR [--days D] [--noise-m M] [--rgps]`: parse, then the assimilation library
+// (estimation.h, twin.h) does the work.
+#include <spdlog/spdlog.h>
+
+#include <sstream>
+
+#include "commands.h"
+#include "seaice/assimilation/estimation.h"
+#include "seaice/assimilation/twin.h"
+
+namespace seaice::cli {
+
+namespace {
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// The estimation settings both commands share.
+struct EstimationArgs {
+  std::string params;
+  double window_days = 3.0;
+  double record_hours = 6.0;
+  double model_error = 0.0;
+  double position_error = 250.0;
+  int max_iterations = 15;
+  int threads = 1;
+  bool prior = false;
+};
+
+void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
+  cmd->add_option("--params", a.params, "estimable scene keys, comma-separated (scene-keys)")
+      ->required();
+  cmd->add_option("--window-days", a.window_days, "W: displacement window (day, default 3)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--record-hours", a.record_hours,
+                  "observation times kept per point at least this apart (h, default 6)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--position-error-m", a.position_error,
+                  "observation error of a position fix (m, >= 200, default 250)");
+  cmd->add_option("--model-error-m-per-s", a.model_error,
+                  "model velocity error held over a window (m/s, default 0: none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-iterations", a.max_iterations, "Levenberg-Marquardt iterations")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--prior", a.prior, "add the registry's Gaussian priors");
+  cmd->add_option("--threads", a.threads, "model members run at once (per MPI rank)")
+      ->check(CLI::PositiveNumber);
+}
+
+EstimationSettings estimationSettings(const EstimationArgs& a) {
+  EstimationSettings s;
+  s.parameters = splitList(a.params);
+  s.window = a.window_days * 86400.0;
+  s.record_interval = a.record_hours * 3600.0;
+  s.model_error = a.model_error;
+  s.max_iterations = a.max_iterations;
+  s.use_prior = a.prior;
+  s.threads = a.threads;
+  return s;
+}
+
+}  // namespace
+
+void addEstimateCommand(CLI::App& app, int& exit_code) {
+  struct Args {
+    EstimateOptions options;
+    EstimationArgs estimation;
+    std::string exclude, split;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "estimate", "estimate parameters from buoy displacements (Ceres), with uncertainties");
+  cmd->add_option("scene", args->options.scene_path, "scene file (TOML)")->required();
+  cmd->add_option("--buoys", args->options.buoys, "IABP CSV folder or file, or trajectory .nc")
+      ->required();
+  cmd->add_option("--output,-o", args->options.output, "output directory")->required();
+  cmd->add_option("--days", args->options.days, "D: days from the scene start (default: scene's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--exclude-buoys", args->exclude, "buoys never used: a file of ids or a list");
+  cmd->add_option("--split", args->split, "use only part K of an N-way split of the ids: K/N");
+  cmd->add_option("--set", args->options.overrides, "override a scene key: section.key=value");
+  cmd->add_flag("!--no-validation", args->options.validate,
+                "skip the runs and validations with the initial and estimated parameters");
+  addEstimationOptions(cmd, args->estimation);
+  cmd->callback([args, &exit_code] {
+    EstimateOptions options = args->options;
+    try {
+      if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
+      if (!args->split.empty()) parseSplit(args->split, options.selection);
+    } catch (const std::exception& e) {
+      spdlog::error("estimate: {}", e.what());
+      exit_code = 2;
+      return;
+    }
+    options.settings = estimationSettings(args->estimation);
+    options.errors.position = args->estimation.position_error;
+    exit_code = runEstimate(options);
+  });
+}
+
+void addTwinCommand(CLI::App& app, int& exit_code) {
+  struct Args {
+    TwinOptions options;
+    EstimationArgs estimation;
+    std::string truth, start;
+    double noise = 250.0;
+    bool rgps = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "twin",
+      "identical twin: synthetic buoys from a truth run, estimation from a perturbed start");
+  cmd->add_option("scene", args->options.scene_path, "scene file (TOML)")->required();
+  cmd->add_option("--truth", args->truth, "truth parameters: KEY=VALUE[,KEY=VALUE...]");
+  cmd->add_option("--start", args->start, "start of the estimation: KEY=VALUE[,KEY=VALUE...]");
+  cmd->add_option("--output,-o", args->options.output, "output directory")->required();
+  cmd->add_option("--days", args->options.days, "D: days from the scene start (default: scene's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--noise-m", args->noise,
+                  "position noise of the synthetic fixes (m, default 250)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--rgps", args->rgps, "a dense RGPS-like lattice observed every 3 days");
+  cmd->add_option("--set", args->options.overrides, "override a scene key: section.key=value");
+  addEstimationOptions(cmd, args->estimation);
+  cmd->callback([args, &exit_code] {
+    TwinOptions options = args->options;
+    try {
+      options.settings.truth = parseKeyValueList(args->truth);
+      options.settings.start = parseKeyValueList(args->start);
+    } catch (const std::exception& e) {
+      spdlog::error("twin: {}", e.what());
+      exit_code = 2;
+      return;
+    }
+    options.settings.estimation = estimationSettings(args->estimation);
+    options.settings.buoys.noise = args->noise;
+    options.settings.buoys.rgps = args->rgps;
+    // The stated error is the noise (not below the 200 m floor of ObservationErrors).
+    options.settings.errors.position = std::max(200.0, args->noise);
+    exit_code = runTwin(options);
+  });
+}
+
+}  // namespace seaice::cli
