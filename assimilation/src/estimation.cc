@@ -196,6 +196,15 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
       throw std::invalid_argument(e.what());
     }
   }
+  // The start inside the estimation bounds.
+  for (const auto& p : impl_->parameters) {
+    const double value = scene.number(p.key);
+    if (!(value >= p.lower && value <= p.upper)) {
+      throw std::invalid_argument("initial value " + valueText(value) + " of '" + p.key +
+                                  "' is outside its estimation bounds [" + valueText(p.lower) +
+                                  ", " + valueText(p.upper) + "]");
+    }
+  }
   // D on the full-step grid (Model::advanceTo).
   const double step = scene.numerics.full_step;
   const double steps = settings.duration / step;

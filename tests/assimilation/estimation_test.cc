@@ -147,6 +147,17 @@ TEST(EstimationSettings, BadSettingsAndParametersAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("physics.ice_density_kg_per_m3"), std::string::npos);
   }
+  // A start outside the estimation bounds (C_a <= 6e-3).
+  FreeDriftProblem outside({"physics.air_drag_coefficient"});
+  try {
+    DisplacementProblem problem(
+        withOverrides(outside.scene, {{"physics.air_drag_coefficient", "0.01"}}), outside.inputs,
+        outside.observations, outside.settings);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("outside its estimation bounds"), std::string::npos)
+        << e.what();
+  }
   // No used trajectory: every buoy withheld.
   FreeDriftProblem withheld({"physics.air_drag_coefficient"});
   for (auto& t : withheld.observations.trajectories) t.used = false;
