@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
   // The SLP analysis behind `forcing slp` lives in the observations library (IABP reader and QC).
   seaice::cli::addForcingCommand(app, exit_code);
   seaice::cli::addValidateCommand(app, exit_code);
+  seaice::cli::addClimatologyCommand(app, exit_code);
+#endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+  seaice::cli::addSweepCommand(app, exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
   seaice::cli::addEstimateCommand(app, exit_code);
