@@ -22,7 +22,9 @@ TEST(EstimableParameters, TheIssuesKeysAreEstimableWithTheirSchemaDefaultsAsPrio
     EXPECT_GT(p.prior_sd, 0.0);
     EXPECT_LT(p.lower, p.prior_mean);
     EXPECT_GT(p.upper, p.prior_mean);
-    if (p.log_space) EXPECT_GT(p.lower, 0.0);
+    if (p.log_space) {
+      EXPECT_GT(p.lower, 0.0);
+    }
     // The bounds are values the scene accepts.
     EXPECT_NO_THROW(withOverrides(defaults, {{p.key, std::to_string(p.lower)}}));
     EXPECT_NO_THROW(withOverrides(defaults, {{p.key, std::to_string(p.upper)}}));
