@@ -14,5 +14,9 @@ void addClimatologyCommand(CLI::App& app, int& exit_code);
 void addAssimilateCommand(CLI::App& app, int& exit_code);
 void addSweepCommand(CLI::App& app, int& exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+void addEstimateCommand(CLI::App& app, int& exit_code);  // estimate_command.cc
+void addTwinCommand(CLI::App& app, int& exit_code);      // estimate_command.cc
+#endif
 
 }  // namespace seaice::cli

@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   seaice::cli::addAssimilateCommand(app, exit_code);
   seaice::cli::addSweepCommand(app, exit_code);
 #endif
+#ifdef SEAICE_HAVE_ASSIMILATION
+  seaice::cli::addEstimateCommand(app, exit_code);
+  seaice::cli::addTwinCommand(app, exit_code);
+#endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }
