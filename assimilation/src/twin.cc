@@ -81,6 +81,27 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
   for (const auto& t : observations.trajectories) result.observations += t.size();
   const DisplacementProblem problem(start_scene, inputs, observations, settings.estimation);
   result.estimation = estimateParameters(problem, settings.estimation);
+  // Rank 0 alone under MPI: the nudging runs no members and writes one run directory.
+  if (!settings.nudging_output.empty() && MpiSession::rank() == 0) {
+    // Nudging the wrong (start) model toward half the truth's buoys, scored at the other half:
+    // the sequential counterpart of the estimation, on the same synthetic observations.
+    AssimilateOptions nudging;
+    nudging.output = settings.nudging_output;
+    nudging.days = settings.estimation.duration / 86400.0;
+    nudging.threads = 1;
+    nudging.selection.split_part = 1;
+    nudging.selection.split_parts = 2;
+    ObservationSet split = observations;
+    applySelection(split, nudging.selection);
+    const AssimilationResult a = runAssimilation(start_scene, split, nudging, inputs);
+    result.nudged = true;
+    result.nudging_rms_free = a.free_withheld.rms;
+    result.nudging_rms_nudged = a.nudged_withheld.rms;
+    result.nudging_reduction = a.reduction_withheld;
+    result.nudging_withheld_buoy_days = a.nudged_withheld.count;
+    result.nudging_used = a.used;
+    result.nudging_withheld = a.withheld;
+  }
   return result;
 }
 
@@ -120,9 +141,19 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                      {"finite_difference_fraction", settings.estimation.finite_difference_fraction},
                      {"rank_tolerance", settings.estimation.rank_tolerance},
                      {"threads", settings.estimation.threads}};
-  // The nudging twin (daily-velocity RMS at withheld synthetic buoys without and with nudging) is
-  // another command's part of issue 9 and not wired in here yet.
-  out["nudging"] = {{"rms_free_m_per_s", nullptr}, {"rms_nudged_m_per_s", nullptr}};
+  // The nudging twin: daily-velocity RMS at the withheld synthetic buoys (split 2/2 of the ids)
+  // of the start model, free and nudged toward the used half (split 1/2).
+  if (result.nudged) {
+    out["nudging"] = {{"rms_free_m_per_s", result.nudging_rms_free},
+                      {"rms_nudged_m_per_s", result.nudging_rms_nudged},
+                      {"reduction", result.nudging_reduction},
+                      {"withheld_buoy_days", result.nudging_withheld_buoy_days},
+                      {"used_buoys", result.nudging_used},
+                      {"withheld_buoys", result.nudging_withheld},
+                      {"run_directory", settings.nudging_output}};
+  } else {
+    out["nudging"] = {{"rms_free_m_per_s", nullptr}, {"rms_nudged_m_per_s", nullptr}};
+  }
   out["truth_wall_seconds"] = result.truth_wall_seconds;
   return out;
 }
@@ -142,6 +173,9 @@ int runTwin(const TwinOptions& given) {
   if (!options.IsValid(&error)) {
     spdlog::error("twin: {}", error);
     return 2;
+  }
+  if (options.settings.nudging_output.empty()) {
+    options.settings.nudging_output = (fs::path(options.output) / "nudging").string();
   }
   TwinResult result;
   try {

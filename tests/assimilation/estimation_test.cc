@@ -6,6 +6,8 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 
 #include "seaice/assimilation/twin.h"
@@ -180,6 +182,9 @@ TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   settings.estimation.threads = 2;
   settings.start = {{"physics.air_drag_coefficient", "0.00156"},
                     {"physics.air_turning_angle_deg", "39"}};
+  settings.nudging_output =
+      (std::filesystem::temp_directory_path() / "seaice_fast_twin_nudging").string();
+  std::filesystem::remove_all(settings.nudging_output);
   const TwinResult result = runTwinExperiment(scene, settings);
   const auto& e = result.estimation;
   ASSERT_EQ(e.parameters.size(), 2u);
@@ -193,7 +198,16 @@ TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   EXPECT_LT(2.0 * e.data_cost_final / static_cast<double>(e.residual_count), 1.5);
   const auto json = twinJson(result, settings);
   EXPECT_EQ(json["parameters"]["physics.air_turning_angle_deg"]["truth"].get<double>(), 30.0);
-  EXPECT_TRUE(json["nudging"].contains("rms_free_m_per_s"));
+  // The nudging twin: the start model nudged toward half the synthetic buoys, scored at the other
+  // half (the target: the withheld RMS cut by at least 30%).
+  ASSERT_TRUE(result.nudged);
+  EXPECT_GT(result.nudging_withheld_buoy_days, 10);
+  EXPECT_GT(result.nudging_rms_free, 0.005);  // m/s: the start model is wrong
+  EXPECT_GE(result.nudging_reduction, 0.30)
+      << result.nudging_rms_free << " -> " << result.nudging_rms_nudged;
+  EXPECT_DOUBLE_EQ(json["nudging"]["rms_nudged_m_per_s"].get<double>(), result.nudging_rms_nudged);
+  std::cout << "fast twin nudging: withheld RMS " << result.nudging_rms_free << " -> "
+            << result.nudging_rms_nudged << " m/s\n";
   std::cout << "fast twin: C_a " << e.parameters[0].estimate << " +- " << e.parameters[0].std_error
             << ", alpha " << e.parameters[1].estimate << " +- " << e.parameters[1].std_error << ", "
             << e.iterations << " iterations, " << e.model_runs << " runs, " << e.wall_seconds

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/scene.h"
@@ -19,6 +20,10 @@ struct TwinSettings {
   EstimationSettings estimation;
   SyntheticBuoySettings buoys;
   ObservationErrors errors;  // the whitening's position error (stated, like real buoys)
+  // The nudging twin: when set, the start model (the wrong parameters) is also nudged toward half
+  // the synthetic buoys (--split 1/2 of their ids) into this run directory, and scored at the
+  // other half against the same model free (assimilate.h). Empty: no nudging twin.
+  std::string nudging_output;
   bool IsValid(std::string* error) const;
 };
 
@@ -29,6 +34,14 @@ struct TwinResult {
   std::size_t buoys = 0;          // synthetic trajectories
   std::size_t observations = 0;   // their fixes
   double truth_wall_seconds = 0;  // s, the truth run with the synthetic buoys
+  // The nudging twin (settings.nudging_output set): daily-velocity RMS at the withheld synthetic
+  // buoys of the start model, free and nudged toward the used half.
+  bool nudged = false;
+  double nudging_rms_free = 0.0;    // m/s
+  double nudging_rms_nudged = 0.0;  // m/s
+  double nudging_reduction = 0.0;   // 1 - nudged / free
+  long nudging_withheld_buoy_days = 0;
+  std::size_t nudging_used = 0, nudging_withheld = 0;
 };
 
 // Runs the twin on `scene`. Throws std::invalid_argument (bad settings, keys) or SceneError.
