@@ -1,7 +1,7 @@
 #pragma once
 // `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
 //  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]`
-// (docs/assimilation-nudging.md).
+// (docs/assimilation.md, nudging).
 //
 // Runs the scene twice on one set of shared inputs, at the same time in two threads: nudged toward
 // the used buoys (nudging.h, settings under [assimilation]) into DIR, and free (no relaxation)

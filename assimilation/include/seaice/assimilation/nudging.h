@@ -1,6 +1,6 @@
 #pragma once
 // Nudging (Newtonian relaxation) of the ice velocities toward observed buoy drift: the sequential
-// method of `seaice assimilate --method nudging` (docs/assimilation-nudging.md).
+// method of `seaice assimilate --method nudging` (docs/assimilation.md, nudging).
 //
 // Observed velocity. A buoy's velocity at time t is its displacement over a centred window W,
 //   u_b(t) = (p_b(t + W/2) - p_b(t - W/2)) / W,                                        (1)
@@ -59,7 +59,7 @@ struct NudgingSettings {
   double max_gap = 6.0 * 3600.0;     // s, longest gap between fixes bridged
   double radius = 300e3;             // m, R in (2)
   // s, tau in (3). Far below the water-drag time of the ice, m / (rho_w C_w |u|) ~ 1 h for 2 m
-  // at 0.1 m/s, or the drag undoes the pull (docs/assimilation-nudging.md: 6 h moves the ice by
+  // at 0.1 m/s, or the drag undoes the pull (docs/assimilation.md, nudging: 6 h moves the ice by
   // 13% of the misfit); tuned on the 2024 Arctic (108 s).
   double time_scale = 0.03 * 3600.0;
   ObservationOperatorSettings model_operator;  // U(p) at a buoy (SPH, 100 km)
