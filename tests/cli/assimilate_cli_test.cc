@@ -11,24 +11,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_shell.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
+using Result = seaice::testing::ShellResult;
 
-Result run(const std::string& args) {
-  const std::string command = std::string(SEAICE_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+Result run(const std::string& args) { return seaice::testing::seaice(args); }
 
 const std::string kScene = std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/arctic-2024.toml";
 const std::string kBuoys = std::string(SEAICE_SOURCE_DIR) + "/data/iabp-2024-6h";

@@ -2,6 +2,7 @@
 // run directories written here with the model's own TrajectoryWriter, and of its EPSG:3413
 // projection (experiments/scripts/map_geometry.py, numpy) against PROJ via MapProjection.
 #include <gtest/gtest.h>
+
 #include <netcdf.h>
 #include <sys/wait.h>
 
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_shell.h"
 #include "seaice/model/cell_state.h"
 #include "seaice/model/projection.h"
 #include "seaice/model/trajectory_output.h"
@@ -25,19 +27,8 @@ namespace fs = std::filesystem;
 constexpr const char* kPython = "/usr/bin/python3";
 constexpr double kDay = 86400.0;  // s
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
-
-Result shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using Result = seaice::testing::ShellResult;
+using seaice::testing::shell;
 
 std::string script(const std::string& name) {
   return std::string(SEAICE_SOURCE_DIR) + "/experiments/scripts/" + name;

@@ -9,26 +9,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_shell.h"
 #include "seaice/model/scene.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
+using Result = seaice::testing::ShellResult;
 
-Result run(const std::string& args) {
-  const std::string command = std::string(SEAICE_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+Result run(const std::string& args) { return seaice::testing::seaice(args); }
 
 std::string scene() {
   return std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/free-drift.toml";

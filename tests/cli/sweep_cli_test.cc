@@ -13,25 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "cli_shell.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
+using Result = seaice::testing::ShellResult;
+using seaice::testing::shell;
 
-Result shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-Result seaice(const std::string& args) { return shell(std::string(SEAICE_BINARY) + " " + args); }
+using seaice::testing::seaice;
 
 fs::path scratch(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("seaice_sweep_cli_" + name);
