@@ -1,0 +1,153 @@
+#!/usr/bin/python3
+"""Tables and the Pareto plot of the speed-accuracy study (run.sh; docs/speed-accuracy.md).
+
+Reads OUT/sweep.csv and the members' cells.nc. The trajectory error of a member after d days is the
+RMS distance, over the cells alive in both runs, between its cells and the reference member's
+(row 0) cells of the same id at day d: the ids are the initial lattice's, so this is defined for
+members on the reference's 100 km lattice (cells created or merged later have ids of their own and
+count only where both runs made them alike). Members at another resolution have other cells: their
+error is left blank and their buoy statistics speak for them.
+"""
+import argparse
+import csv
+import glob
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import netCDF4  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def positions_at(path, day):
+    with netCDF4.Dataset(path) as d:
+        t = d["time"][:]
+        sel = np.abs(t - day * 86400.0) < 1.0
+        ids = d["cell_id"][:][sel]
+        return dict(zip(ids.tolist(), zip(d["x"][:][sel].tolist(), d["y"][:][sel].tolist())))
+
+
+def trajectory_error(member, reference):
+    common = set(member) & set(reference)
+    if not common:
+        return math.nan, 0
+    d2 = [(member[i][0] - reference[i][0]) ** 2 + (member[i][1] - reference[i][1]) ** 2
+          for i in common]
+    return math.sqrt(sum(d2) / len(d2)), len(common)
+
+
+def label(row, keys):
+    parts = [f"{k.replace('numerics.', '')}={row[k]}" for k in keys if row[k]]
+    return ", ".join(parts) if parts else "default (mEVP 7200 s, 120 subcycles)"
+
+
+def number(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out")
+    parser.add_argument("--days", type=float, default=30.0)
+    parser.add_argument("--wall-seconds", type=float, default=math.nan)
+    parser.add_argument("--load-before", default="")
+    parser.add_argument("--load-after", default="")
+    parser.add_argument("--threads", default="2")
+    parser.add_argument("--figure", required=True)
+    parser.add_argument("--output", required=True)
+    args = parser.parse_args()
+    with open(os.path.join(args.out, "sweep.csv")) as f:
+        rows = list(csv.DictReader(f))
+    keys = [k for k in rows[0] if k.startswith("numerics.")]
+    check_days = [d for d in (10.0, 30.0) if d <= args.days + 1e-9] or [args.days]
+
+    def cells_nc(row):
+        matches = glob.glob(os.path.join(args.out, "members", f"{int(row['index']):02d}_*",
+                                         "cells.nc"))
+        return matches[0] if matches else None
+
+    reference_row = rows[0]
+    reference = {d: positions_at(cells_nc(reference_row), d) for d in check_days}
+    spacing_ref = reference_row["numerics.initial_spacing_km"] or "100"
+    table = []
+    for row in rows:
+        entry = {"label": label(row, keys), "status": row["status"],
+                 "wall": number(row["wall_seconds"]),
+                 "substeps": number(row["substeps_accepted"]) / args.days,
+                 "rhs": number(row["rhs_evaluations"]) / args.days,
+                 "rms": number(row["rms_vector_difference_m_per_s"]),
+                 "speed_bias": number(row["speed_bias_fraction"]),
+                 "r2": number(row["median_binned_r2"]),
+                 "errors": {}, "reference": row is reference_row}
+        same_lattice = (row["numerics.initial_spacing_km"] or "100") == spacing_ref
+        path = cells_nc(row)
+        for d in check_days:
+            if row["status"] == "ok" and same_lattice and path and row is not reference_row:
+                entry["errors"][d] = trajectory_error(positions_at(path, d), reference[d])
+            else:
+                entry["errors"][d] = (math.nan, 0)
+        table.append(entry)
+
+    def fmt(v, digits):
+        return "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+
+    lines = [f"Runs of the 2024 scene from 1 January over {args.days:g} days, "
+             f"{len(rows)} members, {args.threads} at a time with one model thread each; "
+             f"{fmt(args.wall_seconds, 0)} s in all; load average {args.load_before} before, "
+             f"{args.load_after} after (2-core AMD EPYC). Trajectory error: RMS distance to the "
+             "reference member's cells of the same id (km).", "",
+             "| member | wall (s) | substeps/day | RHS/day | " +
+             " | ".join(f"traj. error {d:g} d (km)" for d in check_days) +
+             " | buoy RMS (m/s) | speed bias | median R^2 |",
+             "|---|---:|---:|---:|" + "---:|" * len(check_days) + "---:|---:|---:|"]
+    for e in table:
+        name = e["label"] + (" **(reference)**" if e["reference"] else "")
+        if e["status"] != "ok":
+            name += f" ({e['status']})"
+        errors = " | ".join(fmt(e["errors"][d][0] / 1e3, 2) for d in check_days)
+        lines.append(f"| {name} | {fmt(e['wall'], 1)} | {fmt(e['substeps'], 0)} | "
+                     f"{fmt(e['rhs'], 0)} | {errors} | {fmt(e['rms'], 4)} | "
+                     f"{fmt(e['speed_bias'], 3)} | {fmt(e['r2'], 3)} |")
+    os.makedirs(os.path.dirname(args.output), exist_ok=True)
+    with open(args.output + ".tmp", "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(args.output + ".tmp", args.output)
+
+    last = check_days[-1]
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    points = [(e["wall"], e["errors"][last][0] / 1e3, e["label"]) for e in table
+              if not e["reference"] and not math.isnan(e["errors"][last][0])]
+    for wall, error, name in points:
+        explicit = "explicit" in name
+        ax.scatter(wall, max(error, 1e-3), color="tab:red" if explicit else "tab:blue", s=25)
+        ax.annotate(name.replace("stress_solver=explicit, ", "explicit "), (wall, max(error, 1e-3)),
+                    fontsize=6, xytext=(3, 2), textcoords="offset points")
+    front = sorted(points)
+    best = math.inf
+    xs, ys = [], []
+    for wall, error, _ in front:
+        if error < best:
+            best = error
+            xs.append(wall)
+            ys.append(max(error, 1e-3))
+    ax.step(xs, ys, where="post", color="0.5", linewidth=0.8, label="Pareto front")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time of the member (s, one model thread)")
+    ax.set_ylabel(f"trajectory error after {last:g} days (km)")
+    ax.set_title("Cost against error (blue: mEVP, red: explicit RKF45/RKCK)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.savefig(args.figure + ".tmp.png", dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(args.figure + ".tmp.png", args.figure)
+
+
+if __name__ == "__main__":
+    main()
