@@ -3,9 +3,9 @@
 
 Reads OUT/sweep.csv and the members' cells.nc. The trajectory error of a member after d days is the
 RMS distance, over the cells alive in both runs, between its cells and the reference member's
-(row 0) cells of the same id at day d: the ids are the initial lattice's, so this is defined for
-members on the reference's 100 km lattice (cells created or merged later have ids of their own and
-count only where both runs made them alike). Members at another resolution have other cells: their
+(row 0) cells of the same id at day d, over the cells of the initial lattice only (cells created
+later are numbered in order of creation, which differs between runs): defined for members on the
+reference's 100 km lattice. Members at another resolution have other cells: their
 error is left blank and their buoy statistics speak for them.
 """
 import argparse
@@ -30,8 +30,10 @@ def positions_at(path, day):
         return dict(zip(ids.tolist(), zip(d["x"][:][sel].tolist(), d["y"][:][sel].tolist())))
 
 
-def trajectory_error(member, reference):
-    common = set(member) & set(reference)
+def trajectory_error(member, reference, initial_ids):
+    # Only the cells of the initial lattice: cells created later get ids in order of creation,
+    # which differs between runs, so an id of a created cell names different ice in each run.
+    common = set(member) & set(reference) & initial_ids
     if not common:
         return math.nan, 0
     d2 = [(member[i][0] - reference[i][0]) ** 2 + (member[i][1] - reference[i][1]) ** 2
@@ -74,6 +76,7 @@ def main():
 
     reference_row = rows[0]
     reference = {d: positions_at(cells_nc(reference_row), d) for d in check_days}
+    initial_ids = set(positions_at(cells_nc(reference_row), 0.0))
     spacing_ref = reference_row["numerics.initial_spacing_km"] or "100"
     table = []
     for row in rows:
@@ -89,7 +92,8 @@ def main():
         path = cells_nc(row)
         for d in check_days:
             if row["status"] == "ok" and same_lattice and path and row is not reference_row:
-                entry["errors"][d] = trajectory_error(positions_at(path, d), reference[d])
+                entry["errors"][d] = trajectory_error(positions_at(path, d), reference[d],
+                                                     initial_ids)
             else:
                 entry["errors"][d] = (math.nan, 0)
         table.append(entry)
@@ -101,7 +105,8 @@ def main():
              f"{len(rows)} members, {args.threads} at a time with one model thread each; "
              f"{fmt(args.wall_seconds, 0)} s in all; load average {args.load_before} before, "
              f"{args.load_after} after (2-core AMD EPYC). Trajectory error: RMS distance to the "
-             "reference member's cells of the same id (km).", "",
+             "reference member's cells of the same id, initial cells alive in both (km; the "
+             "count of cells in brackets).", "",
              "| member | wall (s) | substeps/day | RHS/day | " +
              " | ".join(f"traj. error {d:g} d (km)" for d in check_days) +
              " | buoy RMS (m/s) | speed bias | median R^2 |",
@@ -110,7 +115,9 @@ def main():
         name = e["label"] + (" **(reference)**" if e["reference"] else "")
         if e["status"] != "ok":
             name += f" ({e['status']})"
-        errors = " | ".join(fmt(e["errors"][d][0] / 1e3, 2) for d in check_days)
+        errors = " | ".join(
+            f"{fmt(e['errors'][d][0] / 1e3, 2)} ({e['errors'][d][1]})" if e["errors"][d][1] else ""
+            for d in check_days)
         lines.append(f"| {name} | {fmt(e['wall'], 1)} | {fmt(e['substeps'], 0)} | "
                      f"{fmt(e['rhs'], 0)} | {errors} | {fmt(e['rms'], 4)} | "
                      f"{fmt(e['speed_bias'], 3)} | {fmt(e['r2'], 3)} |")
