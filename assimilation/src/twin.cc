@@ -71,7 +71,10 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
   const auto t0 = std::chrono::steady_clock::now();
   ObservationSet observations;
   {
-    Model truth(truth_scene, inputs, ModelOptions{.threads = 1});
+    const auto truth_inputs =
+        settings.truth_current ? ModelInputs::withCurrentCorrection(inputs, settings.truth_current)
+                               : inputs;
+    Model truth(truth_scene, truth_inputs, ModelOptions{.threads = 1});
     observations =
         syntheticObservations(truth, settings.estimation.duration, settings.buoys, settings.errors);
   }
@@ -81,6 +84,26 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
   for (const auto& t : observations.trajectories) result.observations += t.size();
   const DisplacementProblem problem(start_scene, inputs, observations, settings.estimation);
   result.estimation = estimateParameters(problem, settings.estimation);
+  if (result.estimation.current_correction) {
+    // The truth and the estimate at the grid's nodes.
+    const auto& c = *result.estimation.current_correction;
+    const RadialBasisCurrent estimate(c.grid, c.estimate);
+    double truth_sum = 0.0, error_sum = 0.0;
+    for (int k = 0; k < c.grid.centres(); ++k) {
+      const double x = c.grid.centreX(k), y = c.grid.centreY(k);
+      const Eigen::Vector2d truth = settings.truth_current ? settings.truth_current->at(x, y, 0.0)
+                                                           : Eigen::Vector2d(0.0, 0.0);
+      const Eigen::Vector2d value = estimate.at(x, y, 0.0);
+      result.current_truth.push_back(truth);
+      result.current_estimate.push_back(value);
+      truth_sum += truth.squaredNorm();
+      error_sum += (value - truth).squaredNorm();
+    }
+    const double centres = static_cast<double>(c.grid.centres());
+    result.current_estimated = true;
+    result.current_truth_rms = std::sqrt(truth_sum / centres);
+    result.current_error_rms = std::sqrt(error_sum / centres);
+  }
   // Rank 0 alone under MPI: the nudging runs no members and writes one run directory.
   if (!settings.nudging_output.empty() && MpiSession::rank() == 0) {
     // Nudging the wrong (start) model toward half the truth's buoys, scored at the other half:
@@ -153,6 +176,22 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                       {"run_directory", settings.nudging_output}};
   } else {
     out["nudging"] = {{"rms_free_m_per_s", nullptr}, {"rms_nudged_m_per_s", nullptr}};
+  }
+  if (result.current_estimated) {
+    const auto& grid = result.estimation.current_correction->grid;
+    json nodes = json::array();
+    for (std::size_t k = 0; k < result.current_truth.size(); ++k) {
+      const int index = static_cast<int>(k);
+      nodes.push_back({{"x_m", grid.centreX(index)},
+                       {"y_m", grid.centreY(index)},
+                       {"truth_u_m_per_s", result.current_truth[k].x()},
+                       {"truth_v_m_per_s", result.current_truth[k].y()},
+                       {"u_m_per_s", result.current_estimate[k].x()},
+                       {"v_m_per_s", result.current_estimate[k].y()}});
+    }
+    out["current_correction"]["twin"] = {{"truth_rms_at_nodes_m_per_s", result.current_truth_rms},
+                                         {"error_rms_at_nodes_m_per_s", result.current_error_rms},
+                                         {"nodes", nodes}};
   }
   out["truth_wall_seconds"] = result.truth_wall_seconds;
   return out;

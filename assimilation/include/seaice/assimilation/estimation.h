@@ -25,11 +25,20 @@
 // standard errors are then those of a perfect model (right for twins, too small for real data;
 // `std_error_scaled` multiplies them by sqrt(chi^2 / (m - n)), the misfit's excess).
 //
-// Parameters. Each is an estimable scene key (estimable_parameters.h), estimated in its
-// estimation space z (ln(value) for positive ones), bounded by its estimation bounds, optionally
-// with the Gaussian prior (z - z_prior) / prior_sd as extra residuals.
+// Controls. The vector z holds, in this order, the estimable scene keys (estimable_parameters.h),
+// each in its estimation space (ln(value) for positive ones), bounded by its estimation bounds,
+// optionally with the Gaussian prior (z - z_prior) / prior_sd as extra residuals; then, when
+// `current_correction` is set, the 2K coefficients c of a RadialBasisCurrent ocean-current
+// correction (current_correction.h: a_0..a_{K-1}, b_0..b_{K-1}, m/s, from zero), bounded by
+// +-kMaxCurrentCoefficient, always with the grid's smoothness prior as extra residuals (the
+// correction has far more degrees of freedom than a few buoys constrain). One evaluation builds
+// its model from the scene with the keys set (withOverrides) on the shared inputs with the
+// correction added to the ocean current (ModelInputs::withCurrentCorrection); without a
+// correction the shared inputs are used as they are.
 //
-// Jacobian. Central differences in z, with step h_j = finite_difference_fraction * prior_sd_j:
+// Jacobian. Central differences in z, with step h_j = finite_difference_fraction * prior_sd_j
+// (for a coefficient prior_sd is the grid's sigma_amplitude; the forcing is linear in c but the
+// model is not, hence finite differences):
 // dr/dz_j = (r(z + h_j e_j) - r(z - h_j e_j)) / (2 h_j). The 2n perturbed runs and the base run
 // are independent models on one shared ModelInputs, each single-threaded, run by the MemberRunner
 // (std::threads, and MPI ranks under mpirun). The last evaluation is cached, so the Jacobian at an
@@ -44,9 +53,11 @@
 // by the delta method (value * sd(z) in log space) and the correlation matrix.
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "seaice/assimilation/current_correction.h"
 #include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/model/estimable_parameters.h"
@@ -60,8 +71,14 @@ class CostFunction;
 
 namespace seaice {
 
+// m/s: a coefficient of the current correction beyond this is refused like a key outside its
+// bounds (ten times the default prior sd; no ocean current in the Arctic is faster).
+constexpr double kMaxCurrentCoefficient = 1.0;
+
 struct EstimationSettings {
-  std::vector<std::string> parameters;    // estimable scene keys (at least one)
+  std::vector<std::string> parameters;  // estimable scene keys (at least one, or a correction)
+  // The ocean-current correction estimated with (or instead of) the keys; none when empty.
+  std::optional<CurrentCorrectionGrid> current_correction;
   double duration = 30.0 * 86400.0;       // s, D: the run from the scene start
   double window = 3.0 * 86400.0;          // s, W
   double record_interval = 6.0 * 3600.0;  // s, observation times kept per point at least this apart
@@ -101,14 +118,26 @@ class DisplacementProblem {
   DisplacementProblem(const DisplacementProblem&) = delete;
   DisplacementProblem& operator=(const DisplacementProblem&) = delete;
 
-  const std::vector<EstimableParameter>& parameters() const;
+  const std::vector<EstimableParameter>& parameters() const;  // the scene-key controls
+  // The current correction's grid (null when none): its coefficients follow the keys in z.
+  const CurrentCorrectionGrid* currentCorrection() const;
+  std::size_t controlCount() const;  // n: keys + coefficients
+  // A name per control: the scene key, or "current_correction.u[k]" / "current_correction.v[k]".
+  std::vector<std::string> controlNames() const;
+  // The central-difference step of each control in z.
+  std::vector<double> finiteDifferenceSteps() const;
   const std::vector<EstimationPoint>& points() const;
   std::size_t residualCount() const;  // 2 sum_points K
   // The parameters' values in the scene (key units).
   std::vector<double> sceneValues() const;
-  // Runs the model with the parameters at `values` (key units) and returns the model positions at
-  // every point's recorded times, packed [x_00, y_00, x_01, ...]. Thread-safe.
-  std::vector<double> modelPositions(const std::vector<double>& values) const;
+  // Runs the model with the parameters at `values` (key units) and the current correction's
+  // coefficients (m/s; empty: zero) and returns the model positions at every point's recorded
+  // times, packed [x_00, y_00, x_01, ...]. Thread-safe.
+  std::vector<double> modelPositions(const std::vector<double>& values,
+                                     const std::vector<double>& coefficients = {}) const;
+  // The member inputs of one evaluation: the shared inputs, with the correction of `coefficients`
+  // added to the current when the problem has one.
+  std::shared_ptr<const ModelInputs> inputsWith(const std::vector<double>& coefficients) const;
   // Whitened residuals from model positions.
   std::vector<double> residuals(const std::vector<double>& positions) const;
   // Residuals and (if `jacobian` is not null) the whitened Jacobian d r / d z (row-major m x n) at
@@ -131,9 +160,19 @@ struct ParameterEstimate {
   double lower = 0.0, upper = 0.0;  // estimation bounds
 };
 
+// The estimated current correction (EstimationSettings::current_correction).
+struct CurrentCorrectionEstimate {
+  CurrentCorrectionGrid grid;
+  std::vector<double> estimate;          // m/s, 2K coefficients (a then b), from zero
+  std::vector<double> std_error;         // m/s; NaN when not computed
+  std::vector<double> std_error_scaled;  // times sqrt(chi^2 / (m - n)) (at least 1)
+};
+
 struct EstimationResult {
   std::vector<ParameterEstimate> parameters;
-  double cost_initial = 0.0;  // 1/2 sum r^2, prior included when used
+  std::optional<CurrentCorrectionEstimate> current_correction;
+  std::vector<std::string> controls;  // the names of z's entries (correlation's order)
+  double cost_initial = 0.0;          // 1/2 sum r^2, prior included when used
   double cost_final = 0.0;
   double data_cost_initial = 0.0;  // the observation residuals alone
   double data_cost_final = 0.0;
@@ -149,7 +188,7 @@ struct EstimationResult {
   std::vector<double> singular_values;  // of the whitened data Jacobian, largest first
   bool rank_deficient = false;
   // Right singular vectors of the singular values below the tolerance, in z, one per row,
-  // length n (parameters' order).
+  // length n (controls' order).
   std::vector<std::vector<double>> null_space;
   std::vector<std::vector<double>> correlation;  // n x n; empty when not computed
   double wall_seconds = 0.0;
@@ -178,13 +217,16 @@ struct EstimateOptions {
 // success, 2 for bad input (logged, naming it; no estimate.json), 1 for a failure.
 int runEstimate(const EstimateOptions& options);
 
-// A result as JSON (estimate.json's core: parameters, costs, correlation, SVD).
+// A result as JSON (estimate.json's core: parameters, costs, correlation, SVD, and under
+// `current_correction` the grid and, per node, its position and coefficients with their standard
+// errors).
 nlohmann::json estimationJson(const EstimationResult& result);
 
 // The cost functions of the estimation, for ceres::GradientChecker in the tests: the whitened
 // displacement residuals of `problem` (one parameter block of n values z; the problem must outlive
 // it; with `enforce_bounds` a z outside the estimation bounds makes Evaluate return false, which
-// the solver treats as a failed step), and the prior residuals (z_j - mean_j) / sd_j.
+// the solver treats as a failed step), and the prior residuals (z_j - mean_j) / sd_j. With a
+// current correction the block holds every control (keys, then coefficients).
 std::unique_ptr<ceres::CostFunction> makeDisplacementCost(const DisplacementProblem& problem,
                                                           bool enforce_bounds = true);
 std::unique_ptr<ceres::CostFunction> makePriorCost(const std::vector<double>& mean,

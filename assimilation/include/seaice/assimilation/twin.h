@@ -4,6 +4,8 @@
 // or a dense RGPS-like lattice every 3 days), and the estimation (estimation.h) starts from
 // perturbed parameters and must recover the truth. The truth, the start and the estimation run on
 // one ModelInputs: they differ only in parameters.
+#include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,10 @@ struct TwinSettings {
   EstimationSettings estimation;
   SyntheticBuoySettings buoys;
   ObservationErrors errors;  // the whitening's position error (stated, like real buoys)
+  // A known ocean-current correction of the truth run (m/s, model plane; null: none), added to the
+  // scene's current (ModelInputs::withCurrentCorrection). With estimation.current_correction set,
+  // the estimation starts from zero correction and must recover it.
+  std::shared_ptr<const VectorField> truth_current;
   // The nudging twin: when set, the start model (the wrong parameters) is also nudged toward half
   // the synthetic buoys (--split 1/2 of their ids) into this run directory, and scored at the
   // other half against the same model free (assimilate.h). Empty: no nudging twin.
@@ -34,6 +40,13 @@ struct TwinResult {
   std::size_t buoys = 0;          // synthetic trajectories
   std::size_t observations = 0;   // their fixes
   double truth_wall_seconds = 0;  // s, the truth run with the synthetic buoys
+  // The current correction at the estimation grid's nodes (estimation.current_correction set):
+  // the truth's (truth_current, zero when null) and the estimate's, and the RMS of the truth and
+  // of the error |estimate - truth| over the nodes.
+  bool current_estimated = false;
+  std::vector<Eigen::Vector2d> current_truth, current_estimate;  // m/s, per node
+  double current_truth_rms = 0.0;                                // m/s
+  double current_error_rms = 0.0;                                // m/s
   // The nudging twin (settings.nudging_output set): daily-velocity RMS at the withheld synthetic
   // buoys of the start model, free and nudged toward the used half.
   bool nudged = false;

@@ -1,0 +1,31 @@
+#pragma once
+// Shared by the estimation's translation units (estimation_problem.cc, estimation_solve.cc,
+// estimation_uncertainty.cc); not part of the library's interface.
+#include <string>
+#include <vector>
+
+#include "seaice/assimilation/estimation.h"
+
+namespace ceres {
+class Problem;
+}
+
+namespace seaice {
+
+// A value with every digit (%.17g): scene overrides and messages.
+std::string estimationValueText(double value);
+
+// The uncertainty at the solution z (estimation.h, Uncertainty): the SVD of the whitened data
+// Jacobian `jacobian` (row-major m x n, n = problem.controlCount()) with its rank check and null
+// space, ceres::Covariance of z on `ceres_problem` (the data and prior residual blocks on
+// z.data()) when the problem is regular (`regularised`: a prior makes it so), and from them the
+// parameter and current-correction estimates with their standard errors. Fills `result`'s
+// parameters, current_correction, controls, singular_values, rank_deficient, null_space and
+// correlation; data_cost_final must be set.
+void estimateUncertainty(ceres::Problem& ceres_problem, std::vector<double>& z,
+                         const DisplacementProblem& problem, const EstimationSettings& settings,
+                         const std::vector<double>& initial_values,
+                         const std::vector<double>& jacobian, bool regularised,
+                         EstimationResult& result);
+
+}  // namespace seaice
