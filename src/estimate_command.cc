@@ -1,5 +1,7 @@
-// `seaice estimate SCENE.toml --buoys PATH --params NAME[,NAME...] --output DIR [--days D]
-// [--window-days W] [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]` and
+// `seaice estimate SCENE.toml --buoys PATH [--params NAME[,NAME...]] [--current-correction
+// [--correction-spacing-km S] [--correction-extent-km X0,X1,Y0,Y1] [--correction-sd-m-per-s A]
+// [--correction-difference-sd-m-per-s D]] --output DIR [--days D] [--window-days W]
+// [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]` and
 // `seaice twin SCENE.toml --truth KEY=VALUE[,...] --start KEY=VALUE[,...] --params NAME[,...]
 // --output DIR [--days D] [--noise-m M] [--rgps]`: parse, then the assimilation library
 // (estimation.h, twin.h) does the work.
@@ -38,8 +40,7 @@ struct EstimationArgs {
 };
 
 void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
-  cmd->add_option("--params", a.params, "estimable scene keys, comma-separated (scene-keys)")
-      ->required();
+  cmd->add_option("--params", a.params, "estimable scene keys, comma-separated (scene-keys)");
   cmd->add_option("--window-days", a.window_days, "W: displacement window (day, default 3)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--record-hours", a.record_hours,
@@ -76,6 +77,8 @@ void addEstimateCommand(CLI::App& app, int& exit_code) {
     EstimateOptions options;
     EstimationArgs estimation;
     std::string exclude, split;
+    double correction_spacing_km = 500.0;
+    std::string correction_extent;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -92,11 +95,40 @@ void addEstimateCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("!--no-validation", args->options.validate,
                 "skip the runs and validations with the initial and estimated parameters");
   addEstimationOptions(cmd, args->estimation);
+  cmd->add_flag("--current-correction", args->options.current_correction,
+                "also estimate an ocean-current correction: Gaussian radial basis functions on a "
+                "coarse grid with a smoothness prior");
+  cmd->add_option("--correction-spacing-km", args->correction_spacing_km,
+                  "node spacing of the correction's grid (km, default 500)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--correction-extent-km", args->correction_extent,
+                  "x_min,x_max,y_min,y_max of the grid in the scene's plane (km; default: the "
+                  "used buoys' box)");
+  cmd->add_option("--correction-sd-m-per-s", args->options.correction_prior.sigma_amplitude,
+                  "prior sd of a coefficient (m/s, default 0.1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--correction-difference-sd-m-per-s",
+                  args->options.correction_prior.sigma_difference,
+                  "prior sd of the difference of neighbouring coefficients (m/s, default 0.02)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([args, &exit_code] {
     EstimateOptions options = args->options;
     try {
       if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
       if (!args->split.empty()) parseSplit(args->split, options.selection);
+      options.correction_spacing = args->correction_spacing_km * 1e3;
+      if (!args->correction_extent.empty()) {
+        for (const auto& item : splitList(args->correction_extent)) {
+          std::size_t used = 0;
+          const double value = std::stod(item, &used);
+          if (used != item.size()) throw std::invalid_argument("'" + item + "' is not a number");
+          options.correction_extent.push_back(value * 1e3);
+        }
+        if (options.correction_extent.size() != 4) {
+          throw std::invalid_argument("--correction-extent-km '" + args->correction_extent +
+                                      "': give x_min,x_max,y_min,y_max");
+        }
+      }
     } catch (const std::exception& e) {
       spdlog::error("estimate: {}", e.what());
       exit_code = 2;

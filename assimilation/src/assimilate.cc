@@ -44,59 +44,6 @@ double runDays(const Scene& scene, const AssimilateOptions& options) {
   return options.days >= 0.0 ? options.days : scene.info.duration / 86400.0;
 }
 
-// The passive points of every trajectory (used and withheld) from its first observation in
-// [0, end] to its last one there. A trajectory without one there gets a point that never starts
-// (start after the end), so point k is trajectory k (BuoyNudging's position relaxation).
-PassivePointTracker makeTracker(const ObservationSet& observations, const NudgingSettings& settings,
-                                double end) {
-  PassivePointTracker tracker(settings.model_operator);
-  for (const ObservedTrajectory& t : observations.trajectories) {
-    PassivePoint point;
-    point.label = t.id;
-    std::size_t first = t.size();
-    for (std::size_t j = 0; j < t.size(); ++j) {
-      if (t.time[j] >= 0.0 && t.time[j] <= end) {
-        if (first == t.size()) first = j;
-        point.times.push_back(t.time[j]);
-      }
-    }
-    if (first < t.size()) {
-      point.start_time = t.time[first];
-      point.start_x = t.x[first];
-      point.start_y = t.y[first];
-    } else {
-      point.start_time = end + 86400.0;  // never reached
-      point.start_x = t.size() > 0 ? t.x[0] : 0.0;
-      point.start_y = t.size() > 0 ? t.y[0] : 0.0;
-    }
-    tracker.add(std::move(point));
-  }
-  return tracker;
-}
-
-// The model positions of the passive points at each observation time (NaN where none).
-std::vector<ModelCounterpart> counterparts(const ObservationSet& observations,
-                                           const PassivePointTracker& tracker) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<ModelCounterpart> out(observations.trajectories.size());
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    const ObservedTrajectory& t = observations.trajectories[k];
-    out[k].x.assign(t.size(), nan);
-    out[k].y.assign(t.size(), nan);
-    const auto& recorded = tracker.recorded(k);
-    std::size_t j = 0;
-    for (const TrackedPosition& p : recorded) {
-      while (j < t.size() && t.time[j] < p.time - 1e-6) ++j;
-      if (j == t.size()) break;
-      if (std::abs(t.time[j] - p.time) <= 1e-6 && p.valid) {
-        out[k].x[j] = p.x;
-        out[k].y[j] = p.y;
-      }
-    }
-  }
-  return out;
-}
-
 // RMS over the used (or withheld) trajectories of the distance between the last observed position
 // in the run and the passive point's model position then (m; 0 when none).
 double finalPositionRms(const ObservationSet& observations,
@@ -285,8 +232,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   if (ec) throw std::runtime_error(free_dir.string() + ": cannot create: " + ec.message());
   fs::remove(dir / "assimilation.json", ec);  // never a complete-looking stale directory
 
-  PassivePointTracker nudged_points = makeTracker(observations, nudging, end);
-  PassivePointTracker free_points = makeTracker(observations, nudging, end);
+  PassivePointTracker nudged_points = observationTracker(observations, nudging.model_operator, end);
+  PassivePointTracker free_points = observationTracker(observations, nudging.model_operator, end);
   auto relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
 
   int threads = options.threads;
@@ -334,22 +281,16 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
       std::chrono::duration<double>(std::chrono::steady_clock::now() - model_start).count();
 
   const MapProjection* projection = inputs->projection();
-  const std::vector<ModelCounterpart> nudged_positions = counterparts(observations, nudged_points);
-  const std::vector<ModelCounterpart> free_positions = counterparts(observations, free_points);
+  const std::vector<ModelCounterpart> nudged_positions =
+      modelCounterparts(observations, nudged_points);
+  const std::vector<ModelCounterpart> free_positions = modelCounterparts(observations, free_points);
   writeObservationsNetcdf((dir / "observations.nc").string(), observations, nudged_positions, scene,
                           projection);
   writeObservationsNetcdf((free_dir / "observations.nc").string(), observations, free_positions,
                           scene, projection);
-  GriddingSettings gridding;
-  gridding.length = nudging.model_operator.interpolation_length;
-  gridding.coverage_radius = 1.5 * scene.numerics.initial_spacing;
-  const double spacing = scene.number("assimilation.grid_spacing_km") > 0.0
-                             ? scene.number("assimilation.grid_spacing_km") * 1e3
-                             : scene.numerics.initial_spacing;
   if (days >= 1.0) {
-    writeGriddedDaily(dir.string(), (dir / "gridded_daily.nc").string(), scene, spacing, gridding);
-    writeGriddedDaily(free_dir.string(), (free_dir / "gridded_daily.nc").string(), scene, spacing,
-                      gridding);
+    writeSceneGriddedDaily(dir.string(), scene);
+    writeSceneGriddedDaily(free_dir.string(), scene);
   }
 
   // Innovation statistics, per day and over the run, at the used and the withheld buoys.

@@ -97,6 +97,24 @@ double CurrentCorrectionGrid::radius() const {
 double CurrentCorrectionGrid::centreX(int k) const { return x_min + (k % nx) * spacingX(); }
 double CurrentCorrectionGrid::centreY(int k) const { return y_min + (k / nx) * spacingY(); }
 
+CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double y_min, double y_max,
+                                             double spacing, const CurrentCorrectionGrid& prior) {
+  if (!(spacing > 0.0)) throw std::invalid_argument("current correction: spacing must be > 0");
+  if (!(x_max >= x_min) || !(y_max >= y_min)) {
+    throw std::invalid_argument("current correction: the box to cover is empty");
+  }
+  CurrentCorrectionGrid g = prior;
+  auto place = [spacing](double lo, double hi, double& first, double& last, int& count) {
+    count = static_cast<int>(std::lround((hi - lo) / spacing)) + 1;
+    const double centre = 0.5 * (lo + hi), half = 0.5 * (count - 1) * spacing;
+    first = centre - half;
+    last = centre + half;
+  };
+  place(x_min, x_max, g.x_min, g.x_max, g.nx);
+  place(y_min, y_max, g.y_min, g.y_max, g.ny);
+  return g;
+}
+
 int smoothnessPriorResiduals(const CurrentCorrectionGrid& grid) {
   return 2 * static_cast<int>(neighbourPairs(grid).size() + grid.centres());
 }

@@ -7,10 +7,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include "seaice/assimilation/estimation.h"
+#include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/member_runner.h"
+#include "seaice/assimilation/observations_output.h"
+#include "seaice/model/model.h"
 #include "seaice/model/model_inputs.h"
 #include "seaice/model/simulation.h"
 #include "seaice/model/time_utils.h"
@@ -74,6 +78,68 @@ nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
   return out;
 }
 
+// The correction's grid: the given extent, or the box of the used buoys' positions in [0, D].
+CurrentCorrectionGrid correctionGrid(const EstimateOptions& options,
+                                     const ObservationSet& observations) {
+  std::vector<double> box = options.correction_extent;
+  if (box.empty()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    box = {inf, -inf, inf, -inf};
+    for (const auto& t : observations.trajectories) {
+      if (!t.used) continue;
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        if (t.time[k] < 0.0 || t.time[k] > options.settings.duration) continue;
+        box[0] = std::min(box[0], t.x[k]);
+        box[1] = std::max(box[1], t.x[k]);
+        box[2] = std::min(box[2], t.y[k]);
+        box[3] = std::max(box[3], t.y[k]);
+      }
+    }
+    if (!(box[1] >= box[0])) throw std::invalid_argument("no used buoy position in the run");
+  }
+  return correctionGridCovering(box[0], box[1], box[2], box[3], options.correction_spacing,
+                                options.correction_prior);
+}
+
+// Longitude, latitude and the east/north components of the correction at every node.
+void addNodeLonLat(nlohmann::json& out, const ModelInputs& inputs) {
+  const MapProjection* projection = inputs.projection();
+  if (projection == nullptr) return;
+  for (auto& node : out["current_correction"]["nodes"]) {
+    const LonLat ll =
+        projection->inverse(Point2(node["x_m"].get<double>(), node["y_m"].get<double>()));
+    const Eigen::Vector2d en = projection->gridToEastNorth(
+        Eigen::Vector2d(node["u_m_per_s"].get<double>(), node["v_m_per_s"].get<double>()),
+        ll.lon_deg, ll.lat_deg);
+    node["lon_deg"] = ll.lon_deg;
+    node["lat_deg"] = ll.lat_deg;
+    node["east_m_per_s"] = en.x();
+    node["north_m_per_s"] = en.y();
+  }
+}
+
+// A run of the scene over [0, D] on `inputs` into `directory` (the `seaice run` contract) with
+// every observed trajectory carried as a passive point: then DIR/observations.nc and
+// DIR/gridded_daily.nc (as `seaice assimilate` writes them).
+void runWithObservations(const Scene& scene, std::shared_ptr<const ModelInputs> inputs,
+                         const ObservationSet& observations, const EstimateOptions& options,
+                         const std::string& directory) {
+  PassivePointTracker points =
+      observationTracker(observations, options.settings.point_operator, options.settings.duration);
+  SimulationOptions sim;
+  sim.days = options.settings.duration / 86400.0;
+  sim.threads = options.settings.threads;
+  sim.quiet = true;
+  sim.output_dir = directory;
+  sim.inputs = std::move(inputs);
+  sim.setup = [&points](Model& model) { points.start(model.time(), model.cells()); };
+  sim.observer = points.observer();
+  runSimulation(scene, sim);
+  writeObservationsNetcdf((fs::path(directory) / "observations.nc").string(), observations,
+                          modelCounterparts(observations, points), scene, sim.inputs->projection());
+  if (sim.days >= 1.0) writeSceneGriddedDaily(directory, scene);
+}
+
 }  // namespace
 
 bool EstimateOptions::IsValid(std::string* error) const {
@@ -84,7 +150,21 @@ bool EstimateOptions::IsValid(std::string* error) const {
   if (scene_path.empty()) return fail("no scene file");
   if (buoys.empty()) return fail("no buoys (--buoys)");
   if (output.empty()) return fail("no output directory (--output)");
-  if (!settings.IsValid(error)) return false;
+  if (current_correction) {
+    if (!(correction_spacing > 0.0)) return fail("the correction's spacing must be > 0");
+    if (!correction_extent.empty() && correction_extent.size() != 4) {
+      return fail("the correction's extent is x_min,x_max,y_min,y_max");
+    }
+    if (correction_extent.size() == 4 && (!(correction_extent[1] >= correction_extent[0]) ||
+                                          !(correction_extent[3] >= correction_extent[2]))) {
+      return fail("the correction's extent is empty (x_min,x_max,y_min,y_max)");
+    }
+    if (!correction_prior.IsValid(error)) return false;
+  }
+  // The settings' own check wants a key or a correction; the correction's grid is set later.
+  EstimationSettings check = settings;
+  if (current_correction && !check.current_correction) check.current_correction = correction_prior;
+  if (!check.IsValid(error)) return false;
   if (!selection.IsValid(error)) return false;
   return errors.IsValid(error);
 }
@@ -134,6 +214,15 @@ int runEstimate(const EstimateOptions& given) {
     }
     spdlog::info("estimate: {} buoys used, {} withheld", observations.usedCount(),
                  observations.withheldCount());
+    if (options.current_correction) {
+      options.settings.current_correction = correctionGrid(options, observations);
+      const auto& g = *options.settings.current_correction;
+      spdlog::info(
+          "estimate: current correction on {} x {} centres {:.0f} km apart ({} "
+          "coefficients), x {:.0f}..{:.0f} km, y {:.0f}..{:.0f} km",
+          g.nx, g.ny, options.correction_spacing / 1e3, g.coefficients(), g.x_min / 1e3,
+          g.x_max / 1e3, g.y_min / 1e3, g.y_max / 1e3);
+    }
     problem = std::make_unique<DisplacementProblem>(scene, inputs, observations, options.settings);
   } catch (const std::invalid_argument& e) {
     spdlog::error("estimate: {}", e.what());
@@ -149,6 +238,11 @@ int runEstimate(const EstimateOptions& given) {
   try {
     std::string names;
     for (const auto& key : options.settings.parameters) names += (names.empty() ? "" : ", ") + key;
+    if (options.current_correction) {
+      names += (names.empty() ? "" : ", ") +
+               std::to_string(options.settings.current_correction->coefficients()) +
+               " current-correction coefficients";
+    }
     spdlog::info("estimate: {} points, {} residuals, parameters {}", problem->points().size(),
                  problem->residualCount(), names);
     const EstimationResult result = estimateParameters(*problem, options.settings);
@@ -161,6 +255,7 @@ int runEstimate(const EstimateOptions& given) {
     if (!root) return 0;
     fs::create_directories(options.output);
     nlohmann::json out = estimationJson(result);
+    if (result.current_correction) addNodeLonLat(out, *inputs);
     out["settings"] = {{"scene", options.scene_path},
                        {"buoys", options.buoys},
                        {"days", options.settings.duration / 86400.0},
@@ -175,7 +270,12 @@ int runEstimate(const EstimateOptions& given) {
                        {"mpi_ranks", MpiSession::size()},
                        {"split_part", options.selection.split_part},
                        {"split_parts", options.selection.split_parts},
-                       {"exclude_buoys", options.selection.exclude}};
+                       {"exclude_buoys", options.selection.exclude},
+                       {"current_correction", options.current_correction}};
+    if (options.current_correction) {
+      out["settings"]["correction_spacing_km"] = options.correction_spacing / 1e3;
+      out["settings"]["correction_extent_m"] = options.correction_extent;
+    }
     out["buoys_used"] = observations.usedIds();
     out["buoys_withheld"] = observations.withheldIds();
     if (options.validate) {
@@ -185,14 +285,14 @@ int runEstimate(const EstimateOptions& given) {
       for (const auto& p : result.parameters) estimated.emplace_back(p.key, valueText(p.estimate));
       const std::string initial_dir = (fs::path(options.output) / "initial").string();
       const std::string estimated_dir = (fs::path(options.output) / "estimated").string();
-      SimulationOptions sim;
-      sim.days = options.settings.duration / 86400.0;
-      sim.threads = options.settings.threads;
-      sim.quiet = true;
-      sim.output_dir = initial_dir;
-      runSimulation(scene, sim);
-      sim.output_dir = estimated_dir;
-      runSimulation(withOverrides(scene, estimated), sim);
+      const std::vector<double> no_correction;
+      runWithObservations(scene, problem->inputsWith(no_correction), observations, options,
+                          initial_dir);
+      runWithObservations(
+          withOverrides(scene, estimated),
+          problem->inputsWith(result.current_correction ? result.current_correction->estimate
+                                                        : no_correction),
+          observations, options, estimated_dir);
       // Every buoy id in the source, so that each validation sees exactly its set.
       std::vector<ReadIssue> issues;
       std::set<std::string> all;

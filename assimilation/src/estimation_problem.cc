@@ -79,6 +79,10 @@ struct DisplacementProblem::Impl {
   mutable std::mutex mutex;
   mutable std::vector<double> cached_z, cached_r, cached_jacobian;
   mutable bool cached_has_jacobian = false;
+  // The last evaluation with a Jacobian, kept when a residual-only one follows: Levenberg-
+  // Marquardt's last trial step is rejected or ends the solve, and the solution's Jacobian (the
+  // covariance's) is then this one, not 2n + 1 more runs.
+  mutable std::vector<double> jacobian_z, jacobian_r, jacobian_j;
 
   explicit Impl(MemberRunnerOptions runner_options) : runner(runner_options) {}
 
@@ -388,6 +392,11 @@ void DisplacementProblem::evaluate(const std::vector<double>& z, std::vector<dou
     if (jacobian) *jacobian = s.cached_jacobian;
     return;
   }
+  if (!s.jacobian_z.empty() && z == s.jacobian_z) {
+    residuals = s.jacobian_r;
+    if (jacobian) *jacobian = s.jacobian_j;
+    return;
+  }
   // Members: the base run (unless cached), then z + h_j e_j and z - h_j e_j.
   std::vector<std::vector<double>> member_z;
   if (!same) member_z.push_back(z);
@@ -426,6 +435,9 @@ void DisplacementProblem::evaluate(const std::vector<double>& z, std::vector<dou
     }
     s.cached_has_jacobian = true;
     *jacobian = s.cached_jacobian;
+    s.jacobian_z = s.cached_z;
+    s.jacobian_r = s.cached_r;
+    s.jacobian_j = s.cached_jacobian;
   }
   residuals = s.cached_r;
 }

@@ -205,4 +205,14 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
   std::filesystem::rename(tmp, path);
 }
 
+void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene) {
+  GriddingSettings gridding;
+  gridding.length = scene.number("assimilation.interpolation_length_km") * 1e3;  // m
+  gridding.coverage_radius = 1.5 * scene.numerics.initial_spacing;
+  const double spacing = scene.number("assimilation.grid_spacing_km") > 0.0
+                             ? scene.number("assimilation.grid_spacing_km") * 1e3
+                             : scene.numerics.initial_spacing;
+  writeGriddedDaily(run_directory, run_directory + "/gridded_daily.nc", scene, spacing, gridding);
+}
+
 }  // namespace seaice

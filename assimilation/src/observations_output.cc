@@ -133,4 +133,57 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
   std::filesystem::rename(tmp, path);
 }
 
+// The passive points of every trajectory (used and withheld) from its first observation in
+// [0, end] to its last one there. A trajectory without one there gets a point that never starts
+// (start after the end), so point k is trajectory k (BuoyNudging's position relaxation).
+PassivePointTracker observationTracker(const ObservationSet& observations,
+                                       const ObservationOperatorSettings& settings, double end) {
+  PassivePointTracker tracker(settings);
+  for (const ObservedTrajectory& t : observations.trajectories) {
+    PassivePoint point;
+    point.label = t.id;
+    std::size_t first = t.size();
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (t.time[j] >= 0.0 && t.time[j] <= end) {
+        if (first == t.size()) first = j;
+        point.times.push_back(t.time[j]);
+      }
+    }
+    if (first < t.size()) {
+      point.start_time = t.time[first];
+      point.start_x = t.x[first];
+      point.start_y = t.y[first];
+    } else {
+      point.start_time = end + 86400.0;  // never reached
+      point.start_x = t.size() > 0 ? t.x[0] : 0.0;
+      point.start_y = t.size() > 0 ? t.y[0] : 0.0;
+    }
+    tracker.add(std::move(point));
+  }
+  return tracker;
+}
+
+// The model positions of the passive points at each observation time (NaN where none).
+std::vector<ModelCounterpart> modelCounterparts(const ObservationSet& observations,
+                                                const PassivePointTracker& tracker) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ModelCounterpart> out(observations.trajectories.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    out[k].x.assign(t.size(), nan);
+    out[k].y.assign(t.size(), nan);
+    const auto& recorded = tracker.recorded(k);
+    std::size_t j = 0;
+    for (const TrackedPosition& p : recorded) {
+      while (j < t.size() && t.time[j] < p.time - 1e-6) ++j;
+      if (j == t.size()) break;
+      if (std::abs(t.time[j] - p.time) <= 1e-6 && p.valid) {
+        out[k].x[j] = p.x;
+        out[k].y[j] = p.y;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace seaice

@@ -63,6 +63,26 @@ TEST(EstimateCli, NoBuoysInTheWindowIsRefused) {
   EXPECT_FALSE(fs::exists(out / "estimate.json"));
 }
 
+TEST(EstimateCli, NothingToEstimateIsRefused) {
+  // Neither --params nor --current-correction.
+  const fs::path out = scratch("nothing");
+  const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
+                       " --days 1 --output " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no parameters to estimate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+}
+
+TEST(EstimateCli, BadCorrectionExtentIsRefused) {
+  const fs::path out = scratch("bad_extent");
+  const Result r =
+      run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
+          " --current-correction --correction-extent-km 0,100,5 --days 1 --output " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("x_min,x_max,y_min,y_max"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+}
+
 TEST(TwinCli, NotEstimableParameterIsRefused) {
   const fs::path out = scratch("twin_bad");
   const Result r = run("twin " + scenePath("twin-box.toml") +

@@ -58,6 +58,14 @@ class RadialBasisCurrent final : public VectorField {
   std::vector<double> coefficients_;  // m/s
 };
 
+// A grid of centres `spacing` apart covering [x_min, x_max] x [y_min, y_max] (m): n = round(extent
+// / spacing) + 1 centres per direction (at least 1), centred on the box, so the spacing is exact
+// and the centres overhang the box by at most half a spacing. Width factor and prior sds from
+// `prior`. Throws std::invalid_argument for a non-positive spacing or an empty box.
+CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double y_min, double y_max,
+                                             double spacing,
+                                             const CurrentCorrectionGrid& prior = {});
+
 // The prior residuals above for one parameter block of grid.coefficients() values; the caller owns
 // the returned cost function (give it to a ceres::Problem, which takes ownership).
 ceres::CostFunction* newSmoothnessPrior(const CurrentCorrectionGrid& grid);

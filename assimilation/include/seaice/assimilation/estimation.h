@@ -210,11 +210,21 @@ struct EstimateOptions {
   BuoySelection selection;
   ObservationErrors errors;
   bool validate = true;  // runs with the initial and estimated parameters, scored by validate
+  // --current-correction: also estimate a RadialBasisCurrent correction
+  // (settings.current_correction is then set here) on a grid of `correction_spacing` covering
+  // `correction_extent` (m, model plane: x_min, x_max, y_min, y_max; empty: the box of the used
+  // buoys' positions in [0, D]), with the width factor and prior sds of `correction_prior` (its
+  // extent is ignored).
+  bool current_correction = false;
+  double correction_spacing = 500e3;      // m
+  std::vector<double> correction_extent;  // m
+  CurrentCorrectionGrid correction_prior;
   bool IsValid(std::string* error) const;
 };
 
-// Writes DIR/estimate.json (and DIR/initial, DIR/estimated, DIR/validation-*). Returns 0 on
-// success, 2 for bad input (logged, naming it; no estimate.json), 1 for a failure.
+// Writes DIR/estimate.json (and DIR/initial, DIR/estimated, DIR/validation-*; each run directory
+// with observations.nc and gridded_daily.nc, the estimated one run with the estimated correction).
+// Returns 0 on success, 2 for bad input (logged, naming it; no estimate.json), 1 for a failure.
 int runEstimate(const EstimateOptions& options);
 
 // A result as JSON (estimate.json's core: parameters, costs, correlation, SVD, and under

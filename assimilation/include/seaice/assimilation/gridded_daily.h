@@ -60,4 +60,9 @@ GridSpec gridCovering(double x_min, double x_max, double y_min, double y_max, do
 void writeGriddedDaily(const std::string& run_directory, const std::string& path,
                        const Scene& scene, double spacing, const GriddingSettings& settings);
 
+// writeGriddedDaily into RUN_DIR/gridded_daily.nc with the scene's [assimilation] settings: the
+// spacing assimilation.grid_spacing_km (0: numerics.initial_spacing_km), the kernel length
+// assimilation.interpolation_length_km, coverage within 1.5 initial spacings.
+void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene);
+
 }  // namespace seaice

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "seaice/assimilation/observed_trajectories.h"
+#include "seaice/assimilation/passive_points.h"
 #include "seaice/model/projection.h"
 
 namespace seaice {
@@ -24,5 +25,17 @@ struct ModelCounterpart {
 void writeObservationsNetcdf(const std::string& path, const ObservationSet& observations,
                              const std::vector<ModelCounterpart>& model, const Scene& scene,
                              const MapProjection* projection);
+
+// The passive points of every trajectory of `observations` (used and withheld) from its first
+// observation in [0, end] to its last one there, recorded at its observation times; a trajectory
+// without one there gets a point that never starts (start after the end), so point k is
+// trajectory k. Start the tracker on the model and give its observer to advanceTo.
+PassivePointTracker observationTracker(const ObservationSet& observations,
+                                       const ObservationOperatorSettings& settings, double end);
+
+// The model positions of the tracker's points at each observation time (NaN where none), for
+// writeObservationsNetcdf.
+std::vector<ModelCounterpart> modelCounterparts(const ObservationSet& observations,
+                                                const PassivePointTracker& tracker);
 
 }  // namespace seaice
