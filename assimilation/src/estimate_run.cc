@@ -1,6 +1,6 @@
 // `seaice estimate` (estimation.h, runEstimate): buoys, the estimation, the validation of the runs
 // with the initial and the estimated parameters on the used and the withheld buoys, estimate.json.
-// No Ceres here (estimation.cc holds it).
+// No Ceres here (estimation_solve.cc and estimation_uncertainty.cc hold it).
 #include <spdlog/spdlog.h>
 
 #include <chrono>

@@ -41,8 +41,9 @@
 // model is not, hence finite differences):
 // dr/dz_j = (r(z + h_j e_j) - r(z - h_j e_j)) / (2 h_j). The 2n perturbed runs and the base run
 // are independent models on one shared ModelInputs, each single-threaded, run by the MemberRunner
-// (std::threads, and MPI ranks under mpirun). The last evaluation is cached, so the Jacobian at an
-// accepted point reuses its base run and ceres::Covariance reuses the final Jacobian.
+// (std::threads, and MPI ranks under mpirun). The last evaluation is cached, and the last one with
+// a Jacobian beside it, so the Jacobian at an accepted point reuses its base run, and the
+// solution's Jacobian (for ceres::Covariance) costs nothing even after a final trial step.
 //
 // Uncertainty. At the solution the whitened data Jacobian J (m x n) is decomposed by SVD
 // (Eigen::JacobiSVD). If a singular value is below `rank_tolerance` times the largest, the problem
@@ -141,7 +142,8 @@ class DisplacementProblem {
   // Whitened residuals from model positions.
   std::vector<double> residuals(const std::vector<double>& positions) const;
   // Residuals and (if `jacobian` is not null) the whitened Jacobian d r / d z (row-major m x n) at
-  // z, running the members through the member runner. Caches the last z.
+  // z, running the members through the member runner. Caches the last z (and the last z with a
+  // Jacobian).
   void evaluate(const std::vector<double>& z, std::vector<double>& residuals,
                 std::vector<double>* jacobian) const;
   int modelRuns() const;  // forward runs made so far
