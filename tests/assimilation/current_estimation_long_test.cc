@@ -79,7 +79,9 @@ TEST(CurrentEstimationLong, TwinRecoversAShearCurrentOutsideTheSpan) {
   const TwinResult result = runTwinExperiment(loadScene(kTwinBox), settings({}));
   print("shear twin", result);
   ASSERT_TRUE(result.current_estimated);
-  EXPECT_LT(result.current_error_rms, 0.3 * result.current_truth_rms);
+  // Measured 14.2% (0.0083 of 0.0583 m/s; the worst nodes on the north wall, where the pack is
+  // held): 20% leaves room for the rough VP cost, not for a regression.
+  EXPECT_LT(result.current_error_rms, 0.2 * result.current_truth_rms);
 }
 
 TEST(CurrentEstimationLong, JointDragAndCurrent) {
@@ -90,8 +92,10 @@ TEST(CurrentEstimationLong, JointDragAndCurrent) {
   ASSERT_TRUE(result.current_estimated);
   const auto& e = result.estimation;
   ASSERT_EQ(e.parameters.size(), 1u);
-  EXPECT_NEAR(e.parameters[0].estimate, 0.0012, 0.1 * 0.0012);
-  EXPECT_LT(result.current_error_rms, 0.5 * result.current_truth_rms);
+  // Measured C_a 0.0012137 +- 3.0e-5 (+1.1%) and a node error of 14.8% after 15 iterations (the
+  // first one stops at +10%: C_a and a uniform current trade along a long, flat valley).
+  EXPECT_NEAR(e.parameters[0].estimate, 0.0012, 0.03 * 0.0012);
+  EXPECT_LT(result.current_error_rms, 0.2 * result.current_truth_rms);
 }
 
 }  // namespace
