@@ -314,16 +314,34 @@ void Model::applyBoundaries() {
 void Model::resetAreasFromVoronoi() {
   const std::size_t n = cells_.size();
   if (n == 0) return;
+  // The paper tessellates the ice and coastal cells together; by default the ice cells alone are
+  // tessellated and each cell loses the land inside it instead (land_cover.h says why).
+  const bool with_coast = scene_.numerics.voronoi_coastal_cells;
   std::vector<Point2> generators;
-  generators.reserve(n + coast_.size());
+  generators.reserve(n + (with_coast ? coast_.size() : 0));
   for (std::size_t i = 0; i < n; ++i) generators.emplace_back(cells_.x[i], cells_.y[i]);
-  for (std::size_t k = 0; k < coast_.size(); ++k) generators.emplace_back(coast_.x[k], coast_.y[k]);
-  const std::vector<double> areas = voronoiCellAreas(generators, shore_->tessellationDomain());
+  if (with_coast) {
+    for (std::size_t k = 0; k < coast_.size(); ++k) {
+      generators.emplace_back(coast_.x[k], coast_.y[k]);
+    }
+  }
+  std::vector<double> spacing(n);  // m
+  for (std::size_t i = 0; i < n; ++i) spacing[i] = scene_.localSpacing({cells_.x[i], cells_.y[i]});
+  std::vector<double> reach;  // m
+  if (scene_.numerics.voronoi_reach_fraction > 0.0) {
+    reach.resize(generators.size());
+    for (std::size_t i = 0; i < n; ++i)
+      reach[i] = scene_.numerics.voronoi_reach_fraction * spacing[i];
+    for (std::size_t k = n; k < generators.size(); ++k) {
+      reach[k] = scene_.numerics.voronoi_reach_fraction * scene_.numerics.coast_spacing;
+    }
+  }
+  const std::vector<double> areas = voronoiCellAreas(
+      generators, shore_->tessellationDomain(), with_coast ? nullptr : shore_->landCover(), reach);
   for (std::size_t i = 0; i < n; ++i) {
     // A cell's area never drops to zero (a degenerate Voronoi cell on the domain edge): keep a
     // floor of 1% of the nominal cell area so that h = V / a stays finite.
-    const double spacing = scene_.localSpacing({cells_.x[i], cells_.y[i]});  // m
-    const double floor = 0.01 * spacing * spacing;
+    const double floor = 0.01 * spacing[i] * spacing[i];
     cells_.area[i] = std::max(areas[i], floor);
     cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
   }

@@ -385,6 +385,8 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   n.gradient = r.str("numerics.gradient");
   n.integrator = r.str("numerics.integrator");
   n.coast_neighbours = static_cast<int>(r.integer("numerics.coast_neighbours"));
+  n.voronoi_coastal_cells = r.flag("numerics.voronoi_coastal_cells");
+  n.voronoi_reach_fraction = r.num("numerics.voronoi_reach_fraction");
   n.stress_point_interpolation = r.str("numerics.stress_point_interpolation");
   n.stress_solver = r.str("numerics.stress_solver");
   n.mevp_outer_step = r.num("numerics.mevp_outer_step_s");

@@ -166,6 +166,24 @@ const std::vector<KeySpec>& schema() {
        "1",
        "nearest coastal cells added to each list after the N ice neighbours (0: coastal cells "
        "compete for the N places, as in the paper)"},
+      {"numerics.voronoi_coastal_cells",
+       false,
+       0,
+       0,
+       {},
+       "",
+       "coastal cells are Voronoi generators (paper: the water between an ice cell and the coast "
+       "is split with the coastal cells, which squeezes cells pushed into bays); off: the ice "
+       "cells alone are tessellated and the land is removed from their cells"},
+      {"numerics.voronoi_reach_fraction",
+       1.5,
+       0.0,
+       100.0,
+       {},
+       "1",
+       "a cell's Voronoi area is clipped to the disc of this radius, in local spacings, around "
+       "it, so that a cell at an ice edge or alone in a strait owns no water farther away (0: "
+       "unbounded, the paper)"},
       {"numerics.stress_point_interpolation",
        std::string("linear"),
        0,

@@ -4,6 +4,19 @@
 #include <numbers>
 
 namespace seaice {
+namespace {
+
+// Land pixels per coast spacing: 5 km pixels for the 25 km coast of the standard case, so the
+// coastline is resolved well below the coastal cells' spacing and the 100 km ice spacing.
+constexpr double kLandPixelsPerCoastSpacing = 5.0;
+
+Eigen::AlignedBox2d boundingBox(const Polygon& polygon) {
+  Eigen::AlignedBox2d box;
+  for (const Point2& p : polygon.vertices) box.extend(p);
+  return box;
+}
+
+}  // namespace
 
 BoxShore::BoxShore(const DomainParameters& domain, double coast_spacing)
     : domain_(domain), coast_spacing_(coast_spacing) {
@@ -18,6 +31,9 @@ BoxShore::BoxShore(const DomainParameters& domain, double coast_spacing)
         Polygon{{{cx - half, domain.y_min}, {cx + half, domain.y_min}, {cx, south_apex}}});
     headlands_.push_back(
         Polygon{{{cx + half, domain.y_max}, {cx - half, domain.y_max}, {cx, north_apex}}});
+    land_cover_ = std::make_unique<LandCover>([this](const Point2& p) { return inHeadland(p); },
+                                              boundingBox(domain_.box()),
+                                              coast_spacing / kLandPixelsPerCoastSpacing);
   }
 }
 
@@ -103,7 +119,9 @@ std::string coastlinePath(const DomainParameters& domain) {
 CoastlineShore::CoastlineShore(const DomainParameters& domain, const MapProjection& projection,
                                double coast_spacing)
     : land_(ProjectedLandMask::fromGshhgBinned(projection, coastlinePath(domain))),
-      region_(latitudeCircle(projection, domain.min_latitude)) {
+      region_(latitudeCircle(projection, domain.min_latitude)),
+      land_cover_([this](const Point2& p) { return land_.isLand(p); }, boundingBox(region_),
+                  coast_spacing / kLandPixelsPerCoastSpacing) {
   CoastRegion region;
   region.min_latitude_deg = domain.min_latitude;
   coast_ = seaice::coastalCellPositions(projection, region, coast_spacing, coastlinePath(domain));

@@ -12,7 +12,7 @@
 //    faces, in counter-clockwise order. Adjacent cells use the very same circumcentre values (one
 //    per face), so the cells tile the plane without gaps at rounding level.
 // 4. Each cell is clipped against the convex domain (Sutherland-Hodgman) and its area taken by
-//    the shoelace formula.
+//    the shoelace formula; with a LandCover, the land inside the clipped cell is removed.
 #include "seaice/model/voronoi.h"
 
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -44,6 +44,7 @@ using CgalPoint = CgalKernel::Point_2;
 constexpr std::uint32_t kSentinel = 0xffffffffu;
 constexpr int kSentinelCount = 8;
 constexpr double kSentinelDistanceFactor = 100.0;
+constexpr int kReachPolygonSides = 32;
 
 double cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -84,7 +85,8 @@ void clipConvex(std::vector<Point2>& subject, const std::vector<Point2>& clip,
 
 }  // namespace
 
-std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const Polygon& domain) {
+std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const Polygon& domain,
+                                     const LandCover* land, std::span<const double> reach) {
   if (!domain.isConvex()) {
     throw std::invalid_argument("voronoiCellAreas: the domain polygon (" +
                                 std::to_string(domain.vertices.size()) +
@@ -96,6 +98,18 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
     throw std::invalid_argument("voronoiCellAreas: the domain polygon has no area");
   }
   const std::size_t n = generators.size();
+  if (!reach.empty()) {
+    if (reach.size() != n) {
+      throw std::invalid_argument("voronoiCellAreas: " + std::to_string(reach.size()) +
+                                  " reach radii for " + std::to_string(n) + " generators");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(reach[i] > 0.0) || !std::isfinite(reach[i])) {
+        throw std::invalid_argument("voronoiCellAreas: reach of generator " + std::to_string(i) +
+                                    " is not positive and finite");
+      }
+    }
+  }
   std::vector<double> areas(n, 0.0);  // m^2
   if (n == 0) return areas;
   for (std::size_t i = 0; i < n; ++i) {
@@ -150,7 +164,7 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
 
   // 3-4. Cell polygon of each real site from the circumcentres of its incident faces, clipped.
   std::vector<double> site_area(sites, 0.0);  // m^2
-  std::vector<Point2> cell, scratch;
+  std::vector<Point2> cell, scratch, disc;
   for (auto v = triangulation.finite_vertices_begin(); v != triangulation.finite_vertices_end();
        ++v) {
     const std::uint32_t site = v->info();
@@ -167,7 +181,20 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
       cell.emplace_back(c.x(), c.y());
     } while (++face != first);
     clipConvex(cell, clip, scratch);
-    site_area[site] = std::max(0.0, polygonArea(cell));
+    if (!reach.empty()) {
+      const std::uint32_t first = order[site_first[site]];
+      const Point2& centre_of_site = generators[first];
+      disc.clear();
+      for (int k = 0; k < kReachPolygonSides; ++k) {
+        const double angle = 2.0 * std::numbers::pi * k / kReachPolygonSides;  // rad
+        disc.emplace_back(centre_of_site.x() + reach[first] * std::cos(angle),
+                          centre_of_site.y() + reach[first] * std::sin(angle));
+      }
+      clipConvex(cell, disc, scratch);
+    }
+    double area = polygonArea(cell);  // m^2
+    if (land != nullptr) area -= land->landAreaIn(cell);
+    site_area[site] = std::max(0.0, area);
   }
 
   for (std::size_t s = 0; s < sites; ++s) {

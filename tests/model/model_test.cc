@@ -277,3 +277,38 @@ TEST(ModelExtremes, CoincidentCellsAndCellsOnTheCoast) {
 
 }  // namespace
 }  // namespace seaice
+
+namespace seaice {
+namespace {
+
+// Cell areas next to walls (issue "Forward model, second pass", coasts): the ice cells alone are
+// tessellated by default, so the 100 km lattice in the 800 km walled box gets cells of exactly
+// 100 km x 100 km up to the walls and the areas tile the box. With the paper's coastal cells among
+// the generators, the first row loses the water between it and the wall to them.
+TEST(Model, CellsNextToWallsOwnTheWaterUpToTheWall) {
+  const double box = 800.0e3 * 800.0e3;  // m^2
+  const Model model(boxScene({}));
+  const auto& c = model.cells();
+  ASSERT_EQ(c.size(), 64u);
+  double total = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(c.area[i], 1.0e10, 1e-6 * 1.0e10) << "cell at " << c.x[i] << ", " << c.y[i];
+    total += c.area[i];
+  }
+  EXPECT_NEAR(total, box, 1e-9 * box);
+
+  const Model paper(boxScene({"numerics.voronoi_coastal_cells=true"}));
+  const auto& p = paper.cells();
+  double paper_total = 0.0, corner = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    paper_total += p.area[i];
+    if (p.x[i] < 100.0e3 && p.y[i] < 100.0e3) corner = p.area[i];
+  }
+  // The coastal cells on the walls own the outer strip: a quarter of the 100 km row on each wall
+  // (the bisector between a cell 50 km from the wall and the wall's cells is 25 km from the wall).
+  EXPECT_LT(paper_total, 0.95 * box);
+  EXPECT_LT(corner, 0.8 * 1.0e10);
+}
+
+}  // namespace
+}  // namespace seaice

@@ -66,6 +66,9 @@ struct NumericsParameters {
   std::string gradient = "corrected";  // "corrected" | "standard" (paper eq. 5)
   std::string integrator = "rkf45";    // "rkf45" | "rk2" | "rk4" | "rkck" | "rk8pd"
   int coast_neighbours = 8;  // coastal cells per list after the N ice neighbours (0: shared)
+  bool voronoi_coastal_cells = false;  // paper: coastal cells bound the ice cells' Voronoi areas
+  double voronoi_reach_fraction =
+      1.5;  // of the local spacing: Voronoi cells clipped to it (0: off)
   std::string stress_point_interpolation = "linear";  // "linear" | "shepard" (paper)
   std::string stress_solver = "mevp";                 // "mevp" | "explicit" (paper)
   double mevp_outer_step = 7200.0;                    // s, longest outer step

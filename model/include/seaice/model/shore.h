@@ -11,6 +11,7 @@
 
 #include "seaice/model/coastline.h"
 #include "seaice/model/geometry.h"
+#include "seaice/model/land_cover.h"
 #include "seaice/model/projection.h"
 #include "seaice/model/scene.h"
 
@@ -31,6 +32,10 @@ class Shore {
   virtual double distanceToCoastline(const Point2& /*p*/) const {
     return std::numeric_limits<double>::infinity();
   }
+  // The land inside the tessellation domain, rasterised at a fifth of the coast spacing
+  // (land_cover.h), for the Voronoi areas of ice cells tessellated without the coastal cells;
+  // nullptr where the domain holds no land (a box without headlands: its walls are its edges).
+  virtual const LandCover* landCover() const { return nullptr; }
 };
 
 // A rectangle whose sides are open boundaries or straight walls (coastal cells along the side),
@@ -42,12 +47,14 @@ class BoxShore final : public Shore {
   Polygon tessellationDomain() const override { return domain_.box(); }
   Place classify(const Point2& p) const override;
   Point2 returnToWater(const Point2& p, double margin) const override;
+  const LandCover* landCover() const override { return land_cover_.get(); }
 
  private:
   bool inHeadland(const Point2& p) const;
   DomainParameters domain_;
   double coast_spacing_;  // m
   std::vector<Polygon> headlands_;
+  std::unique_ptr<LandCover> land_cover_;  // the headlands; null without them
 };
 
 // The real coast (GSHHG, Debian's gmt-gshhg-low) in a map projection: coastal cells every
@@ -64,12 +71,14 @@ class CoastlineShore final : public Shore {
   Place classify(const Point2& p) const override;
   Point2 returnToWater(const Point2& p, double margin) const override;
   double distanceToCoastline(const Point2& p) const override { return land_.distanceToCoast(p); }
+  const LandCover* landCover() const override { return &land_cover_; }
   const ProjectedLandMask& landMask() const { return land_; }
 
  private:
   ProjectedLandMask land_;
   Polygon region_;
   std::vector<Point2> coast_;
+  LandCover land_cover_;
 };
 
 // The scene's shore; `projection` must be given for domain.type = "coastline".
