@@ -1,8 +1,7 @@
 // Restart files (NetCDF-4). Layout, format_version 3 (version 2, without /gates, is still read):
 //   /            attributes: format_version, title, every scalar of RestartState (NC_DOUBLE or
-//   NC_INT64
-//                attributes: IEEE doubles stored as they are, so the round trip is bit for bit),
-//                scene_toml (text)
+//                NC_INT64 attributes: IEEE doubles stored as they are, so the round trip is bit
+//                for bit), scene_toml (text)
 //   /cells       dimension cell; variables id (int64), x, y, u, v, area, ice_volume, ice_area,
 //                snow_volume (double), tracer (int)
 //   /coast       dimension coast; variables x, y (double); attributes thickness, area, compactness
@@ -14,9 +13,6 @@
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
-#include "seaice/model/netcdf_lock.h"
-
-#include <netcdf.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -25,6 +21,8 @@
 #include <system_error>
 #include <type_traits>
 #include <vector>
+
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 namespace {
@@ -35,10 +33,11 @@ constexpr int kFormatVersionWithoutGates = 2;  // before the gate totals were st
 static_assert(sizeof(long long) == sizeof(std::int64_t));
 
 template <class T>
-constexpr nc_type ncTypeOf() {
-  if constexpr (std::is_same_v<T, double>) return NC_DOUBLE;
-  if constexpr (std::is_same_v<T, std::int64_t> || std::is_same_v<T, long long>) return NC_INT64;
-  if constexpr (std::is_same_v<T, std::int32_t>) return NC_INT;
+constexpr netcdf::Type typeOf() {
+  if constexpr (std::is_same_v<T, double>) return netcdf::Type::kDouble;
+  if constexpr (std::is_same_v<T, std::int64_t> || std::is_same_v<T, long long>)
+    return netcdf::Type::kInt64;
+  if constexpr (std::is_same_v<T, std::int32_t>) return netcdf::Type::kInt;
 }
 
 // Calls f(name, member) for every scalar of the state; S is RestartState or const RestartState, so
@@ -85,131 +84,63 @@ void visitCellArrays(C& c, F&& f) {
   f("tracer", c.tracer);
 }
 
-class RestartFile {
-  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
-
+// Writing and reading with the checks the format needs; errors read "restart file <path>: ...".
+class RestartFile : public netcdf::File {
  public:
-  explicit RestartFile(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error("restart file " + path_ + ": " + what);
-  }
-  void check(int status, const std::string& what) const {
-    if (status != NC_NOERR) fail(what + ": " + nc_strerror(status));
-  }
+  RestartFile(const std::string& path, netcdf::Mode mode)
+      : netcdf::File(path, mode, "restart file ") {}
 
   // --- writing ---
-  void create() { check(nc_create(path_.c_str(), NC_NETCDF4 | NC_CLOBBER, &ncid_), "creating"); }
-  int group(const char* name) {
-    int gid;
-    check(nc_def_grp(ncid_, name, &gid), std::string("defining group ") + name);
-    return gid;
-  }
-  int dimension(int gid, const char* name, std::size_t length) {
-    int dimid;
-    check(nc_def_dim(gid, name, length == 0 ? NC_UNLIMITED : length, &dimid),
-          std::string("defining dimension ") + name);
-    return dimid;
+  template <class T>
+  void defineArray(const netcdf::Group& group, const char* name,
+                   const netcdf::Dimension& dimension) const {
+    group.defineVariable(name, typeOf<T>(), {dimension});
   }
   template <class T>
-  void putAttribute(int gid, const char* name, const T& value) {
-    check(nc_put_att(gid, NC_GLOBAL, name, ncTypeOf<T>(), 1, &value),
-          std::string("writing attribute ") + name);
+  void putArray(const netcdf::Group& group, const char* name, const std::vector<T>& values) const {
+    group.requireVariable(name).write({0}, {values.size()}, values.data());
   }
-  void putText(int gid, const char* name, const std::string& value) {
-    check(nc_put_att_text(gid, NC_GLOBAL, name, value.size(), value.data()),
-          std::string("writing attribute ") + name);
-  }
-  template <class T>
-  int defineArray(int gid, const char* name, int dimid) {
-    int varid;
-    check(nc_def_var(gid, name, ncTypeOf<T>(), 1, &dimid, &varid),
-          std::string("defining variable ") + name);
-    return varid;
-  }
-  template <class T>
-  void putArray(int gid, const char* name, const std::vector<T>& values) {
-    if (values.empty()) return;
-    int varid;
-    check(nc_inq_varid(gid, name, &varid), std::string("finding variable ") + name);
-    const std::size_t start = 0, count = values.size();
-    check(nc_put_vara(gid, varid, &start, &count, values.data()),
-          std::string("writing variable ") + name);
-  }
-  void enddef() { check(nc_enddef(ncid_), "ending definitions"); }
 
   // --- reading ---
-  void open() { check(nc_open(path_.c_str(), NC_NOWRITE, &ncid_), "opening"); }
-  int findGroup(const char* name) const {
-    int gid;
-    if (nc_inq_ncid(ncid_, name, &gid) != NC_NOERR) fail(std::string("missing group ") + name);
-    return gid;
+  netcdf::Group findGroup(const char* name) const {
+    const auto found = group(name);
+    if (!found) fail(std::string("missing group ") + name);
+    return *found;
   }
-  std::size_t dimensionLength(int gid, const char* group, const char* name, int* dimid) const {
-    if (nc_inq_dimid(gid, name, dimid) != NC_NOERR)
-      fail(std::string("missing dimension ") + group + "/" + name);
-    std::size_t length;
-    check(nc_inq_dimlen(gid, *dimid, &length), std::string("reading dimension ") + name);
-    return length;
+  netcdf::Dimension findDimension(const netcdf::Group& group, const char* name) const {
+    const auto found = group.dimension(name);
+    if (!found) fail("missing dimension " + group.name() + "/" + name);
+    return *found;
   }
   template <class T>
-  void getAttribute(int gid, const char* name, T& value) const {
-    nc_type type;
-    std::size_t length;
-    if (nc_inq_att(gid, NC_GLOBAL, name, &type, &length) != NC_NOERR)
-      fail(std::string("missing attribute ") + name);
-    if (type != ncTypeOf<T>() || length != 1)
+  void getAttribute(const netcdf::Group& group, const char* name, T& value) const {
+    const auto info = group.attribute(name);
+    if (!info) fail(std::string("missing attribute ") + name);
+    if (info->type != typeOf<T>() || info->length != 1)
       fail(std::string("malformed attribute ") + name + " (wrong type or length)");
-    check(nc_get_att(gid, NC_GLOBAL, name, &value), std::string("reading attribute ") + name);
+    value = group.values<T>(name).at(0);
   }
-  std::string getText(int gid, const char* name) const {
-    nc_type type;
-    std::size_t length;
-    if (nc_inq_att(gid, NC_GLOBAL, name, &type, &length) != NC_NOERR)
-      fail(std::string("missing attribute ") + name);
-    if (type != NC_CHAR) fail(std::string("malformed attribute ") + name + " (not text)");
-    std::string value(length, '\0');
-    if (length > 0)
-      check(nc_get_att_text(gid, NC_GLOBAL, name, value.data()),
-            std::string("reading attribute ") + name);
-    return value;
+  std::string getText(const netcdf::Group& group, const char* name) const {
+    const auto info = group.attribute(name);
+    if (!info) fail(std::string("missing attribute ") + name);
+    if (info->type != netcdf::Type::kChar)
+      fail(std::string("malformed attribute ") + name + " (not text)");
+    return group.text(name).value_or("");
   }
-  // Reads a 1-d variable that must lie on `dimid` and have the type of T.
+  // Reads a 1-d variable that must lie on `dimension` and have the type of T.
   template <class T>
-  void getArray(int gid, const char* group, const char* name, int dimid, std::size_t length,
+  void getArray(const netcdf::Group& group, const char* name, const netcdf::Dimension& dimension,
                 std::vector<T>& values) const {
-    const std::string full = std::string(group) + "/" + name;
-    int varid;
-    if (nc_inq_varid(gid, name, &varid) != NC_NOERR) fail("missing variable " + full);
-    nc_type type;
-    int ndims;
-    check(nc_inq_vartype(gid, varid, &type), "reading type of " + full);
-    check(nc_inq_varndims(gid, varid, &ndims), "reading rank of " + full);
-    if (type != ncTypeOf<T>()) fail("malformed variable " + full + " (wrong type)");
-    int var_dimid = -1;
-    if (ndims == 1) check(nc_inq_vardimid(gid, varid, &var_dimid), "reading dimension of " + full);
-    if (ndims != 1 || var_dimid != dimid)
+    const std::string full = group.name() + "/" + name;
+    const auto variable = group.variable(name);
+    if (!variable) fail("missing variable " + full);
+    if (variable->type() != typeOf<T>()) fail("malformed variable " + full + " (wrong type)");
+    const std::vector<netcdf::Dimension> dimensions = variable->dimensions();
+    if (dimensions.size() != 1 || dimensions[0].id != dimension.id)
       fail("malformed variable " + full + " (not on its dimension)");
-    values.resize(length);
-    if (length == 0) return;
-    const std::size_t start = 0;
-    check(nc_get_vara(gid, varid, &start, &length, values.data()), "reading variable " + full);
+    values.resize(dimension.length);
+    variable->read({0}, {dimension.length}, values.data());
   }
-
-  void close() {
-    if (ncid_ < 0) return;
-    const int status = nc_close(ncid_);
-    ncid_ = -1;
-    check(status, "closing");
-  }
-  ~RestartFile() {
-    if (ncid_ >= 0) nc_close(ncid_);
-  }
-  int ncid() const { return ncid_; }
-
- private:
-  std::string path_;
-  int ncid_ = -1;
 };
 
 void requireCellArrayLengths(const std::string& path, const IceCells& cells) {
@@ -221,39 +152,38 @@ void requireCellArrayLengths(const std::string& path, const IceCells& cells) {
   });
 }
 
-void writeContents(RestartFile& file, const RestartState& state) {
-  const int root = file.ncid();
-  file.putAttribute(root, "format_version", kFormatVersion);
-  file.putText(root, "title", "seaice model restart file");
-  file.putText(root, "source", "seaice Lagrangian SPH model (Lindsay and Stern 2003)");
-  visitScalars(state,
-               [&](const char* name, const auto& value) { file.putAttribute(root, name, value); });
-  file.putText(root, "scene_toml", state.scene_toml);
+void writeContents(const RestartFile& file, const RestartState& state) {
+  const netcdf::Group& root = file;
+  root.put("format_version", kFormatVersion);
+  root.putText("title", "seaice model restart file");
+  root.putText("source", "seaice Lagrangian SPH model (Lindsay and Stern 2003)");
+  visitScalars(state, [&](const char* name, const auto& value) { root.put(name, value); });
+  root.putText("scene_toml", state.scene_toml);
 
-  const int cells = file.group("cells");
-  const int cell_dim = file.dimension(cells, "cell", state.cells.size());
+  const netcdf::Group cells = root.defineGroup("cells");
+  const netcdf::Dimension cell_dim = cells.defineDimension("cell", state.cells.size());
   visitCellArrays(state.cells, [&](const char* name, const auto& values) {
     file.defineArray<typename std::decay_t<decltype(values)>::value_type>(cells, name, cell_dim);
   });
 
-  const int coast = file.group("coast");
-  const int coast_dim = file.dimension(coast, "coast", state.coast.size());
+  const netcdf::Group coast = root.defineGroup("coast");
+  const netcdf::Dimension coast_dim = coast.defineDimension("coast", state.coast.size());
   file.defineArray<double>(coast, "x", coast_dim);
   file.defineArray<double>(coast, "y", coast_dim);
-  file.putAttribute(coast, "thickness", state.coast.thickness);
-  file.putAttribute(coast, "area", state.coast.area);
-  file.putAttribute(coast, "compactness", state.coast.compactness);
+  coast.put("thickness", state.coast.thickness);
+  coast.put("area", state.coast.area);
+  coast.put("compactness", state.coast.compactness);
 
-  const int neighbours = file.group("neighbours");
-  const int offset_dim =
-      file.dimension(neighbours, "neighbour_offset", state.neighbours.offsets.size());
-  const int index_dim =
-      file.dimension(neighbours, "neighbour_index", state.neighbours.indices.size());
+  const netcdf::Group neighbours = root.defineGroup("neighbours");
+  const netcdf::Dimension offset_dim =
+      neighbours.defineDimension("neighbour_offset", state.neighbours.offsets.size());
+  const netcdf::Dimension index_dim =
+      neighbours.defineDimension("neighbour_index", state.neighbours.indices.size());
   file.defineArray<std::int32_t>(neighbours, "offsets", offset_dim);
   file.defineArray<std::int32_t>(neighbours, "indices", index_dim);
 
-  const int gates = file.group("gates");
-  const int gate_dim = file.dimension(gates, "gate", state.gate_transports.size());
+  const netcdf::Group gates = root.defineGroup("gates");
+  const netcdf::Dimension gate_dim = gates.defineDimension("gate", state.gate_transports.size());
   file.defineArray<double>(gates, "area", gate_dim);
   file.defineArray<double>(gates, "volume", gate_dim);
   std::string names;
@@ -265,14 +195,14 @@ void writeContents(RestartFile& file, const RestartState& state) {
     gate_area.push_back(g.area);
     gate_volume.push_back(g.volume);
   }
-  file.putText(gates, "names", names);
+  gates.putText("names", names);
   const IntervalAnchors& anchors = state.output_anchors;
-  const int anchor_group = file.group("output_anchors");
-  const int anchor_dim = file.dimension(anchor_group, "anchor", anchors.size());
+  const netcdf::Group anchor_group = root.defineGroup("output_anchors");
+  const netcdf::Dimension anchor_dim = anchor_group.defineDimension("anchor", anchors.size());
   file.defineArray<std::int64_t>(anchor_group, "id", anchor_dim);
   for (const char* name : {"x", "y", "time"})
     file.defineArray<double>(anchor_group, name, anchor_dim);
-  file.enddef();
+  file.endDefinitions();
 
   visitCellArrays(state.cells, [&](const char* name, const auto& values) {
     file.putArray(cells, name, values);
@@ -302,8 +232,7 @@ void writeRestart(const std::string& path, const RestartState& state) {
     throw std::invalid_argument("restart file " + path + ": coast.x and coast.y differ in length");
   const std::string tmp_path = path + ".tmp";
   try {
-    RestartFile file(tmp_path);
-    file.create();
+    RestartFile file(tmp_path, netcdf::Mode::kCreate);
     writeContents(file, state);
     file.close();
   } catch (...) {
@@ -322,9 +251,8 @@ void writeRestart(const std::string& path, const RestartState& state) {
 }
 
 RestartState readRestart(const std::string& path) {
-  RestartFile file(path);
-  file.open();
-  const int root = file.ncid();
+  RestartFile file(path, netcdf::Mode::kRead);
+  const netcdf::Group& root = file;
   int version = 0;
   file.getAttribute(root, "format_version", version);
   if (version != kFormatVersion && version != kFormatVersionWithoutGates)
@@ -335,40 +263,33 @@ RestartState readRestart(const std::string& path) {
   visitScalars(state, [&](const char* name, auto& value) { file.getAttribute(root, name, value); });
   state.scene_toml = file.getText(root, "scene_toml");
 
-  const int cells = file.findGroup("cells");
-  int cell_dim;
-  const std::size_t cell_count = file.dimensionLength(cells, "cells", "cell", &cell_dim);
+  const netcdf::Group cells = file.findGroup("cells");
+  const netcdf::Dimension cell_dim = file.findDimension(cells, "cell");
   visitCellArrays(state.cells, [&](const char* name, auto& values) {
-    file.getArray(cells, "cells", name, cell_dim, cell_count, values);
+    file.getArray(cells, name, cell_dim, values);
   });
 
-  const int coast = file.findGroup("coast");
-  int coast_dim;
-  const std::size_t coast_count = file.dimensionLength(coast, "coast", "coast", &coast_dim);
-  file.getArray(coast, "coast", "x", coast_dim, coast_count, state.coast.x);
-  file.getArray(coast, "coast", "y", coast_dim, coast_count, state.coast.y);
+  const netcdf::Group coast = file.findGroup("coast");
+  const netcdf::Dimension coast_dim = file.findDimension(coast, "coast");
+  file.getArray(coast, "x", coast_dim, state.coast.x);
+  file.getArray(coast, "y", coast_dim, state.coast.y);
   file.getAttribute(coast, "thickness", state.coast.thickness);
   file.getAttribute(coast, "area", state.coast.area);
   file.getAttribute(coast, "compactness", state.coast.compactness);
 
-  const int neighbours = file.findGroup("neighbours");
-  int offset_dim, index_dim;
-  const std::size_t offset_count =
-      file.dimensionLength(neighbours, "neighbours", "neighbour_offset", &offset_dim);
-  const std::size_t index_count =
-      file.dimensionLength(neighbours, "neighbours", "neighbour_index", &index_dim);
-  file.getArray(neighbours, "neighbours", "offsets", offset_dim, offset_count,
-                state.neighbours.offsets);
-  file.getArray(neighbours, "neighbours", "indices", index_dim, index_count,
-                state.neighbours.indices);
+  const netcdf::Group neighbours = file.findGroup("neighbours");
+  const netcdf::Dimension offset_dim = file.findDimension(neighbours, "neighbour_offset");
+  const netcdf::Dimension index_dim = file.findDimension(neighbours, "neighbour_index");
+  file.getArray(neighbours, "offsets", offset_dim, state.neighbours.offsets);
+  file.getArray(neighbours, "indices", index_dim, state.neighbours.indices);
 
   if (version >= kFormatVersion) {
-    const int gates = file.findGroup("gates");
-    int gate_dim;
-    const std::size_t gate_count = file.dimensionLength(gates, "gates", "gate", &gate_dim);
+    const netcdf::Group gates = file.findGroup("gates");
+    const netcdf::Dimension gate_dim = file.findDimension(gates, "gate");
+    const std::size_t gate_count = gate_dim.length;
     std::vector<double> gate_area, gate_volume;
-    file.getArray(gates, "gates", "area", gate_dim, gate_count, gate_area);
-    file.getArray(gates, "gates", "volume", gate_dim, gate_count, gate_volume);
+    file.getArray(gates, "area", gate_dim, gate_area);
+    file.getArray(gates, "volume", gate_dim, gate_volume);
     const std::string names = file.getText(gates, "names");
     std::size_t begin = 0;
     for (std::size_t g = 0; g < gate_count; ++g) {
@@ -380,18 +301,16 @@ RestartState readRestart(const std::string& path) {
     }
     if (begin < names.size()) file.fail("attribute gates/names holds more names than gates");
   }
-  int anchor_group;
-  if (nc_inq_ncid(root, "output_anchors", &anchor_group) == NC_NOERR) {
-    int anchor_dim;
-    const std::size_t anchor_count =
-        file.dimensionLength(anchor_group, "output_anchors", "anchor", &anchor_dim);
+  if (const auto anchor_group = root.group("output_anchors")) {
+    const netcdf::Dimension anchor_dim = file.findDimension(*anchor_group, "anchor");
     IntervalAnchors& anchors = state.output_anchors;
-    file.getArray(anchor_group, "output_anchors", "id", anchor_dim, anchor_count, anchors.id);
-    file.getArray(anchor_group, "output_anchors", "x", anchor_dim, anchor_count, anchors.x);
-    file.getArray(anchor_group, "output_anchors", "y", anchor_dim, anchor_count, anchors.y);
-    file.getArray(anchor_group, "output_anchors", "time", anchor_dim, anchor_count, anchors.time);
+    file.getArray(*anchor_group, "id", anchor_dim, anchors.id);
+    file.getArray(*anchor_group, "x", anchor_dim, anchors.x);
+    file.getArray(*anchor_group, "y", anchor_dim, anchors.y);
+    file.getArray(*anchor_group, "time", anchor_dim, anchors.time);
   }
   file.close();
+  const std::size_t cell_count = cell_dim.length, coast_count = coast_dim.length;
 
   // The compressed-row lists must describe exactly the stored indices.
   const auto& offsets = state.neighbours.offsets;

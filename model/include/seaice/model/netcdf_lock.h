@@ -1,11 +1,11 @@
 #pragma once
 // NetCDF-C as Debian builds it (4.9 over an HDF5 without thread safety) is not thread-safe: two
 // threads inside the library at once (two sweep members on std::threads, each creating its
-// cells.nc) crash in NC_create. Every use of the library in the project holds this process-wide
-// lock while it is inside the library: the small file classes for the lifetime of the open file
-// (a read or write of well under a second), the cells.nc writer, which stays open for a whole
-// run, for each of its operations. Members in different MPI ranks are processes and do not share
-// it. This is the project's one piece of process-wide mutable state, because the library's is.
+// cells.nc) crash in NC_create. The project's one NetCDF wrapper (netcdf_file.h), the only code
+// that calls the library, holds this process-wide lock for each of its calls into it, so a file
+// may stay open for a whole run (cells.nc) while other threads read and write other files.
+// Members in different MPI ranks are processes and do not share it. This is the project's one
+// piece of process-wide mutable state, because the library's is.
 #include <mutex>
 
 namespace seaice {
