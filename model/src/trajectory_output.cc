@@ -7,13 +7,12 @@
 // the variable definitions and the writing, so a field cannot be defined without being written or
 // the other way round (the Oceananigans convention of the design).
 #include "seaice/model/trajectory_output.h"
-#include "seaice/model/netcdf_lock.h"
-
-#include <netcdf.h>
 
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -22,6 +21,7 @@
 #include <vector>
 
 #include "seaice/model/interval_velocity.h"
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 namespace {
@@ -63,7 +63,7 @@ struct FieldSpec {
   std::string units;  // empty: no units attribute (identifiers, categories)
   std::string long_name;
   std::string standard_name;  // empty: no CF standard name fits
-  nc_type type;
+  netcdf::Type type;
   bool compress;  // deflate + shuffle; see kDeflateLevel for why real fields are not compressed
   ColumnExtractor column;
 };
@@ -83,82 +83,85 @@ const double* optionalColumn(std::span<const double> values, std::size_t n, Colu
 // The table of fields of cells.nc, in file order. The time units depend on the start date.
 std::vector<FieldSpec> fieldTable(const TrajectoryOutputOptions& options) {
   std::vector<FieldSpec> fields = {
-      {"time", "seconds since " + options.start_date, "time of the record", "time", NC_DOUBLE, true,
+      {"time", "seconds since " + options.start_date, "time of the record", "time",
+       netcdf::Type::kDouble, true,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return computed(b, r.cells.size(), [&](std::size_t) { return r.time; });
        }},
-      {"cell_id", "", "ice cell identifier (unique within a run, never reused)", "", NC_INT64, true,
+      {"cell_id", "", "ice cell identifier (unique within a run, never reused)", "",
+       netcdf::Type::kInt64, true,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.id.data(); }},
-      {"trajectory_index", "", "index of the trajectory (cell) this record belongs to", "", NC_INT,
-       true,
+      {"trajectory_index", "", "index of the trajectory (cell) this record belongs to", "",
+       netcdf::Type::kInt, true,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.trajectory_index.data(); }},
       {"x", "m", "cell position, x coordinate in the model plane", "projection_x_coordinate",
-       NC_DOUBLE, false,
+       netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.x.data(); }},
       {"y", "m", "cell position, y coordinate in the model plane", "projection_y_coordinate",
-       NC_DOUBLE, false,
+       netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.y.data(); }},
       {"u", "m s-1",
        "instantaneous ice velocity at the record time (after the step's smoothing and cell "
        "management), x component in the model plane",
-       "sea_ice_x_velocity", NC_DOUBLE, false,
+       "sea_ice_x_velocity", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.u.data(); }},
       {"v", "m s-1",
        "instantaneous ice velocity at the record time (after the step's smoothing and cell "
        "management), y component in the model plane",
-       "sea_ice_y_velocity", NC_DOUBLE, false,
+       "sea_ice_y_velocity", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.v.data(); }},
       {"u_mean", "m s-1",
        "mean ice velocity over the preceding output interval (displacement since the cell's "
        "previous record, or its birth, / mean_velocity_interval), x component in the model plane",
-       "sea_ice_x_velocity", NC_DOUBLE, false,
+       "sea_ice_x_velocity", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return optionalColumn(r.extras.u_mean, r.cells.size(), b);
        }},
       {"v_mean", "m s-1",
        "mean ice velocity over the preceding output interval (displacement since the cell's "
        "previous record, or its birth, / mean_velocity_interval), y component in the model plane",
-       "sea_ice_y_velocity", NC_DOUBLE, false,
+       "sea_ice_y_velocity", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return optionalColumn(r.extras.v_mean, r.cells.size(), b);
        }},
       {"mean_velocity_interval", "s",
        "time over which u_mean and v_mean are averaged (since the cell's previous record, or its "
        "birth)",
-       "", NC_DOUBLE, false,
+       "", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return optionalColumn(r.extras.mean_velocity_interval, r.cells.size(), b);
        }},
       // CF's sea_ice_thickness is the thickness over the ice-covered area; h = volume / cell area
       // is the grid-box mean (CMIP5 style), so no standard name is claimed for it.
-      {"thickness", "m", "mean ice thickness (ice volume per cell area)", "", NC_DOUBLE, false,
+      {"thickness", "m", "mean ice thickness (ice volume per cell area)", "", netcdf::Type::kDouble,
+       false,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return computed(b, r.cells.size(), [&](std::size_t i) { return r.cells.thickness(i); });
        }},
       {"compactness", "1", "ice compactness (ice-covered fraction of the cell area, <= 1)",
-       "sea_ice_area_fraction", NC_DOUBLE, true,
+       "sea_ice_area_fraction", netcdf::Type::kDouble, true,
        [](const RecordView& r, ColumnBuffer& b) -> const void* {
          return computed(b, r.cells.size(), [&](std::size_t i) { return r.cells.compactness(i); });
        }},
-      {"area", "m2", "cell area (ice and open water)", "", NC_DOUBLE, false,
+      {"area", "m2", "cell area (ice and open water)", "", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.area.data(); }},
-      {"tracer", "", "source-region tracer id (0 = none)", "", NC_INT, true,
+      {"tracer", "", "source-region tracer id (0 = none)", "", netcdf::Type::kInt, true,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.tracer.data(); }},
-      {"ice_volume", "m3", "ice volume of the cell", "", NC_DOUBLE, false,
+      {"ice_volume", "m3", "ice volume of the cell", "", netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.cells.ice_volume.data(); }},
-      {"wind_u", "m s-1", "forcing wind at the cell, x component in the model plane", "", NC_DOUBLE,
-       false,
+      {"wind_u", "m s-1", "forcing wind at the cell, x component in the model plane", "",
+       netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.extras.wind_u.data(); }},
-      {"wind_v", "m s-1", "forcing wind at the cell, y component in the model plane", "", NC_DOUBLE,
-       false,
+      {"wind_v", "m s-1", "forcing wind at the cell, y component in the model plane", "",
+       netcdf::Type::kDouble, false,
        [](const RecordView& r, ColumnBuffer&) -> const void* { return r.extras.wind_v.data(); }},
   };
   if (options.geographic) {
     fields.push_back(
-        {"lon", "degrees_east", "longitude of the cell", "longitude", NC_DOUBLE, false,
+        {"lon", "degrees_east", "longitude of the cell", "longitude", netcdf::Type::kDouble, false,
          [](const RecordView& r, ColumnBuffer&) -> const void* { return r.extras.lon.data(); }});
     fields.push_back(
-        {"lat", "degrees_north", "latitude of the cell", "latitude", NC_DOUBLE, false,
+        {"lat", "degrees_north", "latitude of the cell", "latitude", netcdf::Type::kDouble, false,
          [](const RecordView& r, ColumnBuffer&) -> const void* { return r.extras.lat.data(); }});
   }
   return fields;
@@ -179,15 +182,6 @@ bool isCoordinate(const std::string& name) {
          name == "cell_id" || name == "trajectory_index";
 }
 
-std::string readTextAttribute(int ncid, int varid, const char* name) {
-  nc_type type;
-  std::size_t length;
-  if (nc_inq_att(ncid, varid, name, &type, &length) != NC_NOERR || type != NC_CHAR) return {};
-  std::string value(length, '\0');
-  if (nc_get_att_text(ncid, varid, name, value.data()) != NC_NOERR) return {};
-  return value;
-}
-
 }  // namespace
 
 struct TrajectoryWriter::Impl {
@@ -195,9 +189,9 @@ struct TrajectoryWriter::Impl {
   std::string tmp_path;  // the name while open
   TrajectoryOutputOptions options;
   std::vector<FieldSpec> fields;
-  std::vector<int> field_varids;
-  int ncid = -1;
-  int trajectory_id_varid = -1;
+  std::unique_ptr<netcdf::File> file;  // errors read "cells.nc writer: <tmp_path>: ..."
+  std::vector<netcdf::Variable> field_variables;
+  std::optional<netcdf::Variable> trajectory_id;
   std::size_t obs_count = 0;
   std::size_t trajectory_count = 0;
   double last_time = -std::numeric_limits<double>::infinity();  // s
@@ -207,109 +201,69 @@ struct TrajectoryWriter::Impl {
   std::vector<std::int64_t> new_ids;
   ColumnBuffer buffer;
 
-  // Throws naming the file, the variable (or "-" for the file itself) and the NetCDF error.
-  void check(int status, const std::string& what, const std::string& variable) const {
-    if (status == NC_NOERR) return;
-    throw std::runtime_error("cells.nc writer: " + tmp_path + ": " + what + " (variable '" +
-                             variable + "'): " + nc_strerror(status));
-  }
+  static constexpr const char* kContext = "cells.nc writer: ";
 
-  void closeQuietly() {
-    if (ncid >= 0) nc_close(ncid);
-    ncid = -1;
-  }
-
-  void putText(int varid, const char* name, const std::string& value, const std::string& var) {
-    check(nc_put_att_text(ncid, varid, name, value.size(), value.c_str()),
-          "writing attribute " + std::string(name), var);
-  }
-
-  void setCache(int varid, const std::string& variable) {
-    check(nc_set_var_chunk_cache(ncid, varid, kChunkCacheBytes, kChunkCacheSlots, 1.0f),
-          "setting the chunk cache", variable);
-  }
+  void closeQuietly() { file.reset(); }  // ~File closes without throwing
 
   void defineFile() {
     // Every value of every record is written, so HDF5 need not pre-fill new chunks.
-    int old_fill_mode;
-    check(nc_set_fill(ncid, NC_NOFILL, &old_fill_mode), "setting no-fill mode", "-");
-    int obs_dim, trajectory_dim;
-    check(nc_def_dim(ncid, kObsDim, NC_UNLIMITED, &obs_dim), "defining dimension obs", kObsDim);
-    check(nc_def_dim(ncid, kTrajectoryDim, NC_UNLIMITED, &trajectory_dim),
-          "defining dimension trajectory", kTrajectoryDim);
+    file->setNoFill();
+    const netcdf::Dimension obs_dim = file->defineDimension(kObsDim, netcdf::kUnlimited);
+    const netcdf::Dimension trajectory_dim =
+        file->defineDimension(kTrajectoryDim, netcdf::kUnlimited);
 
     const bool polar_stereographic = options.projection == "EPSG:3413";
     if (polar_stereographic) defineCrs();
     const std::string coordinates = options.geographic ? "time lat lon" : "time y x";
 
-    field_varids.clear();
+    field_variables.clear();
     for (const FieldSpec& field : fields) {
-      int varid;
-      check(nc_def_var(ncid, field.name.c_str(), field.type, 1, &obs_dim, &varid),
-            "defining variable", field.name);
-      check(nc_def_var_chunking(ncid, varid, NC_CHUNKED, &kObsChunk), "setting chunking",
-            field.name);
-      if (field.compress)
-        check(nc_def_var_deflate(ncid, varid, 1, 1, kDeflateLevel), "setting compression",
-              field.name);
-      setCache(varid, field.name);
-      if (!field.units.empty()) putText(varid, "units", field.units, field.name);
-      putText(varid, "long_name", field.long_name, field.name);
-      if (!field.standard_name.empty())
-        putText(varid, "standard_name", field.standard_name, field.name);
-      if (field.name == "time") putText(varid, "calendar", "standard", field.name);
-      if (hasFillValue(field.name)) {
-        const double fill = IntervalVelocityTracker::kMissing;
-        check(nc_put_att_double(ncid, varid, "_FillValue", NC_DOUBLE, 1, &fill),
-              "writing attribute _FillValue", field.name);
-      }
-      if (const char* methods = cellMethods(field.name))
-        putText(varid, "cell_methods", methods, field.name);
-      if (field.name == "trajectory_index")
-        putText(varid, "instance_dimension", kTrajectoryDim, field.name);
+      const netcdf::Variable var = file->defineVariable(field.name, field.type, {obs_dim});
+      var.setChunking({kObsChunk});
+      if (field.compress) var.setDeflate(true, kDeflateLevel);
+      var.setChunkCache(kChunkCacheBytes, kChunkCacheSlots, 1.0f);
+      if (!field.units.empty()) var.putText("units", field.units);
+      var.putText("long_name", field.long_name);
+      if (!field.standard_name.empty()) var.putText("standard_name", field.standard_name);
+      if (field.name == "time") var.putText("calendar", "standard");
+      if (hasFillValue(field.name)) var.put("_FillValue", IntervalVelocityTracker::kMissing);
+      if (const char* methods = cellMethods(field.name)) var.putText("cell_methods", methods);
+      if (field.name == "trajectory_index") var.putText("instance_dimension", kTrajectoryDim);
       if (!isCoordinate(field.name)) {
-        putText(varid, "coordinates", coordinates, field.name);
-        if (polar_stereographic) putText(varid, "grid_mapping", "crs", field.name);
+        var.putText("coordinates", coordinates);
+        if (polar_stereographic) var.putText("grid_mapping", "crs");
       }
-      field_varids.push_back(varid);
+      field_variables.push_back(var);
     }
 
-    check(nc_def_var(ncid, "trajectory_id", NC_INT64, 1, &trajectory_dim, &trajectory_id_varid),
-          "defining variable", "trajectory_id");
-    check(nc_def_var_chunking(ncid, trajectory_id_varid, NC_CHUNKED, &kTrajectoryChunk),
-          "setting chunking", "trajectory_id");
-    check(nc_def_var_deflate(ncid, trajectory_id_varid, 1, 1, kDeflateLevel), "setting compression",
-          "trajectory_id");
-    setCache(trajectory_id_varid, "trajectory_id");
-    putText(trajectory_id_varid, "long_name", "ice cell identifier of the trajectory",
-            "trajectory_id");
-    putText(trajectory_id_varid, "cf_role", "trajectory_id", "trajectory_id");
+    trajectory_id = file->defineVariable("trajectory_id", netcdf::Type::kInt64, {trajectory_dim});
+    trajectory_id->setChunking({kTrajectoryChunk});
+    trajectory_id->setDeflate(true, kDeflateLevel);
+    trajectory_id->setChunkCache(kChunkCacheBytes, kChunkCacheSlots, 1.0f);
+    trajectory_id->putText("long_name", "ice cell identifier of the trajectory");
+    trajectory_id->putText("cf_role", "trajectory_id");
 
-    putText(NC_GLOBAL, "Conventions", "CF-1.8", "global");
-    putText(NC_GLOBAL, "featureType", "trajectory", "global");
-    putText(NC_GLOBAL, "title",
-            "Ice cell trajectories of the seaice model, scene " + options.scene_name, "global");
-    putText(NC_GLOBAL, "scene", options.scene_name, "global");
-    putText(NC_GLOBAL, "projection", options.projection, "global");
-    check(nc_put_att_double(ncid, NC_GLOBAL, "output_interval_seconds", NC_DOUBLE, 1,
-                            &options.output_interval),
-          "writing attribute output_interval_seconds", "global");
-    putText(NC_GLOBAL, "history", "created by the seaice model", "global");
-    putText(NC_GLOBAL, "source", kSource, "global");
-    check(nc_enddef(ncid), "ending definitions", "-");
+    file->putText("Conventions", "CF-1.8");
+    file->putText("featureType", "trajectory");
+    file->putText("title",
+                  "Ice cell trajectories of the seaice model, scene " + options.scene_name);
+    file->putText("scene", options.scene_name);
+    file->putText("projection", options.projection);
+    file->put("output_interval_seconds", options.output_interval);
+    file->putText("history", "created by the seaice model");
+    file->putText("source", kSource);
+    file->endDefinitions();
   }
 
   // CF grid mapping of NSIDC polar stereographic north (EPSG:3413) on WGS 84.
   void defineCrs() {
-    int varid;
-    check(nc_def_var(ncid, "crs", NC_INT, 0, nullptr, &varid), "defining variable", "crs");
+    const netcdf::Variable crs = file->defineVariable("crs", netcdf::Type::kInt, {});
     // The value of a grid-mapping variable carries no meaning; fill it with 0 so that files do not
     // hold whatever the unwritten scalar happened to contain.
-    const int zero = 0;
-    check(nc_def_var_fill(ncid, varid, 0, &zero), "setting the fill value", "crs");
-    putText(varid, "grid_mapping_name", "polar_stereographic", "crs");
-    putText(varid, "long_name", "NSIDC sea ice polar stereographic north (EPSG:3413)", "crs");
-    putText(varid, "crs_wkt_id", "EPSG:3413", "crs");
+    crs.setFill(0);
+    crs.putText("grid_mapping_name", "polar_stereographic");
+    crs.putText("long_name", "NSIDC sea ice polar stereographic north (EPSG:3413)");
+    crs.putText("crs_wkt_id", "EPSG:3413");
     const std::pair<const char*, double> parameters[] = {
         {"straight_vertical_longitude_from_pole", -45.0},
         {"latitude_of_projection_origin", 90.0},
@@ -319,9 +273,7 @@ struct TrajectoryWriter::Impl {
         {"semi_major_axis", 6378137.0},
         {"inverse_flattening", 298.257223563},
     };
-    for (const auto& [name, value] : parameters)
-      check(nc_put_att_double(ncid, varid, name, NC_DOUBLE, 1, &value),
-            std::string("writing attribute ") + name, "crs");
+    for (const auto& [name, value] : parameters) crs.put(name, value);
   }
 
   void requireSize(std::size_t size, std::size_t n, const char* name) const {
@@ -332,7 +284,7 @@ struct TrajectoryWriter::Impl {
   }
 
   void append(double time, const IceCells& cells, const TrajectoryExtras& extras) {
-    if (ncid < 0) throw std::logic_error("cells.nc writer: " + tmp_path + ": append after close");
+    if (!file) throw std::logic_error("cells.nc writer: " + tmp_path + ": append after close");
     if (!(time > last_time))
       throw std::invalid_argument("cells.nc writer: " + tmp_path + ": variable 'time': record at " +
                                   std::to_string(time) + " s is not after the last one at " +
@@ -371,71 +323,55 @@ struct TrajectoryWriter::Impl {
       throw std::runtime_error("cells.nc writer: " + tmp_path + ": more than 2^31 trajectories");
 
     if (!new_ids.empty()) {
-      const std::size_t start = trajectory_count, count = new_ids.size();
-      check(nc_put_vara(ncid, trajectory_id_varid, &start, &count, new_ids.data()), "writing",
-            "trajectory_id");
-      trajectory_count += count;
+      trajectory_id->write({trajectory_count}, {new_ids.size()}, new_ids.data());
+      trajectory_count += new_ids.size();
     }
     if (n > 0) {
       const RecordView record{time, cells, extras, trajectory_index};
-      const std::size_t start = obs_count, count = n;
       for (std::size_t f = 0; f < fields.size(); ++f)
-        check(nc_put_vara(ncid, field_varids[f], &start, &count, fields[f].column(record, buffer)),
-              "writing", fields[f].name);
+        field_variables[f].writeRaw({obs_count}, {n}, fields[f].column(record, buffer));
       obs_count += n;
     }
     last_time = time;
   }
 
+  netcdf::Dimension requireDimension(const char* name) const {
+    const auto dimension = file->dimension(name);
+    if (!dimension) file->fail(std::string("missing dimension '") + name + "'");
+    return *dimension;
+  }
+
   // Reads back the state of a file to continue it.
   void readExisting() {
-    const std::string units = [&] {
-      int varid;
-      check(nc_inq_varid(ncid, "time", &varid), "finding variable", "time");
-      return readTextAttribute(ncid, varid, "units");
-    }();
+    const std::string units = file->requireVariable("time").text("units").value_or("");
     const std::string prefix = "seconds since ";
     if (units.rfind(prefix, 0) != 0)
       throw std::runtime_error("cells.nc writer: " + tmp_path + ": variable 'time' has units '" +
                                units + "', expected 'seconds since <date>'");
     options.start_date = units.substr(prefix.size());
-    options.scene_name = readTextAttribute(ncid, NC_GLOBAL, "scene");
-    options.projection = readTextAttribute(ncid, NC_GLOBAL, "projection");
-    check(nc_get_att_double(ncid, NC_GLOBAL, "output_interval_seconds", &options.output_interval),
-          "reading attribute output_interval_seconds", "global");
-    int lon_varid;
-    options.geographic = nc_inq_varid(ncid, "lon", &lon_varid) == NC_NOERR;
+    options.scene_name = file->text("scene").value_or("");
+    options.projection = file->text("projection").value_or("");
+    options.output_interval = file->values<double>("output_interval_seconds").at(0);
+    options.geographic = file->variable("lon").has_value();
     fields = fieldTable(options);
 
-    field_varids.clear();
+    field_variables.clear();
     for (const FieldSpec& field : fields) {
-      int varid;
-      check(nc_inq_varid(ncid, field.name.c_str(), &varid), "finding variable", field.name);
-      nc_type type;
-      check(nc_inq_vartype(ncid, varid, &type), "reading type", field.name);
-      if (type != field.type)
+      const netcdf::Variable var = file->requireVariable(field.name);
+      if (var.type() != field.type)
         throw std::runtime_error("cells.nc writer: " + tmp_path + ": variable '" + field.name +
                                  "' has the wrong type");
-      setCache(varid, field.name);
-      field_varids.push_back(varid);
+      var.setChunkCache(kChunkCacheBytes, kChunkCacheSlots, 1.0f);
+      field_variables.push_back(var);
     }
-    check(nc_inq_varid(ncid, "trajectory_id", &trajectory_id_varid), "finding variable",
-          "trajectory_id");
-    setCache(trajectory_id_varid, "trajectory_id");
+    trajectory_id = file->requireVariable("trajectory_id");
+    trajectory_id->setChunkCache(kChunkCacheBytes, kChunkCacheSlots, 1.0f);
 
-    int obs_dim, trajectory_dim;
-    check(nc_inq_dimid(ncid, kObsDim, &obs_dim), "finding dimension", kObsDim);
-    check(nc_inq_dimid(ncid, kTrajectoryDim, &trajectory_dim), "finding dimension", kTrajectoryDim);
-    check(nc_inq_dimlen(ncid, obs_dim, &obs_count), "reading dimension", kObsDim);
-    check(nc_inq_dimlen(ncid, trajectory_dim, &trajectory_count), "reading dimension",
-          kTrajectoryDim);
+    obs_count = requireDimension(kObsDim).length;
+    trajectory_count = requireDimension(kTrajectoryDim).length;
 
     std::vector<std::int64_t> ids(trajectory_count);
-    if (trajectory_count > 0) {
-      const std::size_t start = 0;
-      check(nc_get_vara(ncid, trajectory_id_varid, &start, &trajectory_count, ids.data()),
-            "reading", "trajectory_id");
-    }
+    trajectory_id->read({0}, {trajectory_count}, ids.data());
     trajectory_of_cell.clear();
     trajectory_of_cell.reserve(trajectory_count);
     for (std::size_t t = 0; t < trajectory_count; ++t)
@@ -443,26 +379,20 @@ struct TrajectoryWriter::Impl {
         throw std::runtime_error("cells.nc writer: " + tmp_path +
                                  ": variable 'trajectory_id' repeats cell id " +
                                  std::to_string(ids[t]));
-    if (obs_count > 0) {
-      double time;
-      const std::size_t index = obs_count - 1;
-      check(nc_get_var1(ncid, field_varids[0], &index, &time), "reading", "time");
-      last_time = time;
-    }
+    if (obs_count > 0) field_variables[0].read({obs_count - 1}, {1}, &last_time);
   }
 };
 
 TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutputOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  const NetcdfLock lock;  // netcdf_lock.h
   if (!(options.output_interval > 0.0))
     throw std::invalid_argument("cells.nc writer: " + path + ": output_interval must be positive");
   impl_->path = path;
   impl_->tmp_path = path + ".tmp";
   impl_->options = options;
   impl_->fields = fieldTable(options);
-  impl_->check(nc_create(impl_->tmp_path.c_str(), NC_NETCDF4 | NC_CLOBBER, &impl_->ncid),
-               "creating the file", "-");
+  impl_->file =
+      std::make_unique<netcdf::File>(impl_->tmp_path, netcdf::Mode::kCreate, Impl::kContext);
   try {
     impl_->defineFile();
   } catch (...) {
@@ -474,8 +404,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutp
 }
 
 TrajectoryWriter::~TrajectoryWriter() {
-  const NetcdfLock lock;  // netcdf_lock.h
-  if (!impl_ || impl_->ncid < 0) return;
+  if (!impl_ || !impl_->file) return;
   // Not closed: the run failed, so leave no file that looks complete (a reopened file keeps its
   // previous, complete contents under the final name).
   impl_->closeQuietly();
@@ -484,19 +413,19 @@ TrajectoryWriter::~TrajectoryWriter() {
 }
 
 void TrajectoryWriter::append(double time, const IceCells& cells, const TrajectoryExtras& extras) {
-  const NetcdfLock lock;  // netcdf_lock.h
   impl_->append(time, cells, extras);
 }
 
 void TrajectoryWriter::close() {
-  const NetcdfLock lock;  // netcdf_lock.h
-  if (impl_->ncid < 0) return;
-  const int status = nc_close(impl_->ncid);
-  impl_->ncid = -1;
-  if (status != NC_NOERR) {
+  if (!impl_->file) return;
+  try {
+    impl_->file->close();
+    impl_->file.reset();
+  } catch (...) {
+    impl_->file.reset();
     std::error_code ignored;
     std::filesystem::remove(impl_->tmp_path, ignored);
-    impl_->check(status, "closing the file", "-");
+    throw;
   }
   std::error_code error;
   std::filesystem::rename(impl_->tmp_path, impl_->path, error);
@@ -506,7 +435,6 @@ void TrajectoryWriter::close() {
 }
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& path) {
-  const NetcdfLock lock;  // netcdf_lock.h
   std::unique_ptr<TrajectoryWriter> writer(new TrajectoryWriter());
   writer->impl_ = std::make_unique<Impl>();
   Impl& impl = *writer->impl_;
@@ -520,7 +448,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& pa
     throw std::runtime_error("cells.nc writer: copying " + path + " to " + impl.tmp_path + ": " +
                              error.message());
   try {
-    impl.check(nc_open(impl.tmp_path.c_str(), NC_WRITE, &impl.ncid), "opening the file", "-");
+    impl.file = std::make_unique<netcdf::File>(impl.tmp_path, netcdf::Mode::kWrite, Impl::kContext);
     impl.readExisting();
   } catch (...) {
     impl.closeQuietly();
