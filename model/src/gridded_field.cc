@@ -1,7 +1,4 @@
 #include "seaice/model/gridded_field.h"
-#include "seaice/model/netcdf_lock.h"
-
-#include <netcdf.h>
 
 #include <algorithm>
 #include <cctype>
@@ -13,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/time_utils.h"
 
 namespace seaice {
@@ -88,111 +86,25 @@ std::optional<UnitConversion> unitConversion(const std::string& file_units, cons
   return found->second;
 }
 
-class Netcdf {
-  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
-
- public:
-  explicit Netcdf(const std::string& path) : path_(path) {
-    const int status = nc_open(path.c_str(), NC_NOWRITE, &id_);
-    if (status != NC_NOERR) {
-      throw std::runtime_error("gridded field: cannot open " + path + ": " + nc_strerror(status));
-    }
+// netCDF-3 files cut short open without complaint and read zeros past the end, so compare the
+// file's size with the least its header promises: every variable's data, all records included.
+void checkNotTruncated(const netcdf::File& file) {
+  const netcdf::Format format = file.format();
+  if (format != netcdf::Format::kClassic && format != netcdf::Format::k64BitOffset &&
+      format != netcdf::Format::kCdf5) {
+    return;  // HDF5-based files fail to open or read when truncated
   }
-  ~Netcdf() { nc_close(id_); }
-  Netcdf(const Netcdf&) = delete;
-
-  // netCDF-3 files cut short open without complaint and read zeros past the end, so compare the
-  // file's size with the least its header promises: every variable's data, all records included.
-  void checkNotTruncated() const {
-    int format = 0;
-    check(nc_inq_format(id_, &format), "format");
-    if (format != NC_FORMAT_CLASSIC && format != NC_FORMAT_64BIT_OFFSET &&
-        format != NC_FORMAT_CDF5) {
-      return;  // HDF5-based files fail to open or read when truncated
-    }
-    int variables = 0, unlimited = -1;
-    check(nc_inq_nvars(id_, &variables), "variables");
-    check(nc_inq_unlimdim(id_, &unlimited), "unlimited dimension");
-    unsigned long long needed = 0;  // bytes
-    for (int v = 0; v < variables; ++v) {
-      nc_type type;
-      int dims = 0;
-      check(nc_inq_vartype(id_, v, &type), "variable type");
-      check(nc_inq_varndims(id_, v, &dims), "variable dimensions");
-      std::vector<int> dim_ids(dims);
-      check(nc_inq_vardimid(id_, v, dim_ids.data()), "variable dimensions");
-      size_t type_size = 0;
-      check(nc_inq_type(id_, type, nullptr, &type_size), "type size");
-      unsigned long long count = 1;
-      for (int d : dim_ids) {
-        size_t length = 0;
-        check(nc_inq_dimlen(id_, d, &length), "dimension length");
-        count *= length;
-      }
-      needed += count * type_size;
-    }
-    std::error_code error;
-    const auto size = std::filesystem::file_size(path_, error);
-    if (!error && size < needed) {
-      throw std::runtime_error("gridded field: " + path_ +
-                               " is truncated: " + std::to_string(size) +
-                               " bytes, its header describes at least " + std::to_string(needed));
-    }
+  unsigned long long needed = 0;  // bytes
+  for (const netcdf::Variable& variable : file.variables())
+    needed += static_cast<unsigned long long>(variable.size()) * file.typeSize(variable.type());
+  std::error_code error;
+  const auto size = std::filesystem::file_size(file.path(), error);
+  if (!error && size < needed) {
+    throw std::runtime_error("gridded field: " + file.path() +
+                             " is truncated: " + std::to_string(size) +
+                             " bytes, its header describes at least " + std::to_string(needed));
   }
-  Netcdf& operator=(const Netcdf&) = delete;
-
-  int id() const { return id_; }
-  const std::string& path() const { return path_; }
-  void check(int status, const std::string& what) const {
-    if (status != NC_NOERR) {
-      throw std::runtime_error("gridded field: " + path_ + ": " + what + ": " +
-                               nc_strerror(status));
-    }
-  }
-  std::optional<int> variable(const std::string& name) const {
-    int variable = 0;
-    if (nc_inq_varid(id_, name.c_str(), &variable) != NC_NOERR) return std::nullopt;
-    return variable;
-  }
-  std::optional<std::string> textAttribute(int variable, const char* name) const {
-    nc_type type;
-    size_t length = 0;
-    if (nc_inq_att(id_, variable, name, &type, &length) != NC_NOERR || type != NC_CHAR) {
-      return std::nullopt;
-    }
-    std::string text(length, '\0');
-    check(nc_get_att_text(id_, variable, name, text.data()), std::string("attribute ") + name);
-    while (!text.empty() && text.back() == '\0') text.pop_back();
-    return text;
-  }
-  std::vector<double> numberAttribute(int variable, const char* name) const {
-    nc_type type;
-    size_t length = 0;
-    if (nc_inq_att(id_, variable, name, &type, &length) != NC_NOERR || type == NC_CHAR) return {};
-    std::vector<double> values(length);
-    check(nc_get_att_double(id_, variable, name, values.data()), std::string("attribute ") + name);
-    return values;
-  }
-  std::vector<double> readAll(int variable, const std::string& name) const {
-    int dims = 0;
-    check(nc_inq_varndims(id_, variable, &dims), "variable " + name);
-    std::vector<int> dim_ids(dims);
-    check(nc_inq_vardimid(id_, variable, dim_ids.data()), "variable " + name);
-    size_t count = 1;
-    for (int d : dim_ids) {
-      size_t length = 0;
-      check(nc_inq_dimlen(id_, d, &length), "variable " + name);
-      count *= length;
-    }
-    std::vector<double> values(count);
-    check(nc_get_var_double(id_, variable, values.data()), "reading variable " + name);
-    return values;
-  }
-
- private:
-  std::string path_;
-  int id_ = -1;
-};
+}
 
 struct Axis {
   std::vector<double> values;  // ascending after construction
@@ -294,8 +206,8 @@ class GriddedField {
     // components are used as they are (no PROJ call, so sampling is also safe from many threads).
     same_plane_ = !spec.grid_crs.empty() && spec.grid_crs == plane.crs();
     if (!spec.grid_crs.empty() && !same_plane_) grid_projection_.emplace(spec.grid_crs);
-    Netcdf file(spec.path);
-    file.checkNotTruncated();
+    const netcdf::File file(spec.path, netcdf::Mode::kRead, "gridded field: ");
+    checkNotTruncated(file);
     for (const std::string& name : spec.variables) readVariable(file, name);
   }
 
@@ -385,14 +297,14 @@ class GriddedField {
 
   enum class Role { kX, kY, kTime, kSingleton };
 
-  Role classify(const Netcdf& file, const std::string& variable, const std::string& dim_name,
+  Role classify(const netcdf::File& file, const std::string& variable, const std::string& dim_name,
                 size_t length) const {
     if (!spec_.x_axis.empty() && dim_name == spec_.x_axis) return Role::kX;
     if (!spec_.y_axis.empty() && dim_name == spec_.y_axis) return Role::kY;
     if (!spec_.time_axis.empty() && dim_name == spec_.time_axis) return Role::kTime;
     if (const auto coordinate = file.variable(dim_name)) {
-      const std::string units = lower(file.textAttribute(*coordinate, "units").value_or(""));
-      const std::string axis = lower(file.textAttribute(*coordinate, "axis").value_or(""));
+      const std::string units = lower(coordinate->text("units").value_or(""));
+      const std::string axis = lower(coordinate->text("axis").value_or(""));
       if (units.find(" since ") != std::string::npos || axis == "t") return Role::kTime;
       if (spec_.grid_crs.empty()) {
         if (units.rfind("degree", 0) == 0 && (units.find("east") != std::string::npos ||
@@ -412,12 +324,12 @@ class GriddedField {
                        "' is (no CF units/axis); name it in the field's x/y/time axis settings");
   }
 
-  Axis readAxis(const Netcdf& file, const std::string& variable, const std::string& name) {
-    const auto id = file.variable(name);
-    if (!id) fail(variable, "coordinate variable '" + name + "' missing");
+  Axis readAxis(const netcdf::File& file, const std::string& variable, const std::string& name) {
+    const auto coordinate = file.variable(name);
+    if (!coordinate) fail(variable, "coordinate variable '" + name + "' missing");
     Axis axis;
     axis.name = name;
-    axis.values = file.readAll(*id, name);
+    axis.values = coordinate->read<double>();
     if (axis.values.empty()) fail(variable, "coordinate '" + name + "' is empty");
     for (double v : axis.values)
       if (!std::isfinite(v)) fail(variable, "coordinate '" + name + "' holds a non-finite value");
@@ -432,10 +344,11 @@ class GriddedField {
     return axis;
   }
 
-  void readTimeAxis(const Netcdf& file, const std::string& variable, const std::string& name) {
+  void readTimeAxis(const netcdf::File& file, const std::string& variable,
+                    const std::string& name) {
     time_ = readAxis(file, variable, name);
-    const int id = *file.variable(name);
-    const std::string units = file.textAttribute(id, "units").value_or("");
+    const netcdf::Variable coordinate = *file.variable(name);
+    const std::string units = coordinate.text("units").value_or("");
     const size_t since = lower(units).find(" since ");
     if (since == std::string::npos)
       fail(variable,
@@ -454,8 +367,7 @@ class GriddedField {
       fail(variable,
            "time axis '" + name + "': unknown time unit '" + unit + "' in '" + units + "'");
     }
-    const std::string calendar =
-        lower(trim(file.textAttribute(id, "calendar").value_or("standard")));
+    const std::string calendar = lower(trim(coordinate.text("calendar").value_or("standard")));
     if (calendar != "standard" && calendar != "gregorian" && calendar != "proleptic_gregorian") {
       fail(variable, "time axis '" + name + "': unsupported calendar '" + calendar +
                          "' (standard, gregorian or proleptic_gregorian)");
@@ -471,21 +383,18 @@ class GriddedField {
     times_ = time_.values;
   }
 
-  void readVariable(const Netcdf& file, const std::string& name) {
+  void readVariable(const netcdf::File& file, const std::string& name) {
     const auto id = file.variable(name);
     if (!id) fail(name, "not found in the file");
-    int dims = 0;
-    file.check(nc_inq_varndims(file.id(), *id, &dims), "variable " + name);
-    std::vector<int> dim_ids(dims);
-    file.check(nc_inq_vardimid(file.id(), *id, dim_ids.data()), "variable " + name);
+    const std::vector<netcdf::Dimension> shape = id->dimensions();
+    const int dims = static_cast<int>(shape.size());
     std::vector<Role> roles(dims);
     std::vector<size_t> lengths(dims);
     std::vector<std::string> dim_names(dims);
     int x_dim = -1, y_dim = -1, t_dim = -1;
     for (int d = 0; d < dims; ++d) {
-      char dim_name[NC_MAX_NAME + 1];
-      file.check(nc_inq_dim(file.id(), dim_ids[d], dim_name, &lengths[d]), "variable " + name);
-      dim_names[d] = dim_name;
+      lengths[d] = shape[d].length;
+      dim_names[d] = shape[d].name;
       roles[d] = classify(file, name, dim_names[d], lengths[d]);
       int& slot = roles[d] == Role::kX      ? x_dim
                   : roles[d] == Role::kY    ? y_dim
@@ -501,8 +410,8 @@ class GriddedField {
       x_ = readAxis(file, name, dim_names[x_dim]);
       y_ = readAxis(file, name, dim_names[y_dim]);
       if (grid_projection_ || same_plane_) {
-        const int xid = *file.variable(dim_names[x_dim]);
-        const std::string units = lower(trim(file.textAttribute(xid, "units").value_or("m")));
+        const std::string units =
+            lower(trim(file.variable(dim_names[x_dim])->text("units").value_or("m")));
         if (units == "km" || units == "kilometers" || units == "kilometres") {
           length_unit_ = 1000.0;
         } else if (units != "m" && units != "meter" && units != "meters" && units != "metre" &&
@@ -521,23 +430,23 @@ class GriddedField {
       fail(name, "grid differs from that of " + spec_.variables[0]);
     }
 
-    const std::string units = file.textAttribute(*id, "units").value_or("");
+    const std::string units = id->text("units").value_or("");
     const auto conversion = unitConversion(units, spec_.units);
     if (!conversion) fail(name, "unknown units '" + units + "' (wanted " + spec_.units + ")");
 
-    std::vector<double> raw = file.readAll(*id, name);
-    std::vector<double> missing = file.numberAttribute(*id, "_FillValue");
-    for (double v : file.numberAttribute(*id, "missing_value")) missing.push_back(v);
+    std::vector<double> raw = id->read<double>();
+    std::vector<double> missing = id->numbers("_FillValue");
+    for (double v : id->numbers("missing_value")) missing.push_back(v);
     double valid_min = -std::numeric_limits<double>::infinity();
     double valid_max = std::numeric_limits<double>::infinity();
-    if (auto range = file.numberAttribute(*id, "valid_range"); range.size() == 2) {
+    if (auto range = id->numbers("valid_range"); range.size() == 2) {
       valid_min = range[0];
       valid_max = range[1];
     }
-    if (auto v = file.numberAttribute(*id, "valid_min"); !v.empty()) valid_min = v[0];
-    if (auto v = file.numberAttribute(*id, "valid_max"); !v.empty()) valid_max = v[0];
-    const auto scale = file.numberAttribute(*id, "scale_factor");
-    const auto offset = file.numberAttribute(*id, "add_offset");
+    if (auto v = id->numbers("valid_min"); !v.empty()) valid_min = v[0];
+    if (auto v = id->numbers("valid_max"); !v.empty()) valid_max = v[0];
+    const auto scale = id->numbers("scale_factor");
+    const auto offset = id->numbers("add_offset");
     const double scale_factor = scale.empty() ? 1.0 : scale[0];
     const double add_offset = offset.empty() ? 0.0 : offset[0];
 
