@@ -1,7 +1,5 @@
 #include "seaice/model/coastline.h"
-#include "seaice/model/netcdf_lock.h"
 
-#include <netcdf.h>
 #include <shapefil.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include <unordered_map>
 
 #include "seaice/model/neighbours.h"
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 
@@ -35,49 +34,13 @@ Point2 closestOnSegment(const Point2& p, const Point2& a, const Point2& b) {
   return a + t * ab;
 }
 
-class NetcdfFile {
-  NetcdfLock lock_;  // held while the file is open (netcdf_lock.h)
-
- public:
-  explicit NetcdfFile(const std::string& path) : path_(path) {
-    const int status = nc_open(path.c_str(), NC_NOWRITE, &id_);
-    if (status != NC_NOERR) {
-      throw std::runtime_error("GSHHG: cannot open " + path + ": " + nc_strerror(status));
-    }
-  }
-  ~NetcdfFile() { nc_close(id_); }
-  NetcdfFile(const NetcdfFile&) = delete;
-  NetcdfFile& operator=(const NetcdfFile&) = delete;
-
-  template <class T>
-  std::vector<T> read(const char* name) const {
-    int variable = 0, dims = 0;
-    check(nc_inq_varid(id_, name, &variable), name);
-    check(nc_inq_varndims(id_, variable, &dims), name);
-    if (dims != 1) throw std::runtime_error("GSHHG: " + path_ + ": variable " + name + " not 1-D");
-    int dim = 0;
-    size_t length = 0;
-    check(nc_inq_vardimid(id_, variable, &dim), name);
-    check(nc_inq_dimlen(id_, dim, &length), name);
-    std::vector<T> values(length);
-    if constexpr (std::is_same_v<T, int>) {
-      check(nc_get_var_int(id_, variable, values.data()), name);
-    } else {
-      check(nc_get_var_short(id_, variable, values.data()), name);
-    }
-    return values;
-  }
-
- private:
-  void check(int status, const char* name) const {
-    if (status != NC_NOERR) {
-      throw std::runtime_error("GSHHG: " + path_ + ": variable " + name + ": " +
-                               nc_strerror(status));
-    }
-  }
-  std::string path_;
-  int id_ = -1;
-};
+// A 1-D variable of a GSHHG binned file (errors read "GSHHG: <path>: ...").
+template <class T>
+std::vector<T> readGshhgArray(const netcdf::File& file, const char* name) {
+  const netcdf::Variable variable = file.requireVariable(name);
+  variable.length();  // throws when not 1-D
+  return variable.read<T>();
+}
 
 std::int64_t endpointKey(const LonLat& p) {
   // Endpoints on bin edges coincide exactly (corner + 65535 * size / 65535); 1e-6 degree keys
@@ -128,15 +91,15 @@ bool CoastRegion::contains(const Point2& xy, double lat_deg) const {
 
 std::vector<std::vector<LonLat>> readGshhgCoastlines(const std::string& path,
                                                      double min_latitude_deg) {
-  NetcdfFile file(path);
-  const int bin_minutes = file.read<int>("Bin_size_in_minutes").at(0);
-  const int bins_in_longitude = file.read<int>("N_bins_in_360_longitude_range").at(0);
-  const auto first_segment = file.read<int>("Id_of_first_segment_in_a_bin");
-  const auto segments_in_bin = file.read<short>("N_segments_in_a_bin");
-  const auto info = file.read<int>("Embedded_npts_levels_exit_entry_for_a_segment");
-  const auto first_point = file.read<int>("Id_of_first_point_in_a_segment");
-  const auto relative_lon = file.read<short>("Relative_longitude_from_SW_corner_of_bin");
-  const auto relative_lat = file.read<short>("Relative_latitude_from_SW_corner_of_bin");
+  const netcdf::File file(path, netcdf::Mode::kRead, "GSHHG: ");
+  const int bin_minutes = readGshhgArray<int>(file, "Bin_size_in_minutes").at(0);
+  const int bins_in_longitude = readGshhgArray<int>(file, "N_bins_in_360_longitude_range").at(0);
+  const auto first_segment = readGshhgArray<int>(file, "Id_of_first_segment_in_a_bin");
+  const auto segments_in_bin = readGshhgArray<short>(file, "N_segments_in_a_bin");
+  const auto info = readGshhgArray<int>(file, "Embedded_npts_levels_exit_entry_for_a_segment");
+  const auto first_point = readGshhgArray<int>(file, "Id_of_first_point_in_a_segment");
+  const auto relative_lon = readGshhgArray<short>(file, "Relative_longitude_from_SW_corner_of_bin");
+  const auto relative_lat = readGshhgArray<short>(file, "Relative_latitude_from_SW_corner_of_bin");
   if (bin_minutes <= 0 || bins_in_longitude <= 0 ||
       segments_in_bin.size() != first_segment.size() || info.size() != first_point.size() ||
       relative_lon.size() != relative_lat.size()) {
