@@ -23,16 +23,19 @@ if(SEAICE_BUILD_FUZZERS)
     ${SEAICE_SOURCE_DIR}/observations/src/trajectory_netcdf.cc
     ${SEAICE_SOURCE_DIR}/observations/src/time.cc
     ${SEAICE_SOURCE_DIR}/observations/src/qc.cc
-    ${SEAICE_SOURCE_DIR}/observations/src/land_mask.cc)
+    ${SEAICE_SOURCE_DIR}/observations/src/land_mask.cc
+    ${SEAICE_SOURCE_DIR}/model/src/netcdf_file.cc
+    ${SEAICE_SOURCE_DIR}/model/src/netcdf_lock.cc)
   find_package(PROJ REQUIRED CONFIG)
   find_library(SEAICE_FUZZ_SHAPELIB NAMES shp REQUIRED)
+  pkg_check_modules(SEAICE_FUZZ_HDF5 REQUIRED IMPORTED_TARGET hdf5)  # netcdf_lock.cc
   add_executable(fuzz_csv_reader csv_reader_fuzz.cc ${READER_SOURCES})
   target_include_directories(fuzz_csv_reader PRIVATE
     ${SEAICE_SOURCE_DIR}/observations/include ${SEAICE_SOURCE_DIR}/model/include)
   target_compile_options(fuzz_csv_reader PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_csv_reader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_csv_reader PRIVATE Eigen3::Eigen PkgConfig::NETCDF PROJ::proj
-                        ${SEAICE_FUZZ_SHAPELIB})
+                        PkgConfig::SEAICE_FUZZ_HDF5 ${SEAICE_FUZZ_SHAPELIB})
 
   # The scene-file parser (model/src/scene.cc) and the TOML library it uses (header-only toml++,
   # so it is instrumented too).

@@ -11,5 +11,5 @@ target_include_directories(seaice_observations PRIVATE ${SEAICE_SHAPELIB_INCLUDE
 
 target_link_libraries(seaice_observations
   PUBLIC seaice_model
-  PRIVATE PkgConfig::NETCDF nlohmann_json::nlohmann_json PROJ::proj ${SEAICE_SHAPELIB_LIBRARY})
+  PRIVATE nlohmann_json::nlohmann_json PROJ::proj ${SEAICE_SHAPELIB_LIBRARY})
 target_compile_definitions(seaice_observations PRIVATE SEAICE_SOURCE_DIR="${SEAICE_SOURCE_DIR}")

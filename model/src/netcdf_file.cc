@@ -199,7 +199,55 @@ void AttributeHolder::remove(const std::string& name) const {
   check(nc_del_att(group_, id_, name.c_str()), "deleting " + describeAttribute(name));
 }
 
+std::vector<std::string> AttributeHolder::attributeNames() const {
+  const NetcdfLock lock;
+  int count = 0;
+  const std::string owner = label().empty() ? "the global attributes" : label();
+  if (id_ == NC_GLOBAL) {
+    check(nc_inq_natts(group_, &count), "listing the attributes of " + owner);
+  } else {
+    check(nc_inq_varnatts(group_, id_, &count), "listing the attributes of " + owner);
+  }
+  std::vector<std::string> names;
+  for (int a = 0; a < count; ++a) {
+    char name[NC_MAX_NAME + 1];
+    check(nc_inq_attname(group_, id_, a, name), "listing the attributes of " + owner);
+    names.emplace_back(name);
+  }
+  return names;
+}
+
+void AttributeHolder::copyAttribute(const std::string& name,
+                                    const AttributeHolder& destination) const {
+  const NetcdfLock lock;
+  check(nc_copy_att(group_, id_, name.c_str(), destination.group_, destination.id_),
+        "copying " + describeAttribute(name) + " to " + destination.file_->path());
+}
+
 // --- Variable ---
+
+Compression Variable::compression() const {
+  const NetcdfLock lock;
+  int shuffle = 0, deflate = 0, level = 0;
+  check(nc_inq_var_deflate(group_, id_, &shuffle, &deflate, &level),
+        "reading the compression of " + label());
+  return {shuffle != 0, deflate != 0 ? level : 0};
+}
+
+std::vector<std::size_t> Variable::chunks() const {
+  const NetcdfLock lock;
+  std::vector<std::size_t> chunk(dimensions().size());
+  int storage = 0;
+  check(nc_inq_var_chunking(group_, id_, &storage, chunk.data()),
+        "reading the chunking of " + label());
+  if (storage != NC_CHUNKED) return {};
+  return chunk;
+}
+
+void Variable::copyTo(const Group& destination) const {
+  const NetcdfLock lock;
+  check(nc_copy_var(group_, id_, destination.group_), "copying " + label());
+}
 
 Type Variable::type() const {
   const NetcdfLock lock;
@@ -389,6 +437,22 @@ std::optional<Dimension> Group::dimension(const std::string& name) const {
   std::size_t length = 0;
   check(nc_inq_dimlen(group_, id, &length), "reading dimension '" + qualified(name) + "'");
   return Dimension{id, name, length};
+}
+
+std::vector<Dimension> Group::dimensions() const {
+  const NetcdfLock lock;
+  int count = 0;
+  check(nc_inq_dimids(group_, &count, nullptr, 0), "listing the dimensions");
+  std::vector<int> ids(count);
+  if (count > 0) check(nc_inq_dimids(group_, &count, ids.data(), 0), "listing the dimensions");
+  std::vector<Dimension> dimensions;
+  for (int id : ids) {
+    char name[NC_MAX_NAME + 1];
+    std::size_t length = 0;
+    check(nc_inq_dim(group_, id, name, &length), "listing the dimensions");
+    dimensions.push_back({id, name, length});
+  }
+  return dimensions;
 }
 
 std::vector<Dimension> Group::unlimitedDimensions() const {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "seaice/observations/netcdf_file.h"
+#include "seaice/observations/netcdf_columns.h"
 #include "seaice/observations/time.h"
 
 namespace seaice {
@@ -26,18 +26,18 @@ ModelVelocityKind modelVelocityKindFromString(const std::string& name) {
 ModelRun ModelRun::read(const std::string& run_directory, ModelVelocityKind kind) {
   const std::string path = (std::filesystem::path(run_directory) / "cells.nc").string();
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file (model run)");
-  netcdf::File file(path, NC_NOWRITE, false);
+  const netcdf::File file(path, netcdf::Mode::kRead);
   ModelRun run;
   run.directory_ = run_directory;
   run.kind_ = kind;
-  run.projection_ = file.textAttribute(NC_GLOBAL, "projection").value_or("EPSG:3413");
-  const std::vector<double> time = netcdf::readCfTimes(file, path);
-  const auto cell = file.readInt64("cell_id");
-  const auto x = file.readDoubles("x");
-  const auto y = file.readDoubles("y");
+  run.projection_ = file.text("projection").value_or("EPSG:3413");
+  const std::vector<double> time = netcdf::readCfTimes(file);
+  const auto cell = netcdf::readIntegerColumn(file, "cell_id");
+  const auto x = netcdf::readColumn(file, "x");
+  const auto y = netcdf::readColumn(file, "y");
   const std::size_t n = time.size();
   auto optional = [&](const char* name, double fallback) {
-    return file.variable(name) ? file.readDoubles(name) : std::vector<double>(n, fallback);
+    return file.variable(name) ? netcdf::readColumn(file, name) : std::vector<double>(n, fallback);
   };
   std::vector<double> u, v, interval;
   if (kind == ModelVelocityKind::kDisplacement) {
@@ -46,12 +46,12 @@ ModelRun ModelRun::read(const std::string& run_directory, ModelVelocityKind kind
         throw std::runtime_error(path + ": missing variable '" + name +
                                  "' (the displacement velocity; this file predates it: validate "
                                  "with --model-velocity instantaneous, or rerun the model)");
-    u = file.readDoubles("u_mean");
-    v = file.readDoubles("v_mean");
-    interval = file.readDoubles("mean_velocity_interval");
+    u = netcdf::readColumn(file, "u_mean");
+    v = netcdf::readColumn(file, "v_mean");
+    interval = netcdf::readColumn(file, "mean_velocity_interval");
   } else {
-    u = file.readDoubles("u");
-    v = file.readDoubles("v");
+    u = netcdf::readColumn(file, "u");
+    v = netcdf::readColumn(file, "v");
     interval.assign(n, 0.0);
   }
   const auto area = optional("area", 1.0);  // Shepard normalisation makes a uniform weight harmless
@@ -66,7 +66,8 @@ ModelRun ModelRun::read(const std::string& run_directory, ModelVelocityKind kind
   run.record_count_ = n;
 
   std::set<double> output_times(time.begin(), time.end());
-  run.output_interval_ = file.numberAttribute(NC_GLOBAL, "output_interval_seconds").value_or(0.0);
+  const std::vector<double> interval_attribute = file.numbers("output_interval_seconds");
+  run.output_interval_ = interval_attribute.empty() ? 0.0 : interval_attribute[0];
   if (!(run.output_interval_ > 0.0)) {
     // Infer from the smallest spacing of the output times.
     double spacing = 0.0;

@@ -61,11 +61,17 @@ class Error : public std::runtime_error {
 };
 
 class File;
+class Group;
 
 struct Dimension {
   int id = -1;
   std::string name;
   std::size_t length = 0;  // when looked up or defined
+};
+
+struct Compression {
+  bool shuffle = false;
+  int level = 0;  // deflate level, 0: not deflated
 };
 
 struct AttributeInfo {
@@ -99,6 +105,9 @@ class AttributeHolder {
     putValues(name, values.data(), values.size());
   }
   void remove(const std::string& name) const;
+  std::vector<std::string> attributeNames() const;  // in file order
+  // Copies attribute `name` as it is (type and values) onto `destination`.
+  void copyAttribute(const std::string& name, const AttributeHolder& destination) const;
 
   // Throws Error("<context><path>: <what>").
   [[noreturn]] void fail(const std::string& what) const;
@@ -138,6 +147,11 @@ class Variable : public AttributeHolder {
   void setQuantize(int mantissa_bits) const;  // BitRound, lossy
   // The chunk cache of the variable while the file is open (bytes, hash slots, preemption 0..1).
   void setChunkCache(std::size_t bytes, std::size_t slots, float preemption) const;
+  Compression compression() const;
+  std::vector<std::size_t> chunks() const;  // empty when the variable is not chunked
+  // Defines a copy of this variable (attributes and data) in `destination`, whose file is in
+  // define mode and holds dimensions of the same names.
+  void copyTo(const Group& destination) const;
 
   // --- data ---
   // The whole variable; values.size() must equal size() (nothing is written when both are 0).
@@ -180,6 +194,7 @@ class Group : public AttributeHolder {
 
   Dimension defineDimension(const std::string& name, std::size_t length) const;
   std::optional<Dimension> dimension(const std::string& name) const;
+  std::vector<Dimension> dimensions() const;  // of this group, not its parents
   std::vector<Dimension> unlimitedDimensions() const;
 
   Variable defineVariable(const std::string& name, Type type,
@@ -191,6 +206,7 @@ class Group : public AttributeHolder {
 
  protected:
   friend class File;
+  friend class Variable;  // copyTo
   Group(const File* file, int id, std::string path)
       : AttributeHolder(file, id, -1), path_(std::move(path)) {}
   std::string label() const override { return path_.empty() ? "" : "group '" + path_ + "'"; }
