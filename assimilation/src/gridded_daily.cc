@@ -1,8 +1,6 @@
 // Daily gridded velocity and deformation (gridded_daily.h).
 #include "seaice/assimilation/gridded_daily.h"
 
-#include <netcdf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -11,9 +9,9 @@
 
 #include "seaice/model/kernel.h"
 #include "seaice/model/neighbours.h"
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/sph.h"
 #include "seaice/observations/model_run.h"
-#include "seaice/observations/netcdf_file.h"
 
 namespace seaice {
 
@@ -94,7 +92,7 @@ GriddedFields gridCells(const GridSpec& grid, const GriddingSettings& settings,
 
 void writeGriddedDaily(const std::string& run_directory, const std::string& path,
                        const Scene& scene, double spacing, const GriddingSettings& settings) {
-  using netcdf::check;
+  using netcdf::Type;
   const ModelRun run = ModelRun::read(run_directory, ModelVelocityKind::kDisplacement);
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
   double y_min = x_min, y_max = -x_min;
@@ -115,89 +113,83 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
   const GridSpec grid = gridCovering(x_min, x_max, y_min, y_max, spacing);
   const std::string tmp = path + ".tmp";
   {
-    netcdf::File file(tmp, NC_NETCDF4 | NC_CLOBBER, true);
-    const int nc = file.id();
-    int dim_t, dim_y, dim_x;
-    check(nc_def_dim(nc, "time", NC_UNLIMITED, &dim_t), tmp, "dimension time");
-    check(nc_def_dim(nc, "y", static_cast<std::size_t>(grid.ny), &dim_y), tmp, "dimension y");
-    check(nc_def_dim(nc, "x", static_cast<std::size_t>(grid.nx), &dim_x), tmp, "dimension x");
-    auto def = [&](const char* name, nc_type type, std::vector<int> dims, const std::string& units,
-                   const std::string& long_name) {
-      int var;
-      check(nc_def_var(nc, name, type, static_cast<int>(dims.size()), dims.data(), &var), tmp,
-            std::string("variable ") + name);
-      if (!units.empty()) file.putText(var, "units", units);
-      file.putText(var, "long_name", long_name);
+    netcdf::File file(tmp, netcdf::Mode::kCreate);
+    const netcdf::Dimension dim_t = file.defineDimension("time", netcdf::kUnlimited);
+    const netcdf::Dimension dim_y = file.defineDimension("y", static_cast<std::size_t>(grid.ny));
+    const netcdf::Dimension dim_x = file.defineDimension("x", static_cast<std::size_t>(grid.nx));
+    auto def = [&](const char* name, Type type, const std::vector<netcdf::Dimension>& dims,
+                   const std::string& units, const std::string& long_name) {
+      const netcdf::Variable var = file.defineVariable(name, type, dims);
+      if (!units.empty()) var.putText("units", units);
+      var.putText("long_name", long_name);
       return var;
     };
-    const int var_t = def("time", NC_DOUBLE, {dim_t}, "days since 1970-01-01 00:00:00",
-                          "12 UTC of the day whose mean velocity (00 to 24 UTC) is gridded");
-    file.putText(var_t, "standard_name", "time");
-    file.putText(var_t, "calendar", "standard");
-    const int var_x = def("x", NC_DOUBLE, {dim_x}, "m", "x of the model plane");
-    file.putText(var_x, "standard_name", "projection_x_coordinate");
-    const int var_y = def("y", NC_DOUBLE, {dim_y}, "m", "y of the model plane");
-    file.putText(var_y, "standard_name", "projection_y_coordinate");
-    int var_crs;
-    check(nc_def_var(nc, "crs", NC_INT, 0, nullptr, &var_crs), tmp, "variable crs");
-    file.putText(var_crs, "long_name", "model plane");
-    file.putText(var_crs, "crs_name", run.projection());
-    const std::vector<int> dims3 = {dim_t, dim_y, dim_x};
+    const netcdf::Variable var_t =
+        def("time", Type::kDouble, {dim_t}, "days since 1970-01-01 00:00:00",
+            "12 UTC of the day whose mean velocity (00 to 24 UTC) is gridded");
+    var_t.putText("standard_name", "time");
+    var_t.putText("calendar", "standard");
+    const netcdf::Variable var_x = def("x", Type::kDouble, {dim_x}, "m", "x of the model plane");
+    var_x.putText("standard_name", "projection_x_coordinate");
+    const netcdf::Variable var_y = def("y", Type::kDouble, {dim_y}, "m", "y of the model plane");
+    var_y.putText("standard_name", "projection_y_coordinate");
+    const netcdf::Variable var_crs = file.defineVariable("crs", Type::kInt, {});
+    var_crs.putText("long_name", "model plane");
+    var_crs.putText("crs_name", run.projection());
+    const std::vector<netcdf::Dimension> dims3 = {dim_t, dim_y, dim_x};
     const double fill = 9.96921e36;
     auto def3 = [&](const char* name, const std::string& units, const std::string& long_name) {
-      const int var = def(name, NC_DOUBLE, dims3, units, long_name);
-      check(nc_def_var_fill(nc, var, 0, &fill), tmp, std::string("fill of ") + name);
-      file.putText(var, "grid_mapping", "crs");
+      const netcdf::Variable var = def(name, Type::kDouble, dims3, units, long_name);
+      var.setFill(fill);
+      var.putText("grid_mapping", "crs");
       return var;
     };
-    const int var_u = def3("u", "m/s", "daily mean ice velocity, x component (SPH, 100 km)");
-    const int var_v = def3("v", "m/s", "daily mean ice velocity, y component (SPH, 100 km)");
-    const int var_div = def3("divergence", "1/s", "du/dx + dv/dy (corrected SPH gradient)");
-    const int var_shear = def3("shear", "1/s", "sqrt((du/dx - dv/dy)^2 + (du/dy + dv/dx)^2)");
-    const int var_vort = def3("vorticity", "1/s", "dv/dx - du/dy");
-    const int var_count = def("cell_count", NC_INT, dims3, "1",
-                              "cells within the coverage radius of the grid point (0: not filled)");
-    file.putText(var_count, "grid_mapping", "crs");
-    nc_put_att_text(nc, NC_GLOBAL, "Conventions", 6, "CF-1.8");
-    const std::string title = "Daily gridded ice velocity and deformation of " + scene.info.name;
-    check(nc_put_att_text(nc, NC_GLOBAL, "title", title.size(), title.c_str()), tmp, "title");
-    const std::string source = run_directory + "/cells.nc";
-    check(nc_put_att_text(nc, NC_GLOBAL, "source", source.size(), source.c_str()), tmp, "source");
-    const double lengths[2] = {settings.length, settings.coverage_radius};
-    check(
-        nc_put_att_double(nc, NC_GLOBAL, "sph_length_and_coverage_radius_m", NC_DOUBLE, 2, lengths),
-        tmp, "attributes");
-    check(nc_enddef(nc), tmp, "enddef");
+    const netcdf::Variable var_u =
+        def3("u", "m/s", "daily mean ice velocity, x component (SPH, 100 km)");
+    const netcdf::Variable var_v =
+        def3("v", "m/s", "daily mean ice velocity, y component (SPH, 100 km)");
+    const netcdf::Variable var_div =
+        def3("divergence", "1/s", "du/dx + dv/dy (corrected SPH gradient)");
+    const netcdf::Variable var_shear =
+        def3("shear", "1/s", "sqrt((du/dx - dv/dy)^2 + (du/dy + dv/dx)^2)");
+    const netcdf::Variable var_vort = def3("vorticity", "1/s", "dv/dx - du/dy");
+    const netcdf::Variable var_count =
+        def("cell_count", Type::kInt, dims3, "1",
+            "cells within the coverage radius of the grid point (0: not filled)");
+    var_count.putText("grid_mapping", "crs");
+    file.putText("Conventions", "CF-1.8");
+    file.putText("title", "Daily gridded ice velocity and deformation of " + scene.info.name);
+    file.putText("source", run_directory + "/cells.nc");
+    file.put("sph_length_and_coverage_radius_m",
+             std::vector<double>{settings.length, settings.coverage_radius});
+    file.endDefinitions();
 
     std::vector<double> xs(grid.nx), ys(grid.ny);
     for (int i = 0; i < grid.nx; ++i) xs[i] = grid.x0 + i * grid.spacing;
     for (int j = 0; j < grid.ny; ++j) ys[j] = grid.y0 + j * grid.spacing;
-    check(nc_put_var_double(nc, var_x, xs.data()), tmp, "write x");
-    check(nc_put_var_double(nc, var_y, ys.data()), tmp, "write y");
-    const int zero = 0;
-    check(nc_put_var_int(nc, var_crs, &zero), tmp, "write crs");
+    var_x.write(xs);
+    var_y.write(ys);
+    var_crs.write(std::vector<int>{0});
     std::size_t record = 0;
     for (const auto& [day, field] : run.days()) {
       const GriddedFields f =
           gridCells(grid, settings, field.x, field.y, field.area, field.u, field.v);
       const double t = static_cast<double>(day) + 0.5;
-      const std::size_t start1[1] = {record}, count1[1] = {1};
-      check(nc_put_vara_double(nc, var_t, start1, count1, &t), tmp, "write time");
-      const std::size_t start[3] = {record, 0, 0};
-      const std::size_t count[3] = {1, static_cast<std::size_t>(grid.ny),
-                                    static_cast<std::size_t>(grid.nx)};
-      auto put = [&](int var, std::vector<double> values, const char* name) {
+      var_t.write({record}, {1}, &t);
+      const std::vector<std::size_t> start = {record, 0, 0};
+      const std::vector<std::size_t> count = {1, static_cast<std::size_t>(grid.ny),
+                                              static_cast<std::size_t>(grid.nx)};
+      auto put = [&](const netcdf::Variable& var, std::vector<double> values) {
         for (double& value : values)
           if (!std::isfinite(value)) value = fill;
-        check(nc_put_vara_double(nc, var, start, count, values.data()), tmp,
-              std::string("write ") + name);
+        var.write(start, count, values.data());
       };
-      put(var_u, f.u, "u");
-      put(var_v, f.v, "v");
-      put(var_div, f.divergence, "divergence");
-      put(var_shear, f.shear, "shear");
-      put(var_vort, f.vorticity, "vorticity");
-      check(nc_put_vara_int(nc, var_count, start, count, f.count.data()), tmp, "write cell_count");
+      put(var_u, f.u);
+      put(var_v, f.v);
+      put(var_div, f.divergence);
+      put(var_shear, f.shear);
+      put(var_vort, f.vorticity);
+      var_count.write(start, count, f.count.data());
       ++record;
     }
     file.close();

@@ -3,16 +3,17 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
-#include "seaice/observations/netcdf_file.h"
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 
 void writeObservationsNetcdf(const std::string& path, const ObservationSet& observations,
                              const std::vector<ModelCounterpart>& model, const Scene& scene,
                              const MapProjection* projection) {
-  using netcdf::check;
+  using netcdf::Type;
   const auto& set = observations.trajectories;
   if (model.size() != set.size()) {
     throw std::invalid_argument(path + ": one model counterpart per trajectory expected");
@@ -56,37 +57,33 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
 
   const std::string tmp = path + ".tmp";
   {
-    netcdf::File file(tmp, NC_NETCDF4 | NC_CLOBBER, true);
-    const int nc = file.id();
-    int dim_traj, dim_obs;
-    check(nc_def_dim(nc, "trajectory", set.size(), &dim_traj), tmp, "dimension trajectory");
-    check(nc_def_dim(nc, "obs", total, &dim_obs), tmp, "dimension obs");
-    file.putText(NC_GLOBAL, "Conventions", "CF-1.8");
-    file.putText(NC_GLOBAL, "featureType", "trajectory");
-    file.putText(NC_GLOBAL, "title", "observed trajectories and their model counterparts");
-    file.putText(NC_GLOBAL, "scene", scene.info.name);
-    file.putText(NC_GLOBAL, "projection", projection ? scene.domain.projection : "cartesian");
-    int v_id, v_used, v_rows;
-    check(nc_def_var(nc, "trajectory_id", NC_STRING, 1, &dim_traj, &v_id), tmp, "trajectory_id");
-    file.putText(v_id, "cf_role", "trajectory_id");
-    file.putText(v_id, "long_name", "observed platform id (buoy id)");
-    check(nc_def_var(nc, "used", NC_BYTE, 1, &dim_traj, &v_used), tmp, "used");
-    file.putText(v_used, "long_name", "1: assimilated, 0: withheld (scored only)");
-    check(nc_def_var(nc, "rowSize", NC_INT, 1, &dim_traj, &v_rows), tmp, "rowSize");
-    file.putText(v_rows, "sample_dimension", "obs");
-    file.putText(v_rows, "long_name", "number of observations for this trajectory");
-    int v_time;
-    check(nc_def_var(nc, "time", NC_DOUBLE, 1, &dim_obs, &v_time), tmp, "time");
-    file.putText(v_time, "standard_name", "time");
-    file.putText(v_time, "units", "seconds since " + scene.info.start_date + " 00:00:00");
-    file.putText(v_time, "calendar", "standard");
+    netcdf::File file(tmp, netcdf::Mode::kCreate);
+    const netcdf::Dimension dim_traj = file.defineDimension("trajectory", set.size());
+    const netcdf::Dimension dim_obs = file.defineDimension("obs", total);
+    file.putText("Conventions", "CF-1.8");
+    file.putText("featureType", "trajectory");
+    file.putText("title", "observed trajectories and their model counterparts");
+    file.putText("scene", scene.info.name);
+    file.putText("projection", projection ? scene.domain.projection : "cartesian");
+    const netcdf::Variable v_id = file.defineVariable("trajectory_id", Type::kString, {dim_traj});
+    v_id.putText("cf_role", "trajectory_id");
+    v_id.putText("long_name", "observed platform id (buoy id)");
+    const netcdf::Variable v_used = file.defineVariable("used", Type::kByte, {dim_traj});
+    v_used.putText("long_name", "1: assimilated, 0: withheld (scored only)");
+    const netcdf::Variable v_rows = file.defineVariable("rowSize", Type::kInt, {dim_traj});
+    v_rows.putText("sample_dimension", "obs");
+    v_rows.putText("long_name", "number of observations for this trajectory");
+    const netcdf::Variable v_time = file.defineVariable("time", Type::kDouble, {dim_obs});
+    v_time.putText("standard_name", "time");
+    v_time.putText("units", "seconds since " + scene.info.start_date + " 00:00:00");
+    v_time.putText("calendar", "standard");
     struct Field {
       const char* name;
       const char* standard_name;
       const char* long_name;
       const char* units;
       const std::vector<double>* values;
-      int var = -1;
+      std::optional<netcdf::Variable> var = std::nullopt;
     };
     std::vector<Field> fields = {
         {"lat", "latitude", "observed latitude", "degrees_north", &lat},
@@ -101,33 +98,27 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
         {"model_y", "", "y of the model's passive point at the observation time", "m", &my},
     };
     for (Field& f : fields) {
-      check(nc_def_var(nc, f.name, NC_DOUBLE, 1, &dim_obs, &f.var), tmp, f.name);
-      if (*f.standard_name) file.putText(f.var, "standard_name", f.standard_name);
-      file.putText(f.var, "long_name", f.long_name);
-      file.putText(f.var, "units", f.units);
-      check(nc_def_var_fill(nc, f.var, NC_FILL, &kFill), tmp, f.name);
+      f.var = file.defineVariable(f.name, Type::kDouble, {dim_obs});
+      if (*f.standard_name) f.var->putText("standard_name", f.standard_name);
+      f.var->putText("long_name", f.long_name);
+      f.var->putText("units", f.units);
+      f.var->setFill(kFill);
     }
-    file.putText(v_time, "coordinates", "time lat lon");
-    check(nc_enddef(nc), tmp, "enddef");
-    std::vector<const char*> ids;
+    v_time.putText("coordinates", "time lat lon");
+    file.endDefinitions();
+    std::vector<std::string> ids;
     std::vector<signed char> used;
     std::vector<int> rows;
     for (const auto& t : set) {
-      ids.push_back(t.id.c_str());
+      ids.push_back(t.id);
       used.push_back(t.used ? 1 : 0);
       rows.push_back(static_cast<int>(t.size()));
     }
-    if (!set.empty()) {
-      check(nc_put_var_string(nc, v_id, ids.data()), tmp, "write trajectory_id");
-      check(nc_put_var_schar(nc, v_used, used.data()), tmp, "write used");
-      check(nc_put_var_int(nc, v_rows, rows.data()), tmp, "write rowSize");
-    }
-    if (total > 0) {
-      check(nc_put_var_double(nc, v_time, time.data()), tmp, "write time");
-      for (const Field& f : fields) {
-        check(nc_put_var_double(nc, f.var, f.values->data()), tmp, std::string("write ") + f.name);
-      }
-    }
+    v_id.writeStrings(ids);
+    v_used.write(used);
+    v_rows.write(rows);
+    v_time.write(time);
+    for (const Field& f : fields) f.var->write(*f.values);
     file.close();
   }
   std::filesystem::rename(tmp, path);
