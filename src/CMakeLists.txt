@@ -1,7 +1,7 @@
 # The `seaice` command-line program: parses arguments and calls the libraries.
 file(GLOB SEAICE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(seaice ${SEAICE_CLI_SOURCES})
-target_link_libraries(seaice PRIVATE seaice_model CLI11::CLI11 spdlog::spdlog PkgConfig::NETCDF)
+target_link_libraries(seaice PRIVATE seaice_model CLI11::CLI11 spdlog::spdlog)
 if(TARGET seaice_observations)
   target_link_libraries(seaice PRIVATE seaice_observations)
   target_compile_definitions(seaice PRIVATE SEAICE_HAVE_OBSERVATIONS=1)

@@ -7,7 +7,7 @@ function(seaice_add_test_folder folder library)
     get_filename_component(name ${source} NAME_WE)
     set(target ${folder}_${name})
     add_executable(${target} ${source})
-    target_link_libraries(${target} PRIVATE ${library} GTest::gtest GTest::gtest_main PkgConfig::NETCDF
+    target_link_libraries(${target} PRIVATE ${library} GTest::gtest GTest::gtest_main
                                             nlohmann_json::nlohmann_json)
     if(folder STREQUAL "cli")
       add_dependencies(${target} seaice)  # the tests run the program

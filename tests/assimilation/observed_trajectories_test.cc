@@ -3,7 +3,6 @@
 #include "seaice/assimilation/observed_trajectories.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +11,7 @@
 
 #include "seaice/assimilation/observations_output.h"
 #include "seaice/model/model_inputs.h"
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 namespace {
@@ -129,21 +129,18 @@ TEST(ObservationsOutput, WritesObservedAndModelPositionsAsCfTrajectories) {
   const Scene scene = parseScene("[scene]\nstart_date = \"2024-01-01\"\n", "inline");
   const auto path = std::filesystem::temp_directory_path() / "seaice_observations_test.nc";
   writeObservationsNetcdf(path.string(), set, model, scene, nullptr);
-  int nc = -1;
-  ASSERT_EQ(nc_open(path.c_str(), NC_NOWRITE, &nc), NC_NOERR);
-  int var;
-  ASSERT_EQ(nc_inq_varid(nc, "model_x", &var), NC_NOERR);
-  double mx[3];
-  ASSERT_EQ(nc_get_var_double(nc, var, mx), NC_NOERR);
-  EXPECT_DOUBLE_EQ(mx[0], 1.5);
-  EXPECT_GT(mx[1], 1e36);  // _FillValue: not tracked
-  EXPECT_DOUBLE_EQ(mx[2], 5.5);
-  signed char used[2];
-  ASSERT_EQ(nc_inq_varid(nc, "used", &var), NC_NOERR);
-  ASSERT_EQ(nc_get_var_schar(nc, var, used), NC_NOERR);
-  EXPECT_EQ(used[0], 1);
-  EXPECT_EQ(used[1], 0);
-  nc_close(nc);
+  {
+    const netcdf::File file(path.string(), netcdf::Mode::kRead);
+    const std::vector<double> mx = file.requireVariable("model_x").read<double>();
+    ASSERT_EQ(mx.size(), 3u);
+    EXPECT_DOUBLE_EQ(mx[0], 1.5);
+    EXPECT_GT(mx[1], 1e36);  // _FillValue: not tracked
+    EXPECT_DOUBLE_EQ(mx[2], 5.5);
+    const std::vector<signed char> used = file.requireVariable("used").read<signed char>();
+    ASSERT_EQ(used.size(), 2u);
+    EXPECT_EQ(used[0], 1);
+    EXPECT_EQ(used[1], 0);
+  }
   std::filesystem::remove(path);
   EXPECT_THROW(writeObservationsNetcdf(path.string(), set, {model[0]}, scene, nullptr),
                std::invalid_argument);

@@ -3,7 +3,6 @@
 // projection (experiments/scripts/map_geometry.py, numpy) against PROJ via MapProjection.
 #include <gtest/gtest.h>
 
-#include <netcdf.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -17,12 +16,14 @@
 
 #include "cli_shell.h"
 #include "seaice/model/cell_state.h"
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/projection.h"
 #include "seaice/model/trajectory_output.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace netcdf = seaice::netcdf;
 
 constexpr const char* kPython = "/usr/bin/python3";
 constexpr double kDay = 86400.0;  // s
@@ -111,15 +112,14 @@ void writeSceneToml(const fs::path& dir, double half_width_km) {
 // Only the /coast group of a restart file: the part the plotting script reads.
 void writeCoastRestart(const fs::path& path, const std::vector<double>& x,
                        const std::vector<double>& y) {
-  int ncid, group, dim, x_var, y_var;
-  ASSERT_EQ(nc_create(path.c_str(), NC_NETCDF4 | NC_CLOBBER, &ncid), NC_NOERR);
-  ASSERT_EQ(nc_def_grp(ncid, "coast", &group), NC_NOERR);
-  ASSERT_EQ(nc_def_dim(group, "coast", x.size(), &dim), NC_NOERR);
-  ASSERT_EQ(nc_def_var(group, "x", NC_DOUBLE, 1, &dim, &x_var), NC_NOERR);
-  ASSERT_EQ(nc_def_var(group, "y", NC_DOUBLE, 1, &dim, &y_var), NC_NOERR);
-  ASSERT_EQ(nc_put_var_double(group, x_var, x.data()), NC_NOERR);
-  ASSERT_EQ(nc_put_var_double(group, y_var, y.data()), NC_NOERR);
-  ASSERT_EQ(nc_close(ncid), NC_NOERR);
+  netcdf::File file(path.string(), netcdf::Mode::kCreate);
+  const netcdf::Group group = file.defineGroup("coast");
+  const netcdf::Dimension dim = group.defineDimension("coast", x.size());
+  const netcdf::Variable x_var = group.defineVariable("x", netcdf::Type::kDouble, {dim});
+  const netcdf::Variable y_var = group.defineVariable("y", netcdf::Type::kDouble, {dim});
+  x_var.write(x);
+  y_var.write(y);
+  file.close();
 }
 
 // A PNG under its final name, with the PNG signature and more than 10 kB (a figure with data;

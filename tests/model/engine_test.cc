@@ -3,7 +3,6 @@
 // in place and the rollback of a failed step, shared inputs, parameters by key, the thread count as
 // a model option.
 #include <gtest/gtest.h>
-#include <netcdf.h>
 #include <omp.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "seaice/model/coastline.h"
 #include "seaice/model/model.h"
 #include "seaice/model/model_inputs.h"
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/restart.h"
 #include "state_checks.h"
 
@@ -259,12 +259,12 @@ TEST(Engine, VersionTwoRestartFilesAreReadWithoutGateTotals) {
   RestartState state;
   state.gate_transports = {{"fram_strait", 1.0, 2.0}};
   writeRestart(path, state);
-  int ncid;
-  ASSERT_EQ(nc_open(path.c_str(), NC_WRITE, &ncid), NC_NOERR);
-  ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-  const int version = 2;  // before the gate totals
-  ASSERT_EQ(nc_put_att_int(ncid, NC_GLOBAL, "format_version", NC_INT, 1, &version), NC_NOERR);
-  ASSERT_EQ(nc_close(ncid), NC_NOERR);
+  {
+    netcdf::File file(path, netcdf::Mode::kWrite);
+    file.redefine();
+    file.put("format_version", 2);  // before the gate totals
+    file.close();
+  }
   EXPECT_TRUE(readRestart(path).gate_transports.empty());
   std::filesystem::remove(path);
 }

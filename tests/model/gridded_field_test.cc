@@ -1,19 +1,18 @@
 #include "seaice/model/gridded_field.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <random>
 
+#include "seaice/model/netcdf_file.h"
+
 namespace seaice {
 namespace {
 
 namespace fs = std::filesystem;
-
-void ok(int status) { ASSERT_EQ(status, NC_NOERR) << nc_strerror(status); }
 
 struct TestGrid {
   std::vector<double> lon, lat, time;  // degrees, degrees, file time units
@@ -27,31 +26,30 @@ struct TestGrid {
 
 fs::path writeFile(const std::string& name, const TestGrid& grid) {
   const fs::path path = fs::temp_directory_path() / ("seaice_gridded_" + name + ".nc");
-  int file, dim[3], lon_var, lat_var, time_var;
-  EXPECT_EQ(nc_create(path.c_str(), NC_CLOBBER, &file), NC_NOERR);
-  nc_def_dim(file, "time", grid.time.size(), &dim[0]);
-  nc_def_dim(file, "lat", grid.lat.size(), &dim[1]);
-  nc_def_dim(file, "lon", grid.lon.size(), &dim[2]);
-  nc_def_var(file, "lon", NC_DOUBLE, 1, &dim[2], &lon_var);
-  nc_def_var(file, "lat", NC_DOUBLE, 1, &dim[1], &lat_var);
-  nc_def_var(file, "time", NC_DOUBLE, 1, &dim[0], &time_var);
-  nc_put_att_text(file, lon_var, "units", 12, "degrees_east");
-  nc_put_att_text(file, lat_var, "units", 13, "degrees_north");
-  nc_put_att_text(file, time_var, "units", grid.time_units.size(), grid.time_units.c_str());
-  nc_put_att_text(file, time_var, "calendar", 9, "gregorian");
-  std::vector<int> vars;
+  // A classic (CDF-1) file, as the FNOC winds are: the reader's truncation check applies to it.
+  netcdf::File file(path.string(), netcdf::Mode::kCreateClassic);
+  const netcdf::Dimension time_dim = file.defineDimension("time", grid.time.size());
+  const netcdf::Dimension lat_dim = file.defineDimension("lat", grid.lat.size());
+  const netcdf::Dimension lon_dim = file.defineDimension("lon", grid.lon.size());
+  const netcdf::Variable lon_var = file.defineVariable("lon", netcdf::Type::kDouble, {lon_dim});
+  const netcdf::Variable lat_var = file.defineVariable("lat", netcdf::Type::kDouble, {lat_dim});
+  const netcdf::Variable time_var = file.defineVariable("time", netcdf::Type::kDouble, {time_dim});
+  lon_var.putText("units", "degrees_east");
+  lat_var.putText("units", "degrees_north");
+  time_var.putText("units", grid.time_units);
+  time_var.putText("calendar", "gregorian");
+  std::vector<netcdf::Variable> vars;
   for (const auto& n : grid.names) {
-    int var;
-    nc_def_var(file, n.c_str(), NC_DOUBLE, 3, dim, &var);
-    nc_put_att_text(file, var, "units", grid.value_units.size(), grid.value_units.c_str());
-    const double fill = -999.0;
-    nc_put_att_double(file, var, "_FillValue", NC_DOUBLE, 1, &fill);
+    const netcdf::Variable var =
+        file.defineVariable(n, netcdf::Type::kDouble, {time_dim, lat_dim, lon_dim});
+    var.putText("units", grid.value_units);
+    var.put("_FillValue", -999.0);
     vars.push_back(var);
   }
-  nc_enddef(file);
-  nc_put_var_double(file, lon_var, grid.lon.data());
-  nc_put_var_double(file, lat_var, grid.lat.data());
-  nc_put_var_double(file, time_var, grid.time.data());
+  file.endDefinitions();
+  lon_var.write(grid.lon);
+  lat_var.write(grid.lat);
+  time_var.write(grid.time);
   for (size_t c = 0; c < vars.size(); ++c) {
     std::vector<double> values;
     for (size_t k = 0; k < grid.time.size(); ++k)
@@ -62,9 +60,9 @@ fs::path writeFile(const std::string& name, const TestGrid& grid) {
               hole ? -999.0
                    : grid.value(static_cast<int>(c), grid.lon[i], grid.lat[j], grid.time[k]));
         }
-    nc_put_var_double(file, vars[c], values.data());
+    vars[c].write(values);
   }
-  EXPECT_EQ(nc_close(file), NC_NOERR);
+  file.close();
   return path;
 }
 
@@ -219,23 +217,17 @@ TEST(GriddedField, FnocMonthlyWindsLoadAndMatchTheFile) {
   // TIME is "hour since 1980-01-14 14:00:00": the first record lies 13 days 14 h after the epoch.
   EXPECT_DOUBLE_EQ(winds.times()[0], (13 * 24 + 14 + 17598.0) * 3600.0);
   // A node: the 30 E column, the 70 N row, record 5; read the file directly.
-  int file, x_var, y_var, u_var, v_var;
-  ok(nc_open(path.c_str(), NC_NOWRITE, &file));
-  ok(nc_inq_varid(file, "FNOCX", &x_var));
-  ok(nc_inq_varid(file, "FNOCY", &y_var));
-  ok(nc_inq_varid(file, "UWND", &u_var));
-  ok(nc_inq_varid(file, "VWND", &v_var));
-  std::vector<double> lon(144), lat(73);
-  ok(nc_get_var_double(file, x_var, lon.data()));
-  ok(nc_get_var_double(file, y_var, lat.data()));
+  const netcdf::File file(path, netcdf::Mode::kRead);
+  const std::vector<double> lon = file.requireVariable("FNOCX").read<double>();
+  const std::vector<double> lat = file.requireVariable("FNOCY").read<double>();
+  ASSERT_EQ(lon.size(), 144u);
+  ASSERT_EQ(lat.size(), 73u);
   size_t i = 0, j = 0;
   while (std::abs(lon[i] - 30.0) > 1e-6) ++i;
   while (std::abs(lat[j] - 70.0) > 1e-6) ++j;
-  const size_t start[3] = {5, j, i}, count[3] = {1, 1, 1};
   float u = 0, v = 0;
-  ok(nc_get_vara_float(file, u_var, start, count, &u));
-  ok(nc_get_vara_float(file, v_var, start, count, &v));
-  nc_close(file);
+  file.requireVariable("UWND").read({5, j, i}, {1, 1, 1}, &u);
+  file.requireVariable("VWND").read({5, j, i}, {1, 1, 1}, &v);
   const Eigen::Vector2d expected = plane.eastNorthToGrid({u, v}, 30.0, 70.0);
   const Eigen::Vector2d got = winds.at(plane.forward(30.0, 70.0), winds.times()[5]);
   EXPECT_NEAR((got - expected).norm(), 0.0, 1e-6) << u << " " << v;

@@ -4,7 +4,6 @@
 #include "seaice/model/interval_velocity.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 #include <omp.h>
 #include <unistd.h>
 
@@ -16,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/restart.h"
 #include "seaice/model/scene.h"
 #include "seaice/model/simulation.h"
@@ -132,14 +132,6 @@ TEST(IntervalVelocity, AnchorsRoundTripThroughARestartFileBitForBit) {
 
 // --- reading cells.nc back ---
 
-std::string textAttribute(int nc, int var, const char* name) {
-  std::size_t length = 0;
-  if (nc_inq_attlen(nc, var, name, &length) != NC_NOERR) return {};
-  std::string value(length, '\0');
-  nc_get_att_text(nc, var, name, value.data());
-  return value;
-}
-
 struct CellsFile {
   std::map<std::string, std::vector<double>> real;
   std::vector<long long> id;
@@ -148,31 +140,18 @@ struct CellsFile {
 };
 
 CellsFile readCells(const std::string& path) {
-  int nc;
-  if (nc_open(path.c_str(), NC_NOWRITE, &nc) != NC_NOERR) throw std::runtime_error(path);
-  int obs_dim;
-  std::size_t n;
-  nc_inq_dimid(nc, "obs", &obs_dim);
-  nc_inq_dimlen(nc, obs_dim, &n);
+  const netcdf::File file(path, netcdf::Mode::kRead);
   CellsFile out;
   for (const char* name :
        {"time", "x", "y", "u", "v", "u_mean", "v_mean", "mean_velocity_interval"}) {
-    int var;
-    if (nc_inq_varid(nc, name, &var) != NC_NOERR)
-      throw std::runtime_error(path + ": no variable " + name);
-    std::vector<double> values(n);
-    if (n > 0) nc_get_var_double(nc, var, values.data());
-    out.real[name] = values;
+    const netcdf::Variable var = file.requireVariable(name);
+    out.real[name] = var.read<double>();
     for (const char* attribute : {"units", "long_name", "standard_name", "cell_methods"})
-      out.text[name][attribute] = textAttribute(nc, var, attribute);
-    double fill;
-    if (nc_get_att_double(nc, var, "_FillValue", &fill) == NC_NOERR) out.fill[name] = fill;
+      out.text[name][attribute] = var.text(attribute).value_or("");
+    if (const std::vector<double> fill = var.numbers("_FillValue"); !fill.empty())
+      out.fill[name] = fill[0];
   }
-  int var;
-  nc_inq_varid(nc, "cell_id", &var);
-  out.id.resize(n);
-  if (n > 0) nc_get_var_longlong(nc, var, out.id.data());
-  nc_close(nc);
+  out.id = file.requireVariable("cell_id").read<long long>();
   return out;
 }
 

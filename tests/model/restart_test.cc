@@ -3,7 +3,6 @@
 #include "seaice/model/restart.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "seaice/model/netcdf_file.h"
 #include "state_checks.h"
 
 namespace seaice {
@@ -117,13 +117,13 @@ void expectErrorNaming(F&& f, const std::vector<std::string>& parts) {
   }
 }
 
-// Edits a written file with the NetCDF C API.
+// Edits the root group of a written file (in define mode).
 template <class F>
 void editFile(const std::string& file_path, F&& edit) {
-  int ncid;
-  ASSERT_EQ(nc_open(file_path.c_str(), NC_WRITE, &ncid), NC_NOERR);
-  edit(ncid);
-  ASSERT_EQ(nc_close(ncid), NC_NOERR);
+  netcdf::File file(file_path, netcdf::Mode::kWrite);
+  file.redefine();
+  edit(static_cast<const netcdf::Group&>(file));
+  file.close();
 }
 
 TEST_F(RestartTest, RandomStateRoundTripsBitForBit) {
@@ -178,48 +178,22 @@ TEST_F(RestartTest, MissingFileIsRefusedNamingIt) {
 // nc_rename_var leaves an unreadable file with this NetCDF version, so the test rebuilds instead).
 void copyWithout(const std::string& from, const std::string& to, const std::string& group_name,
                  const std::string& variable) {
-  int in, out;
-  ASSERT_EQ(nc_open(from.c_str(), NC_NOWRITE, &in), NC_NOERR);
-  ASSERT_EQ(nc_create(to.c_str(), NC_NETCDF4 | NC_CLOBBER, &out), NC_NOERR);
-  auto copyAttributes = [](int gin, int gout) {
-    int count;
-    ASSERT_EQ(nc_inq_natts(gin, &count), NC_NOERR);
-    for (int a = 0; a < count; ++a) {
-      char name[NC_MAX_NAME + 1];
-      ASSERT_EQ(nc_inq_attname(gin, NC_GLOBAL, a, name), NC_NOERR);
-      ASSERT_EQ(nc_copy_att(gin, NC_GLOBAL, name, gout, NC_GLOBAL), NC_NOERR);
-    }
+  const netcdf::File in(from, netcdf::Mode::kRead);
+  netcdf::File out(to, netcdf::Mode::kCreate);
+  auto copyAttributes = [](const netcdf::Group& gin, const netcdf::Group& gout) {
+    for (const std::string& name : gin.attributeNames()) gin.copyAttribute(name, gout);
   };
   copyAttributes(in, out);
-  int group_count;
-  int groups[16];
-  ASSERT_EQ(nc_inq_grps(in, &group_count, groups), NC_NOERR);
-  for (int g = 0; g < group_count; ++g) {
-    char name[NC_MAX_NAME + 1];
-    ASSERT_EQ(nc_inq_grpname(groups[g], name), NC_NOERR);
-    int gout;
-    ASSERT_EQ(nc_def_grp(out, name, &gout), NC_NOERR);
-    copyAttributes(groups[g], gout);
-    int dim_count, dims[8];
-    ASSERT_EQ(nc_inq_dimids(groups[g], &dim_count, dims, 0), NC_NOERR);
-    for (int d = 0; d < dim_count; ++d) {
-      char dim_name[NC_MAX_NAME + 1];
-      std::size_t length;
-      ASSERT_EQ(nc_inq_dim(groups[g], dims[d], dim_name, &length), NC_NOERR);
-      int dim_out;
-      ASSERT_EQ(nc_def_dim(gout, dim_name, length, &dim_out), NC_NOERR);
-    }
-    int var_count;
-    ASSERT_EQ(nc_inq_nvars(groups[g], &var_count), NC_NOERR);
-    for (int v = 0; v < var_count; ++v) {
-      char var_name[NC_MAX_NAME + 1];
-      ASSERT_EQ(nc_inq_varname(groups[g], v, var_name), NC_NOERR);
-      if (name == group_name && var_name == variable) continue;
-      ASSERT_EQ(nc_copy_var(groups[g], v, gout), NC_NOERR) << var_name;
+  for (const netcdf::Group& group : in.groups()) {
+    const netcdf::Group gout = out.defineGroup(group.name());
+    copyAttributes(group, gout);
+    for (const netcdf::Dimension& d : group.dimensions()) gout.defineDimension(d.name, d.length);
+    for (const netcdf::Variable& v : group.variables()) {
+      if (group.name() == group_name && v.name() == variable) continue;
+      v.copyTo(gout);
     }
   }
-  ASSERT_EQ(nc_close(out), NC_NOERR);
-  ASSERT_EQ(nc_close(in), NC_NOERR);
+  out.close();
 }
 
 TEST_F(RestartTest, MissingVariableIsRefusedNamingIt) {
@@ -238,38 +212,24 @@ TEST_F(RestartTest, MissingVariableIsRefusedNamingIt) {
 TEST_F(RestartTest, MissingScalarIsRefusedNamingIt) {
   const std::string file_path = path("restart.nc");
   writeRestart(file_path, randomState(20, 5, 2));
-  editFile(file_path, [](int ncid) {
-    ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-    ASSERT_EQ(nc_del_att(ncid, NC_GLOBAL, "budget_on_land"), NC_NOERR);
-  });
+  editFile(file_path, [](const netcdf::Group& root) { root.remove("budget_on_land"); });
   expectErrorNaming([&] { readRestart(file_path); }, {file_path, "budget_on_land"});
 }
 
 TEST_F(RestartTest, WrongTypeIsRefusedNamingIt) {
   const std::string file_path = path("restart.nc");
   writeRestart(file_path, randomState(20, 5, 2));
-  editFile(file_path, [](int ncid) {
-    ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-    const float time = 1.0f;
-    ASSERT_EQ(nc_put_att_float(ncid, NC_GLOBAL, "time", NC_FLOAT, 1, &time), NC_NOERR);
-  });
+  editFile(file_path, [](const netcdf::Group& root) { root.put("time", 1.0f); });
   expectErrorNaming([&] { readRestart(file_path); }, {file_path, "time"});
 }
 
 TEST_F(RestartTest, UnknownVersionIsRefused) {
   const std::string file_path = path("restart.nc");
   writeRestart(file_path, randomState(20, 5, 2));
-  editFile(file_path, [](int ncid) {
-    ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-    const int version = 99;
-    ASSERT_EQ(nc_put_att_int(ncid, NC_GLOBAL, "format_version", NC_INT, 1, &version), NC_NOERR);
-  });
+  editFile(file_path, [](const netcdf::Group& root) { root.put("format_version", 99); });
   expectErrorNaming([&] { readRestart(file_path); }, {file_path, "format_version", "99"});
 
-  editFile(file_path, [](int ncid) {
-    ASSERT_EQ(nc_redef(ncid), NC_NOERR);
-    ASSERT_EQ(nc_del_att(ncid, NC_GLOBAL, "format_version"), NC_NOERR);
-  });
+  editFile(file_path, [](const netcdf::Group& root) { root.remove("format_version"); });
   expectErrorNaming([&] { readRestart(file_path); }, {file_path, "format_version"});
 }
 

@@ -3,7 +3,6 @@
 #include "seaice/model/trajectory_output.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice {
 namespace {
@@ -81,75 +81,46 @@ Record makeRecord(const std::vector<std::int64_t>& ids, int record) {
   return rec;
 }
 
-// Reading helpers on the NetCDF C API; failures are test failures.
+// Reading helpers over the project's NetCDF wrapper; failures throw.
 class NcFile {
  public:
-  explicit NcFile(const std::string& path) {
-    const int status = nc_open(path.c_str(), NC_NOWRITE, &ncid_);
-    if (status != NC_NOERR) throw std::runtime_error(path + ": " + nc_strerror(status));
-  }
-  ~NcFile() { nc_close(ncid_); }
-  int id() const { return ncid_; }
-  bool hasVariable(const std::string& name) const {
-    int varid;
-    return nc_inq_varid(ncid_, name.c_str(), &varid) == NC_NOERR;
-  }
-  int varid(const std::string& name) const {
-    int varid;
-    EXPECT_EQ(nc_inq_varid(ncid_, name.c_str(), &varid), NC_NOERR) << name;
-    return varid;
-  }
+  explicit NcFile(const std::string& path) : file_(path, netcdf::Mode::kRead) {}
+  const netcdf::File& file() const { return file_; }
+  bool hasVariable(const std::string& name) const { return file_.variable(name).has_value(); }
   std::size_t dimension(const std::string& name) const {
-    int dimid;
-    std::size_t length = 0;
-    EXPECT_EQ(nc_inq_dimid(ncid_, name.c_str(), &dimid), NC_NOERR) << name;
-    EXPECT_EQ(nc_inq_dimlen(ncid_, dimid, &length), NC_NOERR) << name;
-    return length;
+    const auto dimension = file_.dimension(name);
+    EXPECT_TRUE(dimension.has_value()) << name;
+    return dimension ? dimension->length : 0;
   }
   template <class T>
-  std::vector<T> values(const std::string& name, nc_type expected_type) const {
-    const int var = varid(name);
-    nc_type type;
-    EXPECT_EQ(nc_inq_vartype(ncid_, var, &type), NC_NOERR);
-    EXPECT_EQ(type, expected_type) << name;
-    int dimid;
-    std::size_t length;
-    EXPECT_EQ(nc_inq_vardimid(ncid_, var, &dimid), NC_NOERR);
-    EXPECT_EQ(nc_inq_dimlen(ncid_, dimid, &length), NC_NOERR);
-    std::vector<T> out(length);
-    if (length > 0) {
-      EXPECT_EQ(nc_get_var(ncid_, var, out.data()), NC_NOERR) << name;
-    }
-    return out;
+  std::vector<T> values(const std::string& name, netcdf::Type expected_type) const {
+    const netcdf::Variable var = file_.requireVariable(name);
+    EXPECT_EQ(var.type(), expected_type) << name;
+    EXPECT_EQ(var.dimensions().size(), 1u) << name;
+    return var.read<T>();
   }
   std::vector<double> doubles(const std::string& name) const {
-    return values<double>(name, NC_DOUBLE);
+    return values<double>(name, netcdf::Type::kDouble);
   }
   // Empty when the attribute is absent.
   std::string text(const std::string& variable, const std::string& attribute) const {
-    const int var = variable.empty() ? NC_GLOBAL : varid(variable);
-    nc_type type;
-    std::size_t length;
-    if (nc_inq_att(ncid_, var, attribute.c_str(), &type, &length) != NC_NOERR) return {};
-    EXPECT_EQ(type, NC_CHAR) << variable << ":" << attribute;
-    std::string value(length, '\0');
-    EXPECT_EQ(nc_get_att_text(ncid_, var, attribute.c_str(), value.data()), NC_NOERR);
-    return value;
+    const auto read = [&](const netcdf::AttributeHolder& owner) {
+      const auto info = owner.attribute(attribute);
+      if (!info) return std::string();
+      EXPECT_EQ(info->type, netcdf::Type::kChar) << variable << ":" << attribute;
+      return owner.text(attribute).value_or("");
+    };
+    if (variable.empty()) return read(file_);
+    return read(file_.requireVariable(variable));
   }
   std::vector<std::string> variableNames() const {
-    int count;
-    EXPECT_EQ(nc_inq_nvars(ncid_, &count), NC_NOERR);
     std::vector<std::string> names;
-    for (int v = 0; v < count; ++v) {
-      char name[NC_MAX_NAME + 1];
-      EXPECT_EQ(nc_inq_varname(ncid_, v, name), NC_NOERR);
-      names.emplace_back(name);
-    }
+    for (const netcdf::Variable& v : file_.variables()) names.push_back(v.name());
     return names;
   }
 
  private:
-  int ncid_ = -1;
+  netcdf::File file_;
 };
 
 // Checks every record of a file against valuesOf(), given which cells each record held.
@@ -160,10 +131,10 @@ void expectRecords(const NcFile& file, const std::vector<std::vector<std::int64_
   ASSERT_EQ(file.dimension("obs"), total);
 
   const auto time = file.doubles("time");
-  const auto cell_id = file.values<std::int64_t>("cell_id", NC_INT64);
-  const auto trajectory_index = file.values<int>("trajectory_index", NC_INT);
-  const auto trajectory_id = file.values<std::int64_t>("trajectory_id", NC_INT64);
-  const auto tracer = file.values<int>("tracer", NC_INT);
+  const auto cell_id = file.values<std::int64_t>("cell_id", netcdf::Type::kInt64);
+  const auto trajectory_index = file.values<int>("trajectory_index", netcdf::Type::kInt);
+  const auto trajectory_id = file.values<std::int64_t>("trajectory_id", netcdf::Type::kInt64);
+  const auto tracer = file.values<int>("tracer", netcdf::Type::kInt);
   const auto x = file.doubles("x"), y = file.doubles("y"), u = file.doubles("u"),
              v = file.doubles("v"), area = file.doubles("area"),
              ice_volume = file.doubles("ice_volume"), thickness = file.doubles("thickness"),
@@ -261,9 +232,7 @@ TEST_F(TrajectoryOutputTest, CfAttributesOnEveryVariableAndGlobally) {
     writer.close();
   }
   NcFile file(file_path);
-  int format;
-  ASSERT_EQ(nc_inq_format(file.id(), &format), NC_NOERR);
-  EXPECT_EQ(format, NC_FORMAT_NETCDF4);
+  EXPECT_EQ(file.file().format(), netcdf::Format::kNetcdf4);
 
   EXPECT_EQ(file.text("", "Conventions"), "CF-1.8");
   EXPECT_EQ(file.text("", "featureType"), "trajectory");
@@ -272,10 +241,7 @@ TEST_F(TrajectoryOutputTest, CfAttributesOnEveryVariableAndGlobally) {
   EXPECT_EQ(file.text("", "source"), "seaice Lagrangian SPH model (Lindsay and Stern 2003)");
   EXPECT_FALSE(file.text("", "title").empty());
   EXPECT_FALSE(file.text("", "history").empty());
-  double interval = 0.0;
-  ASSERT_EQ(nc_get_att_double(file.id(), NC_GLOBAL, "output_interval_seconds", &interval),
-            NC_NOERR);
-  EXPECT_EQ(interval, 43200.0);
+  EXPECT_EQ(file.file().values<double>("output_interval_seconds"), std::vector<double>{43200.0});
 
   // Identifiers and categories carry no units (CF: units only for quantities).
   const std::set<std::string> without_units = {"cell_id", "trajectory_index", "trajectory_id",
@@ -316,24 +282,14 @@ TEST_F(TrajectoryOutputTest, CfAttributesOnEveryVariableAndGlobally) {
   EXPECT_EQ(file.text("thickness", "coordinates"), "time y x");
 
   // Both dimensions are unlimited; data variables are compressed with the shuffle filter.
-  int unlimited_count;
-  int unlimited[NC_MAX_DIMS];
-  ASSERT_EQ(nc_inq_unlimdims(file.id(), &unlimited_count, unlimited), NC_NOERR);
-  EXPECT_EQ(unlimited_count, 2);
+  EXPECT_EQ(file.file().unlimitedDimensions().size(), 2u);
   // Identifiers, indices, time and compactness are compressed; full-entropy real fields are not.
   for (const char* name : {"cell_id", "trajectory_index", "trajectory_id", "time"}) {
-    int shuffle, deflate, level;
-    ASSERT_EQ(nc_inq_var_deflate(file.id(), file.varid(name), &shuffle, &deflate, &level),
-              NC_NOERR);
-    EXPECT_EQ(shuffle, 1) << name;
-    EXPECT_EQ(deflate, 1) << name;
-    EXPECT_EQ(level, 1) << name;
+    const netcdf::Compression compression = file.file().requireVariable(name).compression();
+    EXPECT_TRUE(compression.shuffle) << name;
+    EXPECT_EQ(compression.level, 1) << name;
   }
-  size_t chunk = 0;
-  int storage;
-  ASSERT_EQ(nc_inq_var_chunking(file.id(), file.varid("x"), &storage, &chunk), NC_NOERR);
-  EXPECT_EQ(storage, NC_CHUNKED);
-  EXPECT_EQ(chunk, 65536u);
+  EXPECT_EQ(file.file().requireVariable("x").chunks(), std::vector<std::size_t>{65536u});
 }
 
 TEST_F(TrajectoryOutputTest, GeographicAndPolarStereographic) {
@@ -356,11 +312,8 @@ TEST_F(TrajectoryOutputTest, GeographicAndPolarStereographic) {
   EXPECT_EQ(file.text("thickness", "coordinates"), "time lat lon");
   EXPECT_EQ(file.text("thickness", "grid_mapping"), "crs");
   EXPECT_EQ(file.text("crs", "grid_mapping_name"), "polar_stereographic");
-  double central_meridian = 0.0;
-  ASSERT_EQ(nc_get_att_double(file.id(), file.varid("crs"), "straight_vertical_longitude_from_pole",
-                              &central_meridian),
-            NC_NOERR);
-  EXPECT_EQ(central_meridian, -45.0);
+  EXPECT_EQ(file.file().requireVariable("crs").numbers("straight_vertical_longitude_from_pole"),
+            std::vector<double>{-45.0});
 }
 
 TEST_F(TrajectoryOutputTest, DestroyedUnclosedLeavesNoFile) {

@@ -1,8 +1,6 @@
 #pragma once
 // Test helper: writes a RUNDIR/cells.nc in the model's output contract (CF-1.8 trajectory,
 // indexed ragged) so the validation can be tested on crafted runs.
-#include <netcdf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "seaice/model/netcdf_file.h"
 
 namespace seaice::testing {
 
@@ -24,11 +24,7 @@ struct CellRecord {
   double u_mean = NAN, v_mean = NAN, mean_velocity_interval = NAN;
 };
 
-constexpr double kCellsFill = 9.9692099683868690e+36;  // NetCDF's default double fill
-
-inline void ncCheck(int status, const char* what) {
-  if (status != NC_NOERR) throw std::runtime_error(std::string(what) + ": " + nc_strerror(status));
-}
+constexpr double kCellsFill = netcdf::kDefaultFillDouble;
 
 inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecord>& records,
                          const std::string& reference = "2024-01-01 00:00:00",
@@ -36,32 +32,25 @@ inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecor
                          bool with_mean_velocity = true) {
   std::filesystem::create_directories(run_dir);
   const std::string path = run_dir + "/cells.nc";
-  int nc;
-  ncCheck(nc_create(path.c_str(), NC_NETCDF4 | NC_CLOBBER, &nc), "create");
-  int obs, traj;
-  ncCheck(nc_def_dim(nc, "obs", NC_UNLIMITED, &obs), "obs");
+  using netcdf::Type;
+  netcdf::File file(path, netcdf::Mode::kCreate);
+  const netcdf::Dimension obs = file.defineDimension("obs", netcdf::kUnlimited);
   std::vector<long long> ids;
   for (const auto& r : records) {
     if (std::find(ids.begin(), ids.end(), r.cell_id) == ids.end()) ids.push_back(r.cell_id);
   }
-  ncCheck(nc_def_dim(nc, "trajectory", ids.size(), &traj), "trajectory");
-  auto text = [nc](int var, const char* name, const std::string& value) {
-    ncCheck(nc_put_att_text(nc, var, name, value.size(), value.c_str()), name);
-  };
-  text(NC_GLOBAL, "Conventions", "CF-1.8");
-  text(NC_GLOBAL, "featureType", "trajectory");
-  text(NC_GLOBAL, "projection", "EPSG:3413");
-  ncCheck(
-      nc_put_att_double(nc, NC_GLOBAL, "output_interval_seconds", NC_DOUBLE, 1, &output_interval),
-      "interval");
-  int v_time, v_cell, v_index, v_tid;
-  ncCheck(nc_def_var(nc, "time", NC_DOUBLE, 1, &obs, &v_time), "time");
-  text(v_time, "units", "seconds since " + reference);
-  ncCheck(nc_def_var(nc, "cell_id", NC_INT64, 1, &obs, &v_cell), "cell_id");
-  ncCheck(nc_def_var(nc, "trajectory_index", NC_INT, 1, &obs, &v_index), "trajectory_index");
-  text(v_index, "instance_dimension", "trajectory");
-  ncCheck(nc_def_var(nc, "trajectory_id", NC_INT64, 1, &traj, &v_tid), "trajectory_id");
-  text(v_tid, "cf_role", "trajectory_id");
+  const netcdf::Dimension traj = file.defineDimension("trajectory", ids.size());
+  file.putText("Conventions", "CF-1.8");
+  file.putText("featureType", "trajectory");
+  file.putText("projection", "EPSG:3413");
+  file.put("output_interval_seconds", output_interval);
+  const netcdf::Variable v_time = file.defineVariable("time", Type::kDouble, {obs});
+  v_time.putText("units", "seconds since " + reference);
+  const netcdf::Variable v_cell = file.defineVariable("cell_id", Type::kInt64, {obs});
+  const netcdf::Variable v_index = file.defineVariable("trajectory_index", Type::kInt, {obs});
+  v_index.putText("instance_dimension", "trajectory");
+  const netcdf::Variable v_tid = file.defineVariable("trajectory_id", Type::kInt64, {traj});
+  v_tid.putText("cf_role", "trajectory_id");
   std::vector<std::string> names = {"x", "y", "u", "v", "thickness", "compactness", "area"};
   if (with_wind) {
     names.push_back("wind_u");
@@ -70,13 +59,13 @@ inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecor
   if (with_mean_velocity) {
     for (const char* name : {"u_mean", "v_mean", "mean_velocity_interval"}) names.push_back(name);
   }
-  std::vector<int> vars(names.size());
+  std::vector<netcdf::Variable> vars;
   for (std::size_t k = 0; k < names.size(); ++k) {
-    ncCheck(nc_def_var(nc, names[k].c_str(), NC_DOUBLE, 1, &obs, &vars[k]), names[k].c_str());
+    vars.push_back(file.defineVariable(names[k], Type::kDouble, {obs}));
     if (names[k] == "u_mean" || names[k] == "v_mean" || names[k] == "mean_velocity_interval")
-      ncCheck(nc_put_att_double(nc, vars[k], "_FillValue", NC_DOUBLE, 1, &kCellsFill), "fill");
+      vars.back().put("_FillValue", kCellsFill);
   }
-  ncCheck(nc_enddef(nc), "enddef");
+  file.endDefinitions();
   const std::size_t n = records.size();
   std::vector<double> t(n);
   std::vector<long long> cell(n);
@@ -100,17 +89,12 @@ inline void writeCellsNc(const std::string& run_dir, const std::vector<CellRecor
     }
     for (std::size_t k = 0; k < names.size(); ++k) columns[k][i] = values[k];
   }
-  const std::size_t start = 0;
-  if (n > 0) {
-    ncCheck(nc_put_vara_double(nc, v_time, &start, &n, t.data()), "time");
-    ncCheck(nc_put_vara_longlong(nc, v_cell, &start, &n, cell.data()), "cell_id");
-    ncCheck(nc_put_vara_int(nc, v_index, &start, &n, index.data()), "index");
-    for (std::size_t k = 0; k < names.size(); ++k) {
-      ncCheck(nc_put_vara_double(nc, vars[k], &start, &n, columns[k].data()), names[k].c_str());
-    }
-  }
-  ncCheck(nc_put_var_longlong(nc, v_tid, ids.data()), "trajectory_id");
-  ncCheck(nc_close(nc), "close");
+  v_time.write({0}, {n}, t.data());
+  v_cell.write({0}, {n}, cell.data());
+  v_index.write({0}, {n}, index.data());
+  for (std::size_t k = 0; k < names.size(); ++k) vars[k].write({0}, {n}, columns[k].data());
+  v_tid.write(ids);
+  file.close();
 }
 
 }  // namespace seaice::testing

@@ -4,13 +4,13 @@
 #include "seaice/observations/slp_analysis.h"
 
 #include <gtest/gtest.h>
-#include <netcdf.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
+#include "seaice/model/netcdf_file.h"
 #include "seaice/model/time_utils.h"
 
 namespace seaice {
@@ -310,37 +310,24 @@ TEST(SlpNetcdf, WritesCfFileAndRenames) {
   const std::string path = (dir / "slp.nc").string();
   writeSlpNetcdf(path, result, "2024-03-15", options, "test");
   EXPECT_FALSE(fs::exists(path + ".tmp"));
-  int ncid, varid, dimid;
-  ASSERT_EQ(nc_open(path.c_str(), NC_NOWRITE, &ncid), NC_NOERR);
-  std::size_t length;
-  ASSERT_EQ(nc_inq_dimid(ncid, "time", &dimid), NC_NOERR);
-  nc_inq_dimlen(ncid, dimid, &length);
-  EXPECT_EQ(length, 2u);
-  ASSERT_EQ(nc_inq_dimid(ncid, "x", &dimid), NC_NOERR);
-  nc_inq_dimlen(ncid, dimid, &length);
-  EXPECT_EQ(length, 11u);
-  ASSERT_EQ(nc_inq_varid(ncid, "slp", &varid), NC_NOERR);
-  char units[16] = {0}, mapping[16] = {0};
-  nc_get_att_text(ncid, varid, "units", units);
-  nc_get_att_text(ncid, varid, "grid_mapping", mapping);
-  EXPECT_STREQ(units, "Pa");
-  EXPECT_STREQ(mapping, "crs");
-  std::vector<float> slp(2 * 11 * 11);
-  nc_get_var_float(ncid, varid, slp.data());
-  // Day 1: one buoy, background = its value, so the field is flat at 1005 hPa; day 2: no data,
-  // climatology 1013 hPa.
-  EXPECT_NEAR(slp[60], 1005e2, 0.25);
-  EXPECT_NEAR(slp[121 + 60], 1013e2, 0.25);
-  double time[2];
-  ASSERT_EQ(nc_inq_varid(ncid, "time", &varid), NC_NOERR);
-  nc_get_var_double(ncid, varid, time);
-  EXPECT_DOUBLE_EQ(time[0], 0.5);
-  EXPECT_DOUBLE_EQ(time[1], 1.5);
-  ASSERT_EQ(nc_inq_varid(ncid, "crs", &varid), NC_NOERR);
-  double parallel = 0.0;
-  nc_get_att_double(ncid, varid, "standard_parallel", &parallel);
-  EXPECT_DOUBLE_EQ(parallel, 70.0);
-  nc_close(ncid);
+  {
+    const netcdf::File file(path, netcdf::Mode::kRead);
+    ASSERT_TRUE(file.dimension("time").has_value());
+    EXPECT_EQ(file.dimension("time")->length, 2u);
+    ASSERT_TRUE(file.dimension("x").has_value());
+    EXPECT_EQ(file.dimension("x")->length, 11u);
+    const netcdf::Variable slp_var = file.requireVariable("slp");
+    EXPECT_EQ(slp_var.text("units"), "Pa");
+    EXPECT_EQ(slp_var.text("grid_mapping"), "crs");
+    const std::vector<float> slp = slp_var.read<float>();
+    ASSERT_EQ(slp.size(), 2u * 11u * 11u);
+    // Day 1: one buoy, background = its value, so the field is flat at 1005 hPa; day 2: no data,
+    // climatology 1013 hPa.
+    EXPECT_NEAR(slp[60], 1005e2, 0.25);
+    EXPECT_NEAR(slp[121 + 60], 1013e2, 0.25);
+    EXPECT_EQ(file.requireVariable("time").read<double>(), (std::vector<double>{0.5, 1.5}));
+    EXPECT_EQ(file.requireVariable("crs").numbers("standard_parallel"), std::vector<double>{70.0});
+  }
   fs::remove_all(dir);
 }
 
