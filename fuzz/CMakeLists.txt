@@ -25,7 +25,8 @@ if(SEAICE_BUILD_FUZZERS)
     ${SEAICE_SOURCE_DIR}/observations/src/qc.cc
     ${SEAICE_SOURCE_DIR}/observations/src/land_mask.cc
     ${SEAICE_SOURCE_DIR}/model/src/netcdf_file.cc
-    ${SEAICE_SOURCE_DIR}/model/src/netcdf_lock.cc)
+    ${SEAICE_SOURCE_DIR}/model/src/netcdf_lock.cc
+    ${SEAICE_SOURCE_DIR}/model/src/time_utils.cc)
   find_package(PROJ REQUIRED CONFIG)
   find_library(SEAICE_FUZZ_SHAPELIB NAMES shp REQUIRED)
   pkg_check_modules(SEAICE_FUZZ_HDF5 REQUIRED IMPORTED_TARGET hdf5)  # netcdf_lock.cc
