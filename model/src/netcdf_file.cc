@@ -518,19 +518,11 @@ File::File(const std::string& path, Mode mode, std::string context)
     : Group(this, -1, ""), file_path_(path), context_(std::move(context)) {
   const NetcdfLock lock;
   int id = -1;
-  switch (mode) {
-    case Mode::kRead:
-      check(nc_open(path.c_str(), NC_NOWRITE, &id), "cannot open");
-      break;
-    case Mode::kWrite:
-      check(nc_open(path.c_str(), NC_WRITE, &id), "cannot open");
-      break;
-    case Mode::kCreate:
-      check(nc_create(path.c_str(), NC_NETCDF4 | NC_CLOBBER, &id), "cannot create");
-      break;
-    case Mode::kCreateClassic:
-      check(nc_create(path.c_str(), NC_CLOBBER, &id), "cannot create");
-      break;
+  if (mode == Mode::kRead || mode == Mode::kWrite) {
+    check(nc_open(path.c_str(), mode == Mode::kRead ? NC_NOWRITE : NC_WRITE, &id), "cannot open");
+  } else {
+    const int format = mode == Mode::kCreate ? NC_NETCDF4 : 0;  // 0: classic (CDF-1)
+    check(nc_create(path.c_str(), format | NC_CLOBBER, &id), "cannot create");
   }
   group_ = id;
 }
@@ -544,20 +536,12 @@ Format File::format() const {
   const NetcdfLock lock;
   int format = 0;
   check(nc_inq_format(group_, &format), "reading the format");
-  switch (format) {
-    case NC_FORMAT_CLASSIC:
-      return Format::kClassic;
-    case NC_FORMAT_64BIT_OFFSET:
-      return Format::k64BitOffset;
-    case NC_FORMAT_CDF5:
-      return Format::kCdf5;
-    case NC_FORMAT_NETCDF4:
-      return Format::kNetcdf4;
-    case NC_FORMAT_NETCDF4_CLASSIC:
-      return Format::kNetcdf4Classic;
-    default:
-      return Format::kOther;
-  }
+  if (format == NC_FORMAT_CLASSIC) return Format::kClassic;
+  if (format == NC_FORMAT_64BIT_OFFSET) return Format::k64BitOffset;
+  if (format == NC_FORMAT_CDF5) return Format::kCdf5;
+  if (format == NC_FORMAT_NETCDF4) return Format::kNetcdf4;
+  if (format == NC_FORMAT_NETCDF4_CLASSIC) return Format::kNetcdf4Classic;
+  return Format::kOther;
 }
 
 std::size_t File::typeSize(Type type) const {
