@@ -8,7 +8,6 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -17,6 +16,7 @@
 #include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/observations_output.h"
 #include "seaice/assimilation/passive_points.h"
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/model.h"
 #include "seaice/model/simulation.h"
 #include "seaice/model/time_utils.h"
@@ -217,17 +217,6 @@ nlohmann::ordered_json skillJson(const std::vector<const VelocityPair*>& pairs) 
   j["mean_buoy_speed_m_per_s"] = number(m.mean_buoy_speed);
   j["mean_model_speed_m_per_s"] = number(m.mean_model_speed);
   return j;
-}
-
-void writeJsonAtomically(const fs::path& path, const nlohmann::ordered_json& j) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -447,7 +436,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   j["wall_seconds"] = {
       {"total", result.wall_seconds}, {"model_runs", model_wall}, {"threads_per_model", threads}};
-  writeJsonAtomically(dir / "assimilation.json", j);
+  writeFileAtomically(dir / "assimilation.json", j.dump(2) + "\n");
   spdlog::info(
       "assimilate: daily-velocity RMS at the {} withheld buoys {:.4f} m/s free, {:.4f} m/s "
       "nudged ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; {:.1f} s",

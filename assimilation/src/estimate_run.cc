@@ -11,6 +11,7 @@
 
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/member_runner.h"
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/model_inputs.h"
 #include "seaice/model/simulation.h"
 #include "seaice/model/time_utils.h"
@@ -23,16 +24,6 @@ namespace seaice {
 namespace fs = std::filesystem;
 
 namespace {
-
-void writeJsonAtomically(const fs::path& path, const nlohmann::json& document) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream file(tmp);
-    file << document.dump(2) << "\n";
-    if (!file) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
 
 std::string valueText(double value) {
   char buffer[64];
@@ -223,7 +214,7 @@ int runEstimate(const EstimateOptions& given) {
     }
     out["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    writeJsonAtomically(fs::path(options.output) / "estimate.json", out);
+    writeFileAtomically(fs::path(options.output) / "estimate.json", out.dump(2) + "\n");
     spdlog::info("estimate: {}", (fs::path(options.output) / "estimate.json").string());
   } catch (const std::exception& e) {
     spdlog::error("estimate: {}", e.what());

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/kernel.h"
 #include "seaice/model/neighbours.h"
 #include "seaice/model/sph.h"
@@ -113,7 +114,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
                              path + ")");
   }
   const GridSpec grid = gridCovering(x_min, x_max, y_min, y_max, spacing);
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, NC_NETCDF4 | NC_CLOBBER, true);
     const int nc = file.id();
@@ -202,7 +203,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
     }
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/observations/netcdf_file.h"
 
 namespace seaice {
@@ -54,7 +55,7 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
       if (!std::isfinite(v)) v = kFill;
   }
 
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, NC_NETCDF4 | NC_CLOBBER, true);
     const int nc = file.id();
@@ -130,7 +131,7 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
     }
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

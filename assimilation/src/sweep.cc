@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "seaice/assimilation/member_runner.h"
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/simulation.h"
 #include "seaice/observations/validate.h"
 
@@ -407,14 +408,7 @@ std::vector<SweepRow> runSweep(const Scene& base, const std::vector<SweepMember>
   }
 
   if (MpiSession::rank() == 0) {
-    const fs::path csv = out / "sweep.csv";
-    const fs::path temporary = out / "sweep.csv.tmp";
-    {
-      std::ofstream file(temporary);
-      file << sweepCsv(columns, rows);
-      if (!file) throw std::runtime_error(temporary.string() + ": cannot be written");
-    }
-    fs::rename(temporary, csv);
+    writeFileAtomically(out / "sweep.csv", sweepCsv(columns, rows));
   }
   return rows;
 }

@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "seaice/assimilation/member_runner.h"
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/model.h"
 
 namespace seaice {
@@ -195,13 +195,7 @@ int runTwin(const TwinOptions& given) {
     fs::create_directories(options.output);
     const nlohmann::json out = twinJson(result, options.settings);
     const fs::path path = fs::path(options.output) / "twin.json";
-    const fs::path tmp = path.string() + ".tmp";
-    {
-      std::ofstream file(tmp);
-      file << out.dump(2) << "\n";
-      if (!file) throw std::runtime_error("cannot write " + tmp.string());
-    }
-    fs::rename(tmp, path);
+    writeFileAtomically(path, out.dump(2) + "\n");
     for (const auto& p : result.estimation.parameters) {
       spdlog::info("twin: {} truth {} start {} estimate {} +- {}", p.key,
                    out["parameters"][p.key]["truth"].get<double>(), p.initial, p.estimate,

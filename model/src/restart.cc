@@ -14,6 +14,7 @@
 // A zero-length dimension is stored as an unlimited one (NetCDF has no fixed dimension of length
 // 0).
 #include "seaice/model/restart.h"
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/netcdf_lock.h"
 
 #include <netcdf.h>
@@ -300,25 +301,12 @@ void writeRestart(const std::string& path, const RestartState& state) {
                                 ": output_anchors id, x, y and time differ in length");
   if (state.coast.x.size() != state.coast.y.size())
     throw std::invalid_argument("restart file " + path + ": coast.x and coast.y differ in length");
-  const std::string tmp_path = path + ".tmp";
-  try {
-    RestartFile file(tmp_path);
+  writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+    RestartFile file(temporary.string());
     file.create();
     writeContents(file, state);
     file.close();
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp_path, ignored);
-    throw;
-  }
-  std::error_code error;
-  std::filesystem::rename(tmp_path, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp_path, ignored);
-    throw std::runtime_error("restart file " + path + ": renaming " + tmp_path + ": " +
-                             error.message());
-  }
+  });
 }
 
 RestartState readRestart(const std::string& path) {

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/interval_velocity.h"
 #include "seaice/model/model.h"
 #include "seaice/model/restart.h"
@@ -21,17 +21,6 @@ namespace seaice {
 namespace fs = std::filesystem;
 
 namespace {
-
-void writeFileAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
 
 void appendRecord(TrajectoryWriter& writer, const Model& model, IntervalVelocityTracker& tracker) {
   std::vector<double> wu, wv, lon, lat, u_mean, v_mean, interval;

@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/interval_velocity.h"
 
 namespace seaice {
@@ -458,7 +459,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutp
   if (!(options.output_interval > 0.0))
     throw std::invalid_argument("cells.nc writer: " + path + ": output_interval must be positive");
   impl_->path = path;
-  impl_->tmp_path = path + ".tmp";
+  impl_->tmp_path = temporaryPath(path).string();
   impl_->options = options;
   impl_->fields = fieldTable(options);
   impl_->check(nc_create(impl_->tmp_path.c_str(), NC_NETCDF4 | NC_CLOBBER, &impl_->ncid),
@@ -498,11 +499,7 @@ void TrajectoryWriter::close() {
     std::filesystem::remove(impl_->tmp_path, ignored);
     impl_->check(status, "closing the file", "-");
   }
-  std::error_code error;
-  std::filesystem::rename(impl_->tmp_path, impl_->path, error);
-  if (error)
-    throw std::runtime_error("cells.nc writer: renaming " + impl_->tmp_path + " to " + impl_->path +
-                             ": " + error.message());
+  moveIntoPlace(impl_->tmp_path, impl_->path);
 }
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& path) {
@@ -511,7 +508,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& pa
   writer->impl_ = std::make_unique<Impl>();
   Impl& impl = *writer->impl_;
   impl.path = path;
-  impl.tmp_path = path + ".tmp";
+  impl.tmp_path = temporaryPath(path).string();
   // Work on a copy, so the closed file stays intact under its name until close() replaces it.
   std::error_code error;
   std::filesystem::copy_file(path, impl.tmp_path, std::filesystem::copy_options::overwrite_existing,

@@ -5,10 +5,11 @@
 #include <cmath>
 #include <complex>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/projection.h"
 #include "seaice/observations/statistics.h"
 #include "seaice/observations/time.h"
@@ -149,24 +150,16 @@ int runClimatologyComparison(const ClimatologyComparisonOptions& options) {
     for (const auto& m : comparison.months) json["months"].push_back(toJson(m));
     const fs::path json_path = fs::path(options.output) / "climatology.json";
     const fs::path csv_path = fs::path(options.output) / "climatology_points.csv";
-    {
-      std::ofstream out(json_path.string() + ".tmp");
-      out << json.dump(2) << "\n";
-      if (!out) throw std::runtime_error(json_path.string() + ": cannot write");
+    std::ostringstream out;
+    out << "year,month,lon,lat,x_m,y_m,model_u,model_v,climatology_u,climatology_v\n";
+    out.precision(9);
+    for (const auto& p : comparison.points) {
+      out << p.year << ',' << p.month << ',' << p.longitude << ',' << p.latitude << ',' << p.x
+          << ',' << p.y << ',' << p.model_u << ',' << p.model_v << ',' << p.climatology_u << ','
+          << p.climatology_v << '\n';
     }
-    {
-      std::ofstream out(csv_path.string() + ".tmp");
-      out << "year,month,lon,lat,x_m,y_m,model_u,model_v,climatology_u,climatology_v\n";
-      out.precision(9);
-      for (const auto& p : comparison.points) {
-        out << p.year << ',' << p.month << ',' << p.longitude << ',' << p.latitude << ',' << p.x
-            << ',' << p.y << ',' << p.model_u << ',' << p.model_v << ',' << p.climatology_u << ','
-            << p.climatology_v << '\n';
-      }
-      if (!out) throw std::runtime_error(csv_path.string() + ": cannot write");
-    }
-    fs::rename(json_path.string() + ".tmp", json_path);
-    fs::rename(csv_path.string() + ".tmp", csv_path);
+    writeFileAtomically(json_path, json.dump(2) + "\n");
+    writeFileAtomically(csv_path, out.str());
     spdlog::info(
         "compare-climatology: {} points over {} months, RMS {:.4f} m/s, correlation {:.3f}",
         comparison.all.points, comparison.months.size(), comparison.all.rms_difference,

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/netcdf_lock.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/observations/land_mask.h"
@@ -61,7 +62,7 @@ class NcWriter {
 void writeSlpNetcdf(const std::string& path, const SlpAnalysisResult& result,
                     const std::string& start_date, const SlpAnalysisOptions& options,
                     const std::string& history) {
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   NcWriter w(tmp);
   int ncid = -1;
   w.check(nc_create(tmp.c_str(), NC_NETCDF4 | NC_CLOBBER, &ncid), "creating file", "-");
@@ -250,9 +251,7 @@ void writeSlpNetcdf(const std::string& path, const SlpAnalysisResult& result,
     std::filesystem::remove(tmp, ignored);
     throw;
   }
-  std::error_code error;
-  std::filesystem::rename(tmp, path, error);
-  if (error) throw std::runtime_error("renaming " + tmp + " to " + path + ": " + error.message());
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

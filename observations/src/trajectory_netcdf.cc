@@ -4,6 +4,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/observations/netcdf_file.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
@@ -25,7 +26,7 @@ bool anyFinite(const std::vector<Trajectory>& set, std::vector<double> Trajector
 
 void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajectory>& set) {
   using netcdf::check;
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, NC_NETCDF4 | NC_CLOBBER, true);
     const int nc = file.id();
@@ -109,7 +110,7 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
     }
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 std::vector<Trajectory> readTrajectoriesNetcdf(const std::string& path) {

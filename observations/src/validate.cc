@@ -7,13 +7,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/projection.h"
 #include "seaice/observations/climatology_baseline.h"
 #include "seaice/observations/time.h"
@@ -61,18 +61,6 @@ bool ValidateOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-
-void writeAtomically(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-    out << content;
-    out.close();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
 
 json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
@@ -463,8 +451,8 @@ void runValidationOrThrow(const ValidateOptions& options) {
                << b.rms_vector_difference << ','
                << (std::isfinite(b.r2) ? std::to_string(b.r2) : "") << '\n';
     }
-    writeAtomically(out_dir / "pairs.csv", csv.str());
-    writeAtomically(out_dir / "bins.csv", bins_csv.str());
+    writeFileAtomically(out_dir / "pairs.csv", csv.str());
+    writeFileAtomically(out_dir / "bins.csv", bins_csv.str());
 
     // Figures.
     std::string figures_note;
@@ -568,9 +556,9 @@ void runValidationOrThrow(const ValidateOptions& options) {
     } else {
       md << figures_note << ".\n";
     }
-    writeAtomically(out_dir / "metrics.json", metrics.dump(2) + "\n");
-    writeAtomically(out_dir / "qc.json", qc_json.dump(2) + "\n");
-    writeAtomically(out_dir / "report.md", md.str());
+    writeFileAtomically(out_dir / "metrics.json", metrics.dump(2) + "\n");
+    writeFileAtomically(out_dir / "qc.json", qc_json.dump(2) + "\n");
+    writeFileAtomically(out_dir / "report.md", md.str());
     spdlog::info("validate: {} buoy-days, {} buoys, RMS {:.4f} m/s; wrote {}", observations.size(),
                  used_buoys.size(), run_skill[0].rms_vector_difference, out_dir.string());
   }
