@@ -20,16 +20,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
 import map_geometry  # noqa: E402
+import plotting  # noqa: E402
 
 KM = 1e3
+DPI = 130  # of the PNG figures
 MONTHS = "Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec".split()
-
-
-def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, path)
 
 
 def main():
@@ -59,7 +54,7 @@ def main():
         ax.grid(axis="y", alpha=0.3)
     axes[1].axhline(1.0, color="black", linewidth=0.8)
     fig.suptitle("Model monthly mean drift against the NSIDC-0116 climatology")
-    save(fig, os.path.join(args.output, "monthly_skill.png"))
+    plotting.save(fig, os.path.join(args.output, "monthly_skill.png"), DPI)
 
     shown = [m for m in (1, 4, 7, 10) if any(int(p["month"]) == m for p in points)]
     if shown:
@@ -89,7 +84,7 @@ def main():
             ax.set_xlabel("x (km, EPSG:3413)")
             ax.set_ylabel("y (km)")
         axes[0][0].legend(loc="lower left", fontsize=8)
-        save(fig, os.path.join(args.output, "drift_maps.png"))
+        plotting.save(fig, os.path.join(args.output, "drift_maps.png"), DPI)
 
     lines = [args.header, "",
              "| month | days | points | model speed (m/s) | clim. speed (m/s) | speed ratio | "
@@ -106,10 +101,7 @@ def main():
     for m in months:
         lines.append(row(MONTHS[m["month"] - 1], m))
     lines.append(row("all", summary["all"]))
-    tmp = os.path.join(args.output, "results.md.tmp")
-    with open(tmp, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    os.replace(tmp, os.path.join(args.output, "results.md"))
+    plotting.write_text(os.path.join(args.output, "results.md"), "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plotting  # noqa: E402
+
 # ---------------------------------------------------------------------------------------------
 # Parameters (SI units).  Sources in docs/thermodynamics.md.
 STEFAN_BOLTZMANN = 5.67e-8  # W/m^2/K^4
@@ -316,10 +319,7 @@ def main():
     lines = header + ["month," + ",".join(f"{h:g}" for h in THICKNESS_LEVELS)]
     for m in range(12):
         lines.append(f"{m + 1}," + ",".join(f"{v:.4f}" for v in table_cm_per_day[m]))
-    tmp = args.out + ".tmp"
-    with open(tmp, "w") as out:
-        out.write("\n".join(lines) + "\n")
-    os.replace(tmp, args.out)
+    plotting.write_text(args.out, "\n".join(lines) + "\n")
 
     print("Forcing: month, iTa_2m C (used), measured Ta C (QC'd, cross-check), wind m/s, SW, LW W/m^2")
     for m, air_celsius, wind, sw, lw, source, measured_text in forcing_rows:

@@ -30,6 +30,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cells_nc  # noqa: E402
 import map_geometry  # noqa: E402
+import plotting  # noqa: E402
 
 # matplotlib is imported by load_matplotlib() once the input has been checked: it costs a second
 # or two, and refusing bad input should be quick.
@@ -52,6 +53,7 @@ def load_matplotlib():
 
 DAY = 86400.0  # s
 KM = 1000.0  # m
+DPI = 120  # of the PNG figures
 
 
 class PlotError(Exception):
@@ -169,14 +171,6 @@ class Run:
 # ----------------------------------------------------------------------------- drawing
 
 
-def save(fig, path):
-    """Writes to a temporary name and renames, so a PNG under its final name is whole."""
-    tmp = path + ".tmp"
-    fig.savefig(tmp, dpi=120, bbox_inches="tight", format="png")
-    plt.close(fig)
-    os.replace(tmp, path)
-
-
 def new_axes(run):
     fig, ax = plt.subplots(figsize=(7.5, 7.0))
     ax.set_aspect("equal")
@@ -260,7 +254,7 @@ def plot_trajectories(run, start, days, path):
     ax.set_title(f"{run.scene_name}: {days:g}-day trajectories of {len(tracks)} cells from "
                  f"{run.date_of(start):%Y-%m-%d}{coverage_note(covered, days)}\n"
                  "colour: thickness; black dot: end of the trajectory", fontsize=10)
-    save(fig, path)
+    plotting.save(fig, path, DPI)
 
 
 def mean_cell_velocity(tracks):
@@ -351,7 +345,7 @@ def plot_mean_velocity(run, start, days, grid_km, path):
     ax.set_title(f"{run.scene_name}: {days:g}-day trajectories from {run.date_of(start):%Y-%m-%d}"
                  f"{coverage_note(covered, days)}{note}\nred: mean velocity, Gaussian average "
                  f"on a {grid_km:g} km grid", fontsize=10, loc="left")
-    save(fig, path)
+    plotting.save(fig, path, DPI)
 
 
 def typical_spacing(x, y):
@@ -410,7 +404,7 @@ def plot_field(run, time, field, path):
     fig.colorbar(mappable, ax=ax, shrink=0.8, label=label)
     ax.set_title(f"{run.scene_name}: {name} at {run.date_of(time):%Y-%m-%d %H:%M} "
                  f"({rows.size} cells, dots)", fontsize=10)
-    save(fig, path)
+    plotting.save(fig, path, DPI)
 
 
 # ----------------------------------------------------------------------------- command

@@ -29,8 +29,10 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import map_geometry  # noqa: E402
+import plotting  # noqa: E402
 
 KM = 1e3
+DPI = 110  # of the PNG figures
 
 
 def draw_land(ax, projection, extent):
@@ -68,13 +70,6 @@ def read_csv(path):
         return list(csv.DictReader(handle))
 
 
-def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, path)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--output", required=True)
@@ -97,7 +92,7 @@ def main():
     ax.set_xlabel("buoy speed (m/s)")
     ax.set_ylabel("model speed (m/s)")
     ax.set_title(f"Daily speeds, {len(rows)} buoy-days")
-    save(fig, os.path.join(figures, "speed_scatter.png"))
+    plotting.save(fig, os.path.join(figures, "speed_scatter.png"), DPI)
 
     angles = []
     for r in rows:
@@ -109,7 +104,7 @@ def main():
     ax.hist(angles, bins=72, range=(-180, 180))
     ax.set_xlabel("angle from buoy to model velocity (deg, counter-clockwise positive)")
     ax.set_ylabel("buoy-days")
-    save(fig, os.path.join(figures, "angle_histogram.png"))
+    plotting.save(fig, os.path.join(figures, "angle_histogram.png"), DPI)
 
     plane = f"km, {args.projection}"
     size = args.bin_size_km
@@ -132,7 +127,7 @@ def main():
     ax.set_xlabel(f"x ({plane})")
     ax.set_ylabel(f"y ({plane})")
     ax.set_title(f"RMS per {size:g} km bin, all months pooled")
-    save(fig, os.path.join(figures, "rms_map.png"))
+    plotting.save(fig, os.path.join(figures, "rms_map.png"), DPI)
 
     r2 = {k: statistics.median(v) for k, v in r2_by_bin.items()}
     fig, ax = plt.subplots(figsize=(6, 5))
@@ -144,7 +139,7 @@ def main():
     ax.set_xlabel(f"x ({plane})")
     ax.set_ylabel(f"y ({plane})")
     ax.set_title(f"Binned R^2, {size:g} km x month, >= 10 pairs")
-    save(fig, os.path.join(figures, "r2_map.png"))
+    plotting.save(fig, os.path.join(figures, "r2_map.png"), DPI)
 
     by_buoy = defaultdict(list)
     for r in rows:
@@ -163,7 +158,7 @@ def main():
         ax.set_ylabel("m/s")
         ax.legend(fontsize=7, ncol=4)
     axes[-1, 0].set_xlabel("day (days since 1970-01-01)")
-    save(fig, os.path.join(figures, "time_series.png"))
+    plotting.save(fig, os.path.join(figures, "time_series.png"), DPI)
 
     fig, ax = plt.subplots(figsize=(6, 6))
     track_x, track_y = [], []
@@ -190,7 +185,7 @@ def main():
     ax.set_aspect("equal")
     ax.set_xlabel(f"x ({plane})")
     ax.set_ylabel(f"y ({plane})")
-    save(fig, os.path.join(figures, "trajectories.png"))
+    plotting.save(fig, os.path.join(figures, "trajectories.png"), DPI)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ import csv
 import glob
 import math
 import os
+import sys
 
 import matplotlib
 
@@ -20,6 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import netCDF4  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import plotting  # noqa: E402
 
 
 def positions_at(path, day):
@@ -122,9 +126,7 @@ def main():
                      f"{fmt(e['rhs'], 0)} | {errors} | {fmt(e['rms'], 4)} | "
                      f"{fmt(e['speed_bias'], 3)} | {fmt(e['r2'], 3)} |")
     os.makedirs(os.path.dirname(args.output), exist_ok=True)
-    with open(args.output + ".tmp", "w") as f:
-        f.write("\n".join(lines) + "\n")
-    os.replace(args.output + ".tmp", args.output)
+    plotting.write_text(args.output, "\n".join(lines) + "\n")
 
     last = check_days[-1]
     fig, ax = plt.subplots(figsize=(8, 5.5))
@@ -151,9 +153,7 @@ def main():
     ax.set_title("Cost against error (blue: mEVP, red: explicit RKF45/RKCK)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    fig.savefig(args.figure + ".tmp.png", dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(args.figure + ".tmp.png", args.figure)
+    plotting.save(fig, args.figure, dpi=130)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ interior and a wall-side cell, hourly, with and without smoothing).
 """
 import argparse
 import csv
+import io
 import json
 import math
 import os
@@ -28,6 +29,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import netCDF4  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import plotting  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
@@ -169,10 +173,7 @@ def single_cell_figure(work, output):
         ax.grid(alpha=0.3)
     axes[1].set_xlabel("day")
     fig.suptitle("Speed of single cells at every full step (12 h), 10 m/s wind into the corner")
-    tmp = os.path.join(output, "single_cell_velocity.tmp.png")
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, os.path.join(output, "single_cell_velocity.png"))
+    plotting.save(fig, os.path.join(output, "single_cell_velocity.png"), dpi=120)
 
 
 def fmt(v, digits):
@@ -205,12 +206,11 @@ def main():
     single_cell_figure(args.work, args.output)
     wall = time.time() - start
     keys = list(rows[0].keys())
-    with open(os.path.join(args.output, "results.csv.tmp"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=keys)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(os.path.join(args.output, "results.csv.tmp"),
-               os.path.join(args.output, "results.csv"))
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=keys)
+    writer.writeheader()
+    writer.writerows(rows)
+    plotting.write_text(os.path.join(args.output, "results.csv"), table.getvalue(), newline="")
     lines = [f"Made by experiments/stability/run.py on {time.strftime('%Y-%m-%d', time.gmtime())}: "
              f"{len(rows)} cases in {wall:.0f} s on {os.cpu_count()} cores, one thread per run, "
              f"load average before {load_before}.", "",
@@ -223,10 +223,7 @@ def main():
                      f"{fmt(r['substeps_per_day'], 0)} | {fmt(r['rhs_per_day'], 0)} | "
                      f"{fmt(r['max_speed'], 3)} | {fmt(r['max_thickness'], 2)} | "
                      f"{fmt(r['mevp_residual_mean'], 3)} |")
-    with open(os.path.join(args.output, "results.md.tmp"), "w") as f:
-        f.write("\n".join(lines) + "\n")
-    os.replace(os.path.join(args.output, "results.md.tmp"),
-               os.path.join(args.output, "results.md"))
+    plotting.write_text(os.path.join(args.output, "results.md"), "\n".join(lines) + "\n")
     print(f"results in {args.output}")
 
 
