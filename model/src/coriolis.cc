@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "seaice/model/named_choice.h"
+
 namespace seaice {
 
 namespace {
@@ -38,12 +40,7 @@ class LatitudeCoriolis final : public Coriolis {
 using CoriolisMaker = std::unique_ptr<Coriolis> (*)(const PhysicsParameters&, const MapProjection*);
 
 // The one list of Coriolis models: name and how to build it.
-struct NamedCoriolis {
-  const char* name;
-  CoriolisMaker make;
-};
-
-constexpr NamedCoriolis kCoriolisModels[] = {
+constexpr NamedChoice<CoriolisMaker> kCoriolisModels[] = {
     {"constant",
      [](const PhysicsParameters& p, const MapProjection*) -> std::unique_ptr<Coriolis> {
        const double f = p.coriolis_parameter > 0.0 ? p.coriolis_parameter
@@ -62,17 +59,11 @@ constexpr NamedCoriolis kCoriolisModels[] = {
 
 }  // namespace
 
-std::vector<std::string> coriolisNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : kCoriolisModels) names.emplace_back(entry.name);
-  return names;
-}
+std::vector<std::string> coriolisNames() { return choiceNames(kCoriolisModels); }
 
 std::unique_ptr<Coriolis> makeCoriolis(const PhysicsParameters& p,
                                        const MapProjection* projection) {
-  for (const auto& entry : kCoriolisModels) {
-    if (p.coriolis == entry.name) return entry.make(p, projection);
-  }
+  if (const auto* make = findChoice(kCoriolisModels, p.coriolis)) return (*make)(p, projection);
   throw SceneError("physics.coriolis = \"" + p.coriolis + "\" is not a Coriolis model");
 }
 

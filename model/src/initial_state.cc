@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "seaice/model/named_choice.h"
+
 namespace seaice {
 
 namespace {
@@ -72,12 +74,7 @@ using InitialStateMaker = std::unique_ptr<InitialState> (*)(const Scene&, const 
                                                             int);
 
 // The one list of initial states: name and how to build it.
-struct NamedInitialState {
-  const char* name;
-  InitialStateMaker make;
-};
-
-constexpr NamedInitialState kInitialStates[] = {
+constexpr NamedChoice<InitialStateMaker> kInitialStates[] = {
     {"uniform",
      [](const Scene& scene, const PiomasThickness*, int) -> std::unique_ptr<InitialState> {
        return std::make_unique<UniformInitialState>(scene.initial);
@@ -100,16 +97,12 @@ constexpr NamedInitialState kInitialStates[] = {
 
 }  // namespace
 
-std::vector<std::string> initialStateNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : kInitialStates) names.emplace_back(entry.name);
-  return names;
-}
+std::vector<std::string> initialStateNames() { return choiceNames(kInitialStates); }
 
 std::unique_ptr<InitialState> makeInitialState(const Scene& scene, const PiomasThickness* piomas,
                                                int month) {
-  for (const auto& entry : kInitialStates) {
-    if (scene.initial.type == entry.name) return entry.make(scene, piomas, month);
+  if (const auto* make = findChoice(kInitialStates, scene.initial.type)) {
+    return (*make)(scene, piomas, month);
   }
   throw SceneError("initial.type = \"" + scene.initial.type + "\" is not an initial state");
 }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "seaice/model/named_choice.h"
+
 namespace seaice {
 
 bool ViscousPlasticRheology::Options::IsValid(std::string* error) const {
@@ -45,21 +47,36 @@ StressTensor ViscousPlasticRheology::stress(const Eigen::Matrix2d& g, double p,
   return {2.0 * eta * exx + trace_term, 2.0 * eta * eyy + trace_term, 2.0 * eta * exy};
 }
 
-std::vector<std::string> rheologyNames() { return {"viscous-plastic", "none"}; }
+namespace {
+
+using RheologyMaker = std::unique_ptr<Rheology> (*)(const PhysicsParameters&);
+
+// The one list of rheologies: name and how to build it.
+constexpr NamedChoice<RheologyMaker> kRheologies[] = {
+    {"viscous-plastic",
+     [](const PhysicsParameters& physics) -> std::unique_ptr<Rheology> {
+       ViscousPlasticRheology::Options o;
+       o.pstar = physics.ice_strength_pstar;
+       o.strength_decay = physics.ice_strength_c;
+       o.ellipse_aspect_ratio = physics.ellipse_aspect_ratio;
+       o.viscosity_cap = physics.viscosity_cap;
+       o.replacement_pressure = physics.replacement_pressure;
+       return std::make_unique<ViscousPlasticRheology>(o);
+     }},
+    {"none",
+     [](const PhysicsParameters&) -> std::unique_ptr<Rheology> {
+       return std::make_unique<NoRheology>();
+     }},
+};
+
+}  // namespace
+
+std::vector<std::string> rheologyNames() { return choiceNames(kRheologies); }
 
 std::unique_ptr<Rheology> makeRheology(const PhysicsParameters& physics) {
-  if (physics.rheology == "none") return std::make_unique<NoRheology>();
-  if (physics.rheology == "viscous-plastic") {
-    ViscousPlasticRheology::Options o;
-    o.pstar = physics.ice_strength_pstar;
-    o.strength_decay = physics.ice_strength_c;
-    o.ellipse_aspect_ratio = physics.ellipse_aspect_ratio;
-    o.viscosity_cap = physics.viscosity_cap;
-    o.replacement_pressure = physics.replacement_pressure;
-    return std::make_unique<ViscousPlasticRheology>(o);
-  }
+  if (const auto* make = findChoice(kRheologies, physics.rheology)) return (*make)(physics);
   throw SceneError("physics.rheology = \"" + physics.rheology +
-                   "\" is not one of: viscous-plastic, none");
+                   "\" is not one of: " + choiceList(kRheologies));
 }
 
 }  // namespace seaice

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "seaice/model/named_choice.h"
 #include "seaice/model/stress_solver.h"
 #include "seaice/model/threads.h"
 
@@ -260,29 +261,42 @@ StressSolverStats ExplicitStressSolver::advance(MomentumEquation& equation, doub
   return stats;
 }
 
-std::vector<std::string> stressSolverNames() { return {"mevp", "explicit"}; }
+namespace {
+
+using StressSolverMaker = std::unique_ptr<StressSolver> (*)(const NumericsParameters&);
+
+// The one list of stress solvers: name and how to build it.
+constexpr NamedChoice<StressSolverMaker> kStressSolvers[] = {
+    {"mevp",
+     [](const NumericsParameters& n) -> std::unique_ptr<StressSolver> {
+       MevpStressSolver::Options o;
+       o.outer_step = n.mevp_outer_step;
+       o.subcycles = n.mevp_subcycles;
+       o.alpha = n.mevp_alpha;
+       o.beta = n.mevp_beta;
+       o.stability_factor = n.mevp_stability_factor;
+       return std::make_unique<MevpStressSolver>(o);
+     }},
+    {"explicit",
+     [](const NumericsParameters& n) -> std::unique_ptr<StressSolver> {
+       AdaptiveIntegrator::Options o;
+       o.stepper = n.integrator;
+       o.position_tolerance = n.position_tolerance;
+       o.velocity_tolerance = n.velocity_tolerance;
+       o.max_substeps = n.max_substeps_per_full_step;
+       return std::make_unique<ExplicitStressSolver>(o);
+     }},
+};
+
+}  // namespace
+
+std::vector<std::string> stressSolverNames() { return choiceNames(kStressSolvers); }
 
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene) {
   const auto& n = scene.numerics;
-  if (n.stress_solver == "explicit") {
-    AdaptiveIntegrator::Options o;
-    o.stepper = n.integrator;
-    o.position_tolerance = n.position_tolerance;
-    o.velocity_tolerance = n.velocity_tolerance;
-    o.max_substeps = n.max_substeps_per_full_step;
-    return std::make_unique<ExplicitStressSolver>(o);
-  }
-  if (n.stress_solver == "mevp") {
-    MevpStressSolver::Options o;
-    o.outer_step = n.mevp_outer_step;
-    o.subcycles = n.mevp_subcycles;
-    o.alpha = n.mevp_alpha;
-    o.beta = n.mevp_beta;
-    o.stability_factor = n.mevp_stability_factor;
-    return std::make_unique<MevpStressSolver>(o);
-  }
+  if (const auto* make = findChoice(kStressSolvers, n.stress_solver)) return (*make)(n);
   throw SceneError("numerics.stress_solver = \"" + n.stress_solver +
-                   "\" is not one of: mevp, explicit");
+                   "\" is not one of: " + choiceList(kStressSolvers));
 }
 
 }  // namespace seaice

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "seaice/model/named_choice.h"
+
 namespace seaice {
 namespace {
 
@@ -351,21 +353,36 @@ ThermodynamicChange GrowthTableThermodynamics::step(double ice_volume, double ic
   return change;
 }
 
-std::vector<std::string> thermodynamicsNames() { return {"growth-table", "none"}; }
+namespace {
+
+using ThermodynamicsMaker = std::unique_ptr<Thermodynamics> (*)(const ThermodynamicsOptions&);
+
+// The one list of thermodynamics: name and how to build it.
+constexpr NamedChoice<ThermodynamicsMaker> kThermodynamics[] = {
+    {"growth-table",
+     [](const ThermodynamicsOptions& options) -> std::unique_ptr<Thermodynamics> {
+       std::string error;
+       if (!options.IsValid(&error)) throw std::invalid_argument(error);
+       GrowthTable table = options.table.has_value()
+                               ? *options.table
+                               : GrowthTable::defaultTable(options.table_path);
+       return std::make_unique<GrowthTableThermodynamics>(
+           std::move(table), options.new_ice_thickness, options.substeps);
+     }},
+    // Off: absent (nullptr), so it costs nothing.
+    {"none",
+     [](const ThermodynamicsOptions&) -> std::unique_ptr<Thermodynamics> { return nullptr; }},
+};
+
+}  // namespace
+
+std::vector<std::string> thermodynamicsNames() { return choiceNames(kThermodynamics); }
 
 std::unique_ptr<Thermodynamics> makeThermodynamics(const std::string& name,
                                                    const ThermodynamicsOptions& options) {
-  if (name == "none") return nullptr;  // off: absent, costs nothing
-  if (name == "growth-table") {
-    std::string error;
-    if (!options.IsValid(&error)) throw std::invalid_argument(error);
-    GrowthTable table =
-        options.table.has_value() ? *options.table : GrowthTable::defaultTable(options.table_path);
-    return std::make_unique<GrowthTableThermodynamics>(std::move(table), options.new_ice_thickness,
-                                                       options.substeps);
-  }
+  if (const auto* make = findChoice(kThermodynamics, name)) return (*make)(options);
   throw std::invalid_argument("thermodynamics.model: unknown name '" + name +
-                              "' (expected \"growth-table\" or \"none\")");
+                              "' (expected one of: " + choiceList(kThermodynamics) + ")");
 }
 
 }  // namespace seaice
