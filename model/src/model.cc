@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <utility>
 
 #include "seaice/model/initial_state.h"
-#include "seaice/model/sph.h"
+#include "seaice/model/lattice.h"
 #include "seaice/model/threads.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/model/voronoi.h"
@@ -71,60 +70,13 @@ void Model::buildProcesses() {
   equation_ = std::make_unique<MomentumEquation>(scene_, *rheology_, *wind_, *current_);
   equation_->setThreadCount(threads_);
   solver_ = makeStressSolver(scene_);
+  smoothing_ = makeSmoothing(scene_, threads_);
+  cell_management_ = makeCellManagement(scene_);
 }
 
 void Model::setVelocityRelaxation(std::shared_ptr<const VelocityRelaxation> relaxation) {
   relaxation_ = std::move(relaxation);
   equation_->setVelocityRelaxation(relaxation_.get());
-}
-
-// Initial cells on a square lattice of `initial_spacing` over the water of the domain (paper: "The
-// cells are initially given positions in a square grid"), half a spacing in from the sides.
-// Lattice points of a spacing over a rectangle, half a spacing in from its sides.
-namespace {
-void addLattice(double x_min, double y_min, double x_max, double y_max, double dx,
-                std::vector<Point2>& points) {
-  const int nx = std::max(1, static_cast<int>(std::floor((x_max - x_min) / dx + 1e-9)));
-  const int ny = std::max(1, static_cast<int>(std::floor((y_max - y_min) / dx + 1e-9)));
-  const double x0 = x_min + 0.5 * ((x_max - x_min) - (nx - 1) * dx);
-  const double y0 = y_min + 0.5 * ((y_max - y_min) - (ny - 1) * dx);
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) points.emplace_back(x0 + i * dx, y0 + j * dx);
-  }
-}
-}  // namespace
-
-// The initial (and cell-creation) lattice: spacing Delta x over the domain's bounding box, and in
-// each refinement region its own finer lattice instead (LS03 "future work": variable density).
-std::vector<Point2> Model::lattice() const {
-  double x_min = scene_.domain.x_min, x_max = scene_.domain.x_max;
-  double y_min = scene_.domain.y_min, y_max = scene_.domain.y_max;
-  if (scene_.domain.type == "coastline") {
-    x_min = y_min = std::numeric_limits<double>::infinity();
-    x_max = y_max = -x_min;
-    for (const auto& v : shore_->tessellationDomain().vertices) {
-      x_min = std::min(x_min, v.x());
-      x_max = std::max(x_max, v.x());
-      y_min = std::min(y_min, v.y());
-      y_max = std::max(y_max, v.y());
-    }
-  }
-  const double dx = scene_.numerics.initial_spacing;
-  std::vector<Point2> coarse, points;
-  addLattice(x_min, y_min, x_max, y_max, dx, coarse);
-  for (const Point2& p : coarse) {
-    if (scene_.localSpacing(p) >= dx) points.push_back(p);
-  }
-  for (const auto& r : scene_.refinements) {
-    std::vector<Point2> fine;
-    const auto& v = r.region.vertices;  // a rectangle: v[0] lower left, v[2] upper right
-    addLattice(std::max(v[0].x(), x_min), std::max(v[0].y(), y_min), std::min(v[2].x(), x_max),
-               std::min(v[2].y(), y_max), r.spacing, fine);
-    for (const Point2& p : fine) {
-      if (scene_.localSpacing(p) == r.spacing) points.push_back(p);
-    }
-  }
-  return points;
 }
 
 std::vector<double> Model::localSpacings() const {
@@ -143,7 +95,7 @@ void Model::initialiseCells() {
   const auto& init = scene_.initial;
   const std::unique_ptr<InitialState> initial = makeInitialState(scene_, piomas_, month());
   std::vector<Point2> positions;
-  for (const Point2& p : lattice()) {
+  for (const Point2& p : cellLattice(scene_, *shore_)) {
     if (shore_->classify(p) != Shore::Place::kWater) continue;
     if (!init.ice_region.contains(p)) continue;
     if (shore_->distanceToCoastline(p) < init.coast_distance_fraction * scene_.localSpacing(p)) {
@@ -329,62 +281,14 @@ void Model::resetAreasFromVoronoi() {
   }
 }
 
-// SPH smoothing once per full step (paper: "Velocity smoothing"): velocity with the coastal cells
-// (velocity 0) included, thickness and compactness over ice cells only. The thickness smoothing is
-// renormalised so that the total ice volume is unchanged.
+// Smoothing of velocity, thickness and compactness (smoothing.h); the renormalisation leaves the
+// rounding of the ice volume, booked as dynamics.
 void Model::smoothFields() {
-  const double length = scene_.numerics.smoothing_length;
-  const std::size_t n = cells_.size();
-  if (!(length > 0.0) || n == 0) return;
-  const Kernel scene_kernel = Kernel::fromName(scene_.numerics.kernel, length);
+  if (!smoothing_) return;  // numerics.smoothing_length_km = 0
   const bool adaptive = scene_.numerics.adaptive_sph_length && !scene_.refinements.empty();
-  const std::vector<double> spacing = adaptive ? localSpacings() : std::vector<double>{};
-  // The shared SPH interpolation (sph.h) over [ice..., coast...]: velocity with the coastal
-  // cells at rest in the weights; thickness and compactness over the ice cells only, which a zero
-  // area gives the coastal entries.
-  const std::size_t total = n + coast_.size();
-  std::vector<double> px(total), py(total), area_all(total), area_ice(total, 0.0);
-  std::vector<double> fu(total, 0.0), fv(total, 0.0), fh(total, 0.0), fa(total, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    px[i] = cells_.x[i];
-    py[i] = cells_.y[i];
-    area_all[i] = area_ice[i] = cells_.area[i];
-    fu[i] = cells_.u[i];
-    fv[i] = cells_.v[i];
-    fh[i] = cells_.thickness(i);
-    fa[i] = cells_.compactness(i);
-  }
-  for (std::size_t k = 0; k < coast_.size(); ++k) {
-    px[n + k] = coast_.x[k];
-    py[n + k] = coast_.y[k];
-    area_all[n + k] = coast_.area;
-  }
-  const ParticleView with_coast{px, py, area_all}, ice_only{px, py, area_ice};
-  std::vector<double> u(n), v(n), h(n), a(n);
-  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    // With adaptive lengths the smoothing length follows the cell's local spacing too.
-    const Kernel kernel = adaptive ? Kernel(scene_kernel.type(),
-                                            length * spacing[i] / scene_.numerics.initial_spacing)
-                                   : scene_kernel;
-    const auto list = neighbours_.of(i);
-    u[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fu, fu[i]);
-    v[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fv, fv[i]);
-    h[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fh, fh[i]);
-    a[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fa, fa[i]);
-  }
   const double before = iceVolume();
-  double after = 0.0;
-  for (std::size_t i = 0; i < n; ++i) after += h[i] * cells_.area[i];
-  const double scale = after > 0.0 ? before / after : 1.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    cells_.u[i] = u[i];
-    cells_.v[i] = v[i];
-    cells_.ice_volume[i] = h[i] * cells_.area[i] * scale;
-    cells_.ice_area[i] = std::min(a[i], 1.0) * cells_.area[i];
-  }
+  smoothing_->apply(cells_, coast_, neighbours_,
+                    adaptive ? localSpacings() : std::vector<double>{});
   budget_.dynamics += iceVolume() - before;
 }
 
@@ -405,108 +309,13 @@ void Model::applyThermodynamics() {
 }
 
 void Model::manageCells() {
-  if (scene_.cells.management == "none") return;
-  const std::size_t n0 = cells_.size();
-  // 1. Removal of cells that hold (almost) no ice.
-  std::vector<char> remove(n0, 0);
-  bool any = false;
-  for (std::size_t i = 0; i < n0; ++i) {
-    if (cells_.thickness(i) < scene_.cells.removal_thickness || cells_.ice_area[i] <= 0.0) {
-      remove[i] = 1;
-      any = true;
-      budget_.cells_removed -= cells_.ice_volume[i];
-      ++counters_.cells_removed;
-    }
+  if (!cell_management_) return;  // cells.management = "none"
+  const CellManagementInputs in{
+      scene_,  coast_,  *shore_,
+      piomas_, month(), thermodynamics_ ? thermodynamics_->openWaterGrowthRate(timeOfYear()) : 0.0};
+  if (cell_management_->apply(in, cells_, {next_id_, budget_, counters_})) {
+    neighbours_valid_ = false;
   }
-  if (any) cells_.eraseIf(remove);
-
-  // 2. Merging of cells closer than the merge distance, conserving volume, ice area and momentum;
-  // the merged cell sits at the pair's centre of mass. Pairs are taken closest first (ties by
-  // index), each cell merging at most once per full step, so the result is deterministic.
-  const double merge_distance =
-      scene_.cells.merge_distance_fraction * scene_.numerics.initial_spacing;
-  if (merge_distance > 0.0 && cells_.size() > 1) {
-    NeighbourSearch search(cells_.x, cells_.y);
-    struct Pair {
-      double d2;
-      std::size_t i, j;
-    };
-    std::vector<Pair> pairs;
-    for (std::size_t i = 0; i < cells_.size(); ++i) {
-      for (const std::int32_t j : search.withinRadius(cells_.x[i], cells_.y[i], merge_distance)) {
-        if (static_cast<std::size_t>(j) <= i) continue;
-        const double dx = cells_.x[j] - cells_.x[i], dy = cells_.y[j] - cells_.y[i];
-        // In refinement regions the merge distance scales with the local spacing.
-        const double local = scene_.cells.merge_distance_fraction *
-                             std::min(scene_.localSpacing({cells_.x[i], cells_.y[i]}),
-                                      scene_.localSpacing({cells_.x[j], cells_.y[j]}));
-        if (dx * dx + dy * dy > local * local) continue;
-        pairs.push_back({dx * dx + dy * dy, i, static_cast<std::size_t>(j)});
-      }
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-      return std::tie(a.d2, a.i, a.j) < std::tie(b.d2, b.i, b.j);
-    });
-    std::vector<char> used(cells_.size(), 0), gone(cells_.size(), 0);
-    long long merged = 0;
-    const double rho_i = scene_.physics.ice_density, rho_s = scene_.physics.snow_density;
-    for (const auto& pr : pairs) {
-      if (used[pr.i] || used[pr.j]) continue;
-      used[pr.i] = used[pr.j] = 1;
-      // Keep the cell with more ice (its id and tracer), absorb the other.
-      std::size_t keep = pr.i, drop = pr.j;
-      if (cells_.ice_volume[drop] > cells_.ice_volume[keep]) std::swap(keep, drop);
-      const double mk = rho_i * cells_.ice_volume[keep] + rho_s * cells_.snow_volume[keep];
-      const double md = rho_i * cells_.ice_volume[drop] + rho_s * cells_.snow_volume[drop];
-      const double wk = (mk + md) > 0.0 ? mk / (mk + md) : 0.5, wd = 1.0 - wk;  // mass weights
-      cells_.x[keep] = wk * cells_.x[keep] + wd * cells_.x[drop];
-      cells_.y[keep] = wk * cells_.y[keep] + wd * cells_.y[drop];
-      cells_.u[keep] = wk * cells_.u[keep] + wd * cells_.u[drop];
-      cells_.v[keep] = wk * cells_.v[keep] + wd * cells_.v[drop];
-      cells_.area[keep] += cells_.area[drop];
-      cells_.ice_volume[keep] += cells_.ice_volume[drop];
-      cells_.ice_area[keep] += cells_.ice_area[drop];
-      cells_.snow_volume[keep] += cells_.snow_volume[drop];
-      gone[drop] = 1;
-      ++merged;
-    }
-    counters_.cells_merged += merged;
-    if (merged > 0) {
-      cells_.eraseIf(gone);
-      neighbours_valid_ = false;
-    }
-  }
-
-  // 3. Creation in open water that freezes: a lattice point of the initial spacing farther than the
-  // creation distance from every cell (ice or coastal) gets a new, still ice-free cell; its ice
-  // then grows by the open-water growth rate (booked as thermodynamics).
-  if (thermodynamics_ && thermodynamics_->openWaterGrowthRate(timeOfYear()) > 0.0) {
-    std::vector<double> x(cells_.x), y(cells_.y);
-    x.insert(x.end(), coast_.x.begin(), coast_.x.end());
-    y.insert(y.end(), coast_.y.begin(), coast_.y.end());
-    if (!x.empty()) {
-      NeighbourSearch search(x, y);
-      for (const Point2& p : lattice()) {
-        if (shore_->classify(p) != Shore::Place::kWater) continue;
-        const double spacing = scene_.localSpacing(p);  // m
-        const double gap = scene_.cells.creation_distance_fraction * spacing;
-        const auto nearest = search.nearest(p.x(), p.y(), 1);
-        if (nearest.empty()) continue;
-        if (std::hypot(x[nearest[0]] - p.x(), y[nearest[0]] - p.y()) < gap) continue;
-        // Only where ice can form: the PIOMAS mask keeps the ice-free seas (warm Atlantic water,
-        // which the growth table knows nothing of) from freezing over.
-        if (scene_.cells.creation_mask == "piomas" &&
-            piomas_->thicknessAt(month(), p) < scene_.initial.minimum_ice_thickness) {
-          continue;
-        }
-        const int tracer = scene_.tracerAt(p);
-        cells_.push_back(next_id_++, p.x(), p.y(), 0.0, 0.0, spacing * spacing, 0.0, 0.0, 0.0,
-                         tracer);
-        ++counters_.cells_created;
-      }
-    }
-  }
-  if (cells_.size() != n0) neighbours_valid_ = false;
 }
 
 void Model::step() {

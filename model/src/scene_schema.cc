@@ -2,6 +2,7 @@
 #include "scene_schema.h"
 
 // Choice lists come from the factories that build the processes.
+#include "seaice/model/cell_management.h"
 #include "seaice/model/coriolis.h"
 #include "seaice/model/initial_state.h"
 #include "seaice/model/integrator.h"
@@ -226,7 +227,7 @@ const std::vector<KeySpec>& schema() {
        std::string("full"),
        0,
        0,
-       {"full", "none"},
+       cellManagementNames(),
        "",
        "removal, merging, creation"},
       {"cells.removal_thickness_m", 1.0e-4, 0.0, 1.0, {}, "m", "cells thinner are removed"},

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "seaice/model/budget.h"
+#include "seaice/model/cell_management.h"
 #include "seaice/model/cell_state.h"
 #include "seaice/model/coriolis.h"
 #include "seaice/model/dynamics.h"
@@ -41,6 +42,7 @@
 #include "seaice/model/rheology.h"
 #include "seaice/model/scene.h"
 #include "seaice/model/shore.h"
+#include "seaice/model/smoothing.h"
 #include "seaice/model/stress_solver.h"
 #include "seaice/model/thermodynamics.h"
 #include "seaice/model/velocity_relaxation.h"
@@ -149,7 +151,6 @@ class Model {
   void manageCells();
   double timeOfYear() const;                  // s since Jan 1 00:00 UTC of the current model year
   int month() const;                          // 1..12, calendar month of the current model time
-  std::vector<Point2> lattice() const;        // initial/creation lattice, refinements included
   std::vector<double> localSpacings() const;  // m, each cell's local initial spacing
   void bookGateCrossings(const std::vector<double>& x0, const std::vector<double>& y0);
 
@@ -167,6 +168,8 @@ class Model {
   std::unique_ptr<Thermodynamics> thermodynamics_;  // nullptr: thermodynamics off
   std::unique_ptr<MomentumEquation> equation_;
   std::unique_ptr<StressSolver> solver_;
+  std::unique_ptr<Smoothing> smoothing_;                  // nullptr: smoothing off
+  std::unique_ptr<CellManagement> cell_management_;       // nullptr: cells.management = "none"
   std::shared_ptr<const VelocityRelaxation> relaxation_;  // nullptr: none
 
   double time_ = 0.0;  // s
