@@ -100,7 +100,7 @@ Value checkedValue(const KeySpec& spec, const toml::node& node, const std::strin
     if (x < spec.min || x > spec.max) {
       std::ostringstream msg;
       msg << key << " = " << x << " is out of range [" << spec.min << ", " << spec.max << "]"
-          << (spec.units.empty() ? "" : " " + spec.units);
+          << (spec.units.empty() || spec.units == "1" ? "" : " " + spec.units);  // "1": no unit
       throw SceneError(msg.str());
     }
   }
@@ -400,6 +400,18 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   n.adaptive_sph_length = r.flag("numerics.adaptive_sph_length");
   n.initial_substep = r.num("numerics.initial_substep_s");
   n.max_substeps_per_full_step = r.integer("numerics.max_substeps_per_full_step");
+  // The velocity tolerance steers the explicit solver's step control only; mEVP would silently
+  // ignore it, so a value other than the default is refused with mEVP (docs/scenes.md).
+  if (n.stress_solver != "explicit" &&
+      r.values.at("numerics.velocity_tolerance_m_per_s") !=
+          findKey("numerics.velocity_tolerance_m_per_s")->default_value) {
+    std::ostringstream msg;
+    msg << where << "numerics.velocity_tolerance_m_per_s = " << n.velocity_tolerance
+        << " has no effect with numerics.stress_solver = \"" << n.stress_solver
+        << "\" (it is the explicit solver's tolerance): leave it out or set "
+           "numerics.stress_solver = \"explicit\"";
+    throw SceneError(msg.str());
+  }
 
   s.cells.management = r.str("cells.management");
   s.cells.removal_thickness = r.num("cells.removal_thickness_m");

@@ -256,6 +256,38 @@ TEST(ModelExtremes, RefusedUpFront) {
   }
 }
 
+// A range error ends with the unit, or with the bracket for a unitless key (units "1").
+TEST(ModelExtremes, RangeErrorsNameTheUnitOnlyWhenThereIsOne) {
+  auto message = [](const std::string& override_text) -> std::string {
+    try {
+      boxScene({override_text});
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string unitless = message("numerics.max_substeps_per_full_step=1");
+  EXPECT_TRUE(unitless.ends_with("is out of range [10, 1e+09]")) << unitless;
+  const std::string metres = message("numerics.position_tolerance_m=1e-12");
+  EXPECT_TRUE(metres.ends_with("is out of range [0.001, 10000] m")) << metres;
+}
+
+// numerics.velocity_tolerance_m_per_s steers only the explicit solver: set with mEVP (the box's
+// solver) it is refused rather than ignored; its default, or any value with explicit, is accepted.
+TEST(ModelExtremes, VelocityToleranceWithMevpIsRefused) {
+  try {
+    boxScene({"numerics.velocity_tolerance_m_per_s=0.001"});
+    ADD_FAILURE() << "a velocity tolerance with mEVP was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("has no effect with numerics.stress_solver = \"mevp\""),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(boxScene({"numerics.velocity_tolerance_m_per_s=0.0001"}));
+  EXPECT_NO_THROW(boxScene(
+      {"numerics.velocity_tolerance_m_per_s=0.001", "numerics.stress_solver=\"explicit\""}));
+}
+
 // Two cells at one position and a cell sitting on a coastal cell, built through a restart state.
 TEST(ModelExtremes, CoincidentCellsAndCellsOnTheCoast) {
   omp_set_num_threads(1);
