@@ -7,7 +7,7 @@
   git_commit()                the short hash of HEAD of the checkout the script runs in
 
 A file under its final name is whole: a script that fails half-way leaves the old one or none
-(the project's rule for every output, docs/engine.md). The scripts add this folder to sys.path.
+(the project's rule for every output, docs/output.md). The scripts add this folder to sys.path.
 """
 import os
 import subprocess

@@ -24,15 +24,10 @@ bool FullCellManagement::Options::IsValid(std::string* error) const {
   return problem.empty();
 }
 
-namespace {
-FullCellManagement::Options checked(FullCellManagement::Options options) {
+FullCellManagement::FullCellManagement(Options options) : options_(std::move(options)) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
-  return options;
+  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
 }
-}  // namespace
-
-FullCellManagement::FullCellManagement(Options options) : options_(checked(std::move(options))) {}
 
 bool FullCellManagement::apply(const CellManagementInputs& in, IceCells& cells,
                                CellManagementOutputs out) const {

@@ -20,6 +20,7 @@ bool SphSmoothing::Options::IsValid(std::string* error) const {
 }
 
 namespace {
+// Checked before the kernel is built from them.
 SphSmoothing::Options checked(SphSmoothing::Options options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);

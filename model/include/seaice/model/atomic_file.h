@@ -1,7 +1,7 @@
 #pragma once
 // Output files appear whole or not at all: every writer writes PATH.tmp and renames it to PATH when
 // done (rename within one directory is atomic on POSIX), so a run that fails or is killed leaves
-// no file that looks complete (docs/engine.md, "Outputs"). These are the only places that do it.
+// no file that looks complete (docs/output.md). These are the only places that do it.
 #include <filesystem>
 #include <functional>
 #include <string_view>

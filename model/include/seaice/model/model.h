@@ -11,10 +11,11 @@
 //     pushed onto land or through a wall are returned to the water and counted;
 //  4. reset each cell's area to its Voronoi area (bounded by the coastal cells and the domain);
 //  5. smooth velocity (coastal cells included) and thickness and compactness (coastal cells
-//     excluded) with the SPH kernel of length `numerics.smoothing_length_km`;
-//  6. thermodynamics (growth table, Hibler 1979 two-level);
+//     excluded) with the SPH kernel of length `numerics.smoothing_length_km` (smoothing.h);
+//  6. thermodynamics (growth table, Hibler 1979 two-level; thermodynamics.h);
 //  7. cell management: remove cells without ice, merge cells closer than the merge distance,
-//     create cells in freezing open-water gaps.
+//     create cells in freezing open-water gaps (cell_management.h).
+// A process that is off (smoothing length 0, thermodynamics or cells.management "none") is absent.
 // Every change of the total ice volume is booked in the VolumeBudget.
 //
 // The engine interface (docs/engine.md): advanceTo() with an observer of every accepted substep,
