@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/kernel.h"
 #include "seaice/model/neighbours.h"
 #include "seaice/model/netcdf_file.h"
@@ -111,7 +112,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
                              path + ")");
   }
   const GridSpec grid = gridCovering(x_min, x_max, y_min, y_max, spacing);
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     const netcdf::Dimension dim_t = file.defineDimension("time", netcdf::kUnlimited);
@@ -194,7 +195,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
     }
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/netcdf_file.h"
 
 namespace seaice {
@@ -55,7 +56,7 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
       if (!std::isfinite(v)) v = kFill;
   }
 
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     const netcdf::Dimension dim_traj = file.defineDimension("trajectory", set.size());
@@ -121,7 +122,7 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
     for (const Field& f : fields) f.var->write(*f.values);
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/interval_velocity.h"
 #include "seaice/model/netcdf_file.h"
 
@@ -388,7 +389,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryOutp
   if (!(options.output_interval > 0.0))
     throw std::invalid_argument("cells.nc writer: " + path + ": output_interval must be positive");
   impl_->path = path;
-  impl_->tmp_path = path + ".tmp";
+  impl_->tmp_path = temporaryPath(path).string();
   impl_->options = options;
   impl_->fields = fieldTable(options);
   impl_->file =
@@ -427,11 +428,7 @@ void TrajectoryWriter::close() {
     std::filesystem::remove(impl_->tmp_path, ignored);
     throw;
   }
-  std::error_code error;
-  std::filesystem::rename(impl_->tmp_path, impl_->path, error);
-  if (error)
-    throw std::runtime_error("cells.nc writer: renaming " + impl_->tmp_path + " to " + impl_->path +
-                             ": " + error.message());
+  moveIntoPlace(impl_->tmp_path, impl_->path);
 }
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& path) {
@@ -439,7 +436,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::reopen(const std::string& pa
   writer->impl_ = std::make_unique<Impl>();
   Impl& impl = *writer->impl_;
   impl.path = path;
-  impl.tmp_path = path + ".tmp";
+  impl.tmp_path = temporaryPath(path).string();
   // Work on a copy, so the closed file stays intact under its name until close() replaces it.
   std::error_code error;
   std::filesystem::copy_file(path, impl.tmp_path, std::filesystem::copy_options::overwrite_existing,

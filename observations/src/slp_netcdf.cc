@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/model/netcdf_file.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/observations/land_mask.h"
@@ -33,7 +34,7 @@ void writeSlpNetcdf(const std::string& path, const SlpAnalysisResult& result,
                     const std::string& start_date, const SlpAnalysisOptions& options,
                     const std::string& history) {
   using netcdf::Type;
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   try {
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     const SlpGrid& grid = result.grid;
@@ -207,9 +208,7 @@ void writeSlpNetcdf(const std::string& path, const SlpAnalysisResult& result,
     std::filesystem::remove(tmp, ignored);
     throw;
   }
-  std::error_code error;
-  std::filesystem::rename(tmp, path, error);
-  if (error) throw std::runtime_error("renaming " + tmp + " to " + path + ": " + error.message());
+  moveIntoPlace(tmp, path);
 }
 
 }  // namespace seaice

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "seaice/model/atomic_file.h"
 #include "seaice/observations/netcdf_columns.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
@@ -26,7 +27,7 @@ bool anyFinite(const std::vector<Trajectory>& set, std::vector<double> Trajector
 
 void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajectory>& set) {
   using netcdf::Type;
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporaryPath(path).string();
   {
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     std::size_t total = 0;
@@ -102,7 +103,7 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
     }
     file.close();
   }
-  std::filesystem::rename(tmp, path);
+  moveIntoPlace(tmp, path);
 }
 
 std::vector<Trajectory> readTrajectoriesNetcdf(const std::string& path) {
