@@ -2,6 +2,7 @@
 #include "scene_schema.h"
 
 // Choice lists come from the factories that build the processes.
+#include "seaice/model/cell_management.h"
 #include "seaice/model/coriolis.h"
 #include "seaice/model/initial_state.h"
 #include "seaice/model/integrator.h"
@@ -166,6 +167,24 @@ const std::vector<KeySpec>& schema() {
        "1",
        "nearest coastal cells added to each list after the N ice neighbours (0: coastal cells "
        "compete for the N places, as in the paper)"},
+      {"numerics.voronoi_coastal_cells",
+       false,
+       0,
+       0,
+       {},
+       "",
+       "coastal cells are Voronoi generators (paper: the water between an ice cell and the coast "
+       "is split with the coastal cells, which squeezes cells pushed into bays); off: the ice "
+       "cells alone are tessellated and the land is removed from their cells"},
+      {"numerics.voronoi_reach_fraction",
+       1.5,
+       0.0,
+       100.0,
+       {},
+       "1",
+       "a cell's Voronoi area is clipped to the disc of this radius, in local spacings, around "
+       "it, so that a cell at an ice edge or alone in a strait owns no water farther away (0: "
+       "unbounded, the paper)"},
       {"numerics.stress_point_interpolation",
        std::string("linear"),
        0,
@@ -226,7 +245,7 @@ const std::vector<KeySpec>& schema() {
        std::string("full"),
        0,
        0,
-       {"full", "none"},
+       cellManagementNames(),
        "",
        "removal, merging, creation"},
       {"cells.removal_thickness_m", 1.0e-4, 0.0, 1.0, {}, "m", "cells thinner are removed"},

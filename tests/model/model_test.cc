@@ -256,6 +256,38 @@ TEST(ModelExtremes, RefusedUpFront) {
   }
 }
 
+// A range error ends with the unit, or with the bracket for a unitless key (units "1").
+TEST(ModelExtremes, RangeErrorsNameTheUnitOnlyWhenThereIsOne) {
+  auto message = [](const std::string& override_text) -> std::string {
+    try {
+      boxScene({override_text});
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string unitless = message("numerics.max_substeps_per_full_step=1");
+  EXPECT_TRUE(unitless.ends_with("is out of range [10, 1e+09]")) << unitless;
+  const std::string metres = message("numerics.position_tolerance_m=1e-12");
+  EXPECT_TRUE(metres.ends_with("is out of range [0.001, 10000] m")) << metres;
+}
+
+// numerics.velocity_tolerance_m_per_s steers only the explicit solver: set with mEVP (the box's
+// solver) it is refused rather than ignored; its default, or any value with explicit, is accepted.
+TEST(ModelExtremes, VelocityToleranceWithMevpIsRefused) {
+  try {
+    boxScene({"numerics.velocity_tolerance_m_per_s=0.001"});
+    ADD_FAILURE() << "a velocity tolerance with mEVP was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("has no effect with numerics.stress_solver = \"mevp\""),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(boxScene({"numerics.velocity_tolerance_m_per_s=0.0001"}));
+  EXPECT_NO_THROW(boxScene(
+      {"numerics.velocity_tolerance_m_per_s=0.001", "numerics.stress_solver=\"explicit\""}));
+}
+
 // Two cells at one position and a cell sitting on a coastal cell, built through a restart state.
 TEST(ModelExtremes, CoincidentCellsAndCellsOnTheCoast) {
   omp_set_num_threads(1);
@@ -273,6 +305,41 @@ TEST(ModelExtremes, CoincidentCellsAndCellsOnTheCoast) {
   for (int s = 0; s < 2; ++s) model.step();
   expectFiniteAndBounded(model, 5.0);
   EXPECT_NEAR(model.iceVolume(), v0, 1e-9 * v0);
+}
+
+}  // namespace
+}  // namespace seaice
+
+namespace seaice {
+namespace {
+
+// Cell areas next to walls (issue "Forward model, second pass", coasts): the ice cells alone are
+// tessellated by default, so the 100 km lattice in the 800 km walled box gets cells of exactly
+// 100 km x 100 km up to the walls and the areas tile the box. With the paper's coastal cells among
+// the generators, the first row loses the water between it and the wall to them.
+TEST(Model, CellsNextToWallsOwnTheWaterUpToTheWall) {
+  const double box = 800.0e3 * 800.0e3;  // m^2
+  const Model model(boxScene({}));
+  const auto& c = model.cells();
+  ASSERT_EQ(c.size(), 64u);
+  double total = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(c.area[i], 1.0e10, 1e-6 * 1.0e10) << "cell at " << c.x[i] << ", " << c.y[i];
+    total += c.area[i];
+  }
+  EXPECT_NEAR(total, box, 1e-9 * box);
+
+  const Model paper(boxScene({"numerics.voronoi_coastal_cells=true"}));
+  const auto& p = paper.cells();
+  double paper_total = 0.0, corner = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    paper_total += p.area[i];
+    if (p.x[i] < 100.0e3 && p.y[i] < 100.0e3) corner = p.area[i];
+  }
+  // The coastal cells on the walls own the outer strip: a quarter of the 100 km row on each wall
+  // (the bisector between a cell 50 km from the wall and the wall's cells is 25 km from the wall).
+  EXPECT_LT(paper_total, 0.95 * box);
+  EXPECT_LT(corner, 0.8 * 1.0e10);
 }
 
 }  // namespace

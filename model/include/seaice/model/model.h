@@ -11,10 +11,11 @@
 //     pushed onto land or through a wall are returned to the water and counted;
 //  4. reset each cell's area to its Voronoi area (bounded by the coastal cells and the domain);
 //  5. smooth velocity (coastal cells included) and thickness and compactness (coastal cells
-//     excluded) with the SPH kernel of length `numerics.smoothing_length_km`;
-//  6. thermodynamics (growth table, Hibler 1979 two-level);
+//     excluded) with the SPH kernel of length `numerics.smoothing_length_km` (smoothing.h);
+//  6. thermodynamics (growth table, Hibler 1979 two-level; thermodynamics.h);
 //  7. cell management: remove cells without ice, merge cells closer than the merge distance,
-//     create cells in freezing open-water gaps.
+//     create cells in freezing open-water gaps (cell_management.h).
+// A process that is off (smoothing length 0, thermodynamics or cells.management "none") is absent.
 // Every change of the total ice volume is booked in the VolumeBudget.
 //
 // The engine interface (docs/engine.md): advanceTo() with an observer of every accepted substep,
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "seaice/model/budget.h"
+#include "seaice/model/cell_management.h"
 #include "seaice/model/cell_state.h"
 #include "seaice/model/coriolis.h"
 #include "seaice/model/dynamics.h"
@@ -41,6 +43,7 @@
 #include "seaice/model/rheology.h"
 #include "seaice/model/scene.h"
 #include "seaice/model/shore.h"
+#include "seaice/model/smoothing.h"
 #include "seaice/model/stress_solver.h"
 #include "seaice/model/thermodynamics.h"
 #include "seaice/model/velocity_relaxation.h"
@@ -149,7 +152,6 @@ class Model {
   void manageCells();
   double timeOfYear() const;                  // s since Jan 1 00:00 UTC of the current model year
   int month() const;                          // 1..12, calendar month of the current model time
-  std::vector<Point2> lattice() const;        // initial/creation lattice, refinements included
   std::vector<double> localSpacings() const;  // m, each cell's local initial spacing
   void bookGateCrossings(const std::vector<double>& x0, const std::vector<double>& y0);
 
@@ -167,6 +169,8 @@ class Model {
   std::unique_ptr<Thermodynamics> thermodynamics_;  // nullptr: thermodynamics off
   std::unique_ptr<MomentumEquation> equation_;
   std::unique_ptr<StressSolver> solver_;
+  std::unique_ptr<Smoothing> smoothing_;                  // nullptr: smoothing off
+  std::unique_ptr<CellManagement> cell_management_;       // nullptr: cells.management = "none"
   std::shared_ptr<const VelocityRelaxation> relaxation_;  // nullptr: none
 
   double time_ = 0.0;  // s
