@@ -133,8 +133,8 @@ TEST(CurrentEstimation, TwinRecoversAKnownCurrentFromPositionsEveryThreeDays) {
               << e.current_correction->std_error[k] << ", "
               << e.current_correction->std_error[k + grid.centres()] << ")\n";
   }
-  // Measured 3.6% (0.0029 of 0.079 m/s); the formal sd of a coefficient is 0.004 m/s (5% of the
-  // truth RMS), so 10% allows about two of them.
+  // Measured 4.6% (0.0036 of 0.079 m/s; 3.6% before main's Voronoi change); the formal sd of a
+  // coefficient is 0.004 m/s (5% of the truth RMS), so 10% allows about two of them.
   EXPECT_LT(result.current_error_rms, 0.1 * result.current_truth_rms);
   const auto json = twinJson(result, settings);
   EXPECT_DOUBLE_EQ(json["current_correction"]["twin"]["error_rms_at_nodes_m_per_s"].get<double>(),
