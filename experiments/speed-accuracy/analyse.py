@@ -47,7 +47,7 @@ def trajectory_error(member, reference, initial_ids):
 
 def label(row, keys):
     parts = [f"{k.replace('numerics.', '')}={row[k]}" for k in keys if row[k]]
-    return ", ".join(parts) if parts else "default (mEVP 7200 s, 120 subcycles)"
+    return ", ".join(parts) if parts else "default (the Arctic scene: mEVP 14 400 s, 120 subcycles)"
 
 
 def number(text):
