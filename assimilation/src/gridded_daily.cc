@@ -112,8 +112,9 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
                              path + ")");
   }
   const GridSpec grid = gridCovering(x_min, x_max, y_min, y_max, spacing);
-  const std::string tmp = temporaryPath(path).string();
-  {
+  // A failed write removes the temporary (atomic_file.h).
+  writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+    const std::string tmp = temporary.string();
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     const netcdf::Dimension dim_t = file.defineDimension("time", netcdf::kUnlimited);
     const netcdf::Dimension dim_y = file.defineDimension("y", static_cast<std::size_t>(grid.ny));
@@ -194,8 +195,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
       ++record;
     }
     file.close();
-  }
-  moveIntoPlace(tmp, path);
+  });
 }
 
 void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene) {

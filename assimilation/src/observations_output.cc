@@ -56,8 +56,9 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
       if (!std::isfinite(v)) v = kFill;
   }
 
-  const std::string tmp = temporaryPath(path).string();
-  {
+  // A failed write removes the temporary (atomic_file.h).
+  writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+    const std::string tmp = temporary.string();
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     const netcdf::Dimension dim_traj = file.defineDimension("trajectory", set.size());
     const netcdf::Dimension dim_obs = file.defineDimension("obs", total);
@@ -121,8 +122,7 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
     v_time.write(time);
     for (const Field& f : fields) f.var->write(*f.values);
     file.close();
-  }
-  moveIntoPlace(tmp, path);
+  });
 }
 
 // The passive points of every trajectory (used and withheld) from its first observation in

@@ -27,8 +27,9 @@ bool anyFinite(const std::vector<Trajectory>& set, std::vector<double> Trajector
 
 void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajectory>& set) {
   using netcdf::Type;
-  const std::string tmp = temporaryPath(path).string();
-  {
+  // A failed write removes the temporary (atomic_file.h).
+  writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+    const std::string tmp = temporary.string();
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     std::size_t total = 0;
     for (const auto& t : set) total += t.size();
@@ -102,8 +103,7 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
       o.var->write(values);
     }
     file.close();
-  }
-  moveIntoPlace(tmp, path);
+  });
 }
 
 std::vector<Trajectory> readTrajectoriesNetcdf(const std::string& path) {
