@@ -22,8 +22,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -162,6 +164,34 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
   Delaunay triangulation;
   triangulation.insert(points.begin(), points.end());  // spatially sorted bulk insertion
 
+  // A disc inside the domain (about its vertex mean, radius the distance to the nearest edge
+  // line, shrunk by a relative 1e-9): a cell whose vertices all lie in it is strictly inside every
+  // clipping half-plane, so Sutherland-Hodgman would return it unchanged and the clip is skipped.
+  // The same holds for the reach polygon's inscribed circle. Most cells are far from both.
+  Point2 inner_centre = Point2::Zero();
+  for (const Point2& p : clip) inner_centre += p;
+  inner_centre /= static_cast<double>(clip.size());
+  double inner_radius = std::numeric_limits<double>::infinity();  // m
+  for (std::size_t e = 0; e < clip.size(); ++e) {
+    const Point2 edge = clip[(e + 1) % clip.size()] - clip[e];
+    inner_radius = std::min(inner_radius, cross(edge, inner_centre - clip[e]) / edge.norm());
+  }
+  inner_radius = std::max(0.0, inner_radius) * (1.0 - 1e-9);
+  const auto within = [](const std::vector<Point2>& polygon, const Point2& centre, double radius) {
+    const double r2 = radius * radius;
+    for (const Point2& p : polygon) {
+      if ((p - centre).squaredNorm() >= r2) return false;
+    }
+    return true;
+  };
+  std::array<double, kReachPolygonSides> disc_cos, disc_sin;
+  for (int k = 0; k < kReachPolygonSides; ++k) {
+    const double angle = 2.0 * std::numbers::pi * k / kReachPolygonSides;  // rad
+    disc_cos[k] = std::cos(angle);
+    disc_sin[k] = std::sin(angle);
+  }
+  const double disc_inner = std::cos(std::numbers::pi / kReachPolygonSides) * (1.0 - 1e-9);
+
   // 3-4. Cell polygon of each real site from the circumcentres of its incident faces, clipped.
   std::vector<double> site_area(sites, 0.0);  // m^2
   std::vector<Point2> cell, scratch, disc;
@@ -180,17 +210,18 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
       const CgalPoint c = triangulation.circumcenter(face);
       cell.emplace_back(c.x(), c.y());
     } while (++face != first);
-    clipConvex(cell, clip, scratch);
+    if (!within(cell, inner_centre, inner_radius)) clipConvex(cell, clip, scratch);
     if (!reach.empty()) {
       const std::uint32_t first = order[site_first[site]];
       const Point2& centre_of_site = generators[first];
-      disc.clear();
-      for (int k = 0; k < kReachPolygonSides; ++k) {
-        const double angle = 2.0 * std::numbers::pi * k / kReachPolygonSides;  // rad
-        disc.emplace_back(centre_of_site.x() + reach[first] * std::cos(angle),
-                          centre_of_site.y() + reach[first] * std::sin(angle));
+      if (!within(cell, centre_of_site, disc_inner * reach[first])) {
+        disc.clear();
+        for (int k = 0; k < kReachPolygonSides; ++k) {
+          disc.emplace_back(centre_of_site.x() + reach[first] * disc_cos[k],
+                            centre_of_site.y() + reach[first] * disc_sin[k]);
+        }
+        clipConvex(cell, disc, scratch);
       }
-      clipConvex(cell, disc, scratch);
     }
     double area = polygonArea(cell);  // m^2
     if (land != nullptr) area -= land->landAreaIn(cell);
