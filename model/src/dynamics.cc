@@ -28,6 +28,7 @@ MomentumEquation::MomentumEquation(const Scene& scene, const Rheology& rheology,
       stress_offset_(scene.numerics.stress_point_offset_fraction * scene.numerics.initial_spacing),
       stress_offset_fraction_(scene.numerics.stress_point_offset_fraction),
       initial_spacing_(scene.numerics.initial_spacing),
+      wall_contact_fraction_(scene.numerics.wall_contact_fraction),
       adaptive_length_(scene.numerics.adaptive_sph_length),
       rheology_(rheology),
       wind_(wind),
@@ -71,6 +72,7 @@ void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
       }
     }
   }
+  wall_contact_.clear();
   wind_cached_ = current_cached_ = false;
   wind_u_.assign(ice_count_, 0.0);
   wind_v_.assign(ice_count_, 0.0);
@@ -424,6 +426,7 @@ void MomentumEquation::buildStressPointOperator(const double* y, StressPointOper
 void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   ++evaluations_;
   loadPositions(y);
+  updateWallContacts(y);
   sampleForcing(t);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
   const bool with_stress = rheology_.active();
@@ -473,8 +476,20 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
         accel += relax_rate_[i] *
                  Eigen::Vector2d(relax_u_[i] - velocity.x(), relax_v_[i] - velocity.y());
       }
-      dydt[4 * i] = velocity.x();
-      dydt[4 * i + 1] = velocity.y();
+      Eigen::Vector2d rate_of_position = velocity;
+      if (touchesWall(i)) {
+        // On the wall (moving into it or resting on it) the wall takes the motion and the
+        // acceleration into it: the projected dynamics of a one-sided contact.
+        const Eigen::Vector2d normal = wallNormal(i);
+        const double into = velocity.dot(normal);  // m/s
+        if (into >= 0.0) {
+          rate_of_position -= into * normal;
+          const double pushed = accel.dot(normal);  // m/s^2
+          if (pushed > 0.0) accel -= pushed * normal;
+        }
+      }
+      dydt[4 * i] = rate_of_position.x();
+      dydt[4 * i + 1] = rate_of_position.y();
       dydt[4 * i + 2] = accel.x();
       dydt[4 * i + 3] = accel.y();
     }
@@ -504,6 +519,95 @@ void MomentumEquation::evaluateRelaxation(double t, const double* y, std::vector
       throw std::runtime_error(msg.str());
     }
   }
+}
+
+void MomentumEquation::updateWallContacts(const double* y) {
+  if (!(wall_contact_fraction_ > 0.0)) return;
+  wall_contact_.assign(ice_count_, 0);
+  wall_nx_.assign(ice_count_, 0.0);
+  wall_ny_.assign(ice_count_, 0.0);
+  for (std::size_t i = 0; i < ice_count_; ++i) {
+    if (!has_coast_[i]) continue;
+    const double x = y[4 * i], yy = y[4 * i + 1];
+    // The coastal cells of the list, weighted by 1/r^2: their weighted mean and the direction of
+    // their weighted spread (the wall's tangent where they lie on a line).
+    double sw = 0.0, mx = 0.0, my = 0.0, sx = 0.0, sy = 0.0;  // weights (1/m^2), first moments
+    for (const std::int32_t k : neighbours_->of(i)) {
+      if (static_cast<std::size_t>(k) < ice_count_) continue;
+      const double ex = px_[k] - x, ey = py_[k] - yy;
+      const double r2 = ex * ex + ey * ey;
+      if (!(r2 > 0.0)) continue;
+      const double w = 1.0 / r2;
+      sw += w;
+      mx += w * ex;
+      my += w * ey;
+      sx += w * ex / std::sqrt(r2);
+      sy += w * ey / std::sqrt(r2);
+    }
+    if (!(sw > 0.0)) continue;
+    mx /= sw;
+    my /= sw;
+    double cxx = 0.0, cxy = 0.0, cyy = 0.0;  // m^2, weighted covariance about the mean
+    for (const std::int32_t k : neighbours_->of(i)) {
+      if (static_cast<std::size_t>(k) < ice_count_) continue;
+      const double ex = px_[k] - x, ey = py_[k] - yy;
+      const double r2 = ex * ex + ey * ey;
+      if (!(r2 > 0.0)) continue;
+      const double w = 1.0 / r2 / sw;
+      cxx += w * (ex - mx) * (ex - mx);
+      cxy += w * (ex - mx) * (ey - my);
+      cyy += w * (ey - my) * (ey - my);
+    }
+    const double half_difference = 0.5 * (cxx - cyy);
+    const double radius = std::hypot(half_difference, cxy);
+    const double mean_spread = 0.5 * (cxx + cyy);
+    double nx, ny;
+    if (radius > 0.5 * mean_spread && mean_spread > 0.0) {
+      // Elongated (smallest eigenvalue below a third of the largest): a coast line, whose normal
+      // is exact for a straight coast wherever the cell is along it, turned toward the coast.
+      const double angle = 0.5 * std::atan2(cxy, half_difference);  // rad, of the tangent
+      nx = -std::sin(angle);
+      ny = std::cos(angle);
+      if (nx * mx + ny * my < 0.0) {
+        nx = -nx;
+        ny = -ny;
+      }
+    } else {
+      // A corner or a single coastal cell: the weighted sum of the unit vectors toward them.
+      const double norm = std::hypot(sx, sy);
+      if (!(norm > 0.0)) continue;
+      nx = sx / norm;
+      ny = sy / norm;
+    }
+    double distance = std::numeric_limits<double>::infinity();  // m
+    for (const std::int32_t k : neighbours_->of(i)) {
+      if (static_cast<std::size_t>(k) < ice_count_) continue;
+      const double along = (px_[k] - x) * nx + (py_[k] - yy) * ny;
+      if (along > 0.0) distance = std::min(distance, along);
+    }
+    const double spacing = stressOffset(i) / stress_offset_fraction_;  // m
+    if (distance < wall_contact_fraction_ * spacing) {
+      wall_contact_[i] = 1;
+      wall_nx_[i] = nx;
+      wall_ny_[i] = ny;
+    }
+  }
+}
+
+std::size_t MomentumEquation::stopAtWalls(double* y) {
+  if (!(wall_contact_fraction_ > 0.0)) return 0;
+  updateWallContacts(y);
+  std::size_t stopped = 0;
+  for (std::size_t i = 0; i < ice_count_; ++i) {
+    if (!wall_contact_[i]) continue;
+    const double into = y[4 * i + 2] * wall_nx_[i] + y[4 * i + 3] * wall_ny_[i];  // m/s
+    if (into > 0.0) {
+      y[4 * i + 2] -= into * wall_nx_[i];
+      y[4 * i + 3] -= into * wall_ny_[i];
+      ++stopped;
+    }
+  }
+  return stopped;
 }
 
 void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {

@@ -137,6 +137,9 @@ IntegrationStats AdaptiveIntegrator::integrate(
     }
     context.bad_component = -1;  // a retried stage that recovered is not an error
     ++stats.accepted;
+    // Walls in contact stop the motion into them (dynamics.h); the next step starts from there
+    // (GSL's explicit Runge-Kutta steppers keep no derivative from one apply to the next).
+    equation.stopAtWalls(y.data());
     if (after_step) after_step(t, t - t_before, y.data());
     if (stats.accepted > options_.max_substeps) {
       std::ostringstream msg;

@@ -196,11 +196,31 @@ void Model::integrateFullStep() {
   // Hibler (1979) continuity in Lagrangian form after each accepted substep: the cell area follows
   // the SPH divergence, da/dt = a div u (integrated exactly over the substep as a exp(div dt));
   // ice volume and ice area are carried, so h = V/a, and A = A_ice/a is capped at 1 by ridging.
+  // The SPH divergence does not see a cell moving against its neighbours (the kernel-gradient sum
+  // of a symmetric neighbourhood vanishes), so such motion meets no pressure until the areas are
+  // retessellated; once per full step (the paper) that delay drives a two-full-step oscillation of
+  // cells at rest (docs/scenes.md, ridging-1d). Every numerics.voronoi_update_hours within the
+  // full step the areas are therefore taken from the tessellation of the current positions.
+  const double voronoi_interval = scene_.numerics.voronoi_update_interval;  // s, 0: full step only
+  double last_tessellation = time_;                                         // s
+  std::vector<double> at_x, at_y;                                           // m
   auto after_step = [&](double t_substep, double dt, const double* state) {
-    equation_->divergence(state, div);
-    for (std::size_t i = 0; i < n; ++i) {
-      cells_.area[i] *= std::exp(div[i] * dt);
-      cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
+    if (voronoi_interval > 0.0 && t_substep - last_tessellation >= voronoi_interval - 1e-6 &&
+        t_substep < t_end - 1e-6) {
+      at_x.resize(n);
+      at_y.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        at_x[i] = state[4 * i];
+        at_y[i] = state[4 * i + 1];
+      }
+      resetAreasFromVoronoi(at_x, at_y);
+      last_tessellation = t_substep;
+    } else {
+      equation_->divergence(state, div);
+      for (std::size_t i = 0; i < n; ++i) {
+        cells_.area[i] *= std::exp(div[i] * dt);
+        cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
+      }
     }
     equation_->updateMaterial(cells_);
     notifySubstep(t_substep, state);
@@ -263,7 +283,9 @@ void Model::applyBoundaries() {
   }
 }
 
-void Model::resetAreasFromVoronoi() {
+void Model::resetAreasFromVoronoi() { resetAreasFromVoronoi(cells_.x, cells_.y); }
+
+void Model::resetAreasFromVoronoi(std::span<const double> xs, std::span<const double> ys) {
   const std::size_t n = cells_.size();
   if (n == 0) return;
   // The paper tessellates the ice and coastal cells together; by default the ice cells alone are
@@ -271,14 +293,14 @@ void Model::resetAreasFromVoronoi() {
   const bool with_coast = scene_.numerics.voronoi_coastal_cells;
   std::vector<Point2> generators;
   generators.reserve(n + (with_coast ? coast_.size() : 0));
-  for (std::size_t i = 0; i < n; ++i) generators.emplace_back(cells_.x[i], cells_.y[i]);
+  for (std::size_t i = 0; i < n; ++i) generators.emplace_back(xs[i], ys[i]);
   if (with_coast) {
     for (std::size_t k = 0; k < coast_.size(); ++k) {
       generators.emplace_back(coast_.x[k], coast_.y[k]);
     }
   }
   std::vector<double> spacing(n);  // m
-  for (std::size_t i = 0; i < n; ++i) spacing[i] = scene_.localSpacing({cells_.x[i], cells_.y[i]});
+  for (std::size_t i = 0; i < n; ++i) spacing[i] = scene_.localSpacing({xs[i], ys[i]});
   std::vector<double> reach;  // m
   if (scene_.numerics.voronoi_reach_fraction > 0.0) {
     reach.resize(generators.size());

@@ -398,7 +398,9 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
   n.velocity_tolerance = r.num("numerics.velocity_tolerance_m_per_s");
   n.full_step = r.num("numerics.full_step_days") * kDay;
   n.neighbour_update = r.num("numerics.neighbour_update_days") * kDay;
+  n.voronoi_update_interval = r.num("numerics.voronoi_update_hours") * 3600.0;
   n.stress_point_offset_fraction = r.num("numerics.stress_point_offset_fraction");
+  n.wall_contact_fraction = r.num("numerics.wall_contact_fraction");
   n.adaptive_sph_length = r.flag("numerics.adaptive_sph_length");
   n.initial_substep = r.num("numerics.initial_substep_s");
   n.max_substeps_per_full_step = r.integer("numerics.max_substeps_per_full_step");

@@ -138,6 +138,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     if (nudged) equation.evaluateRelaxation(t, y.data(), relax_rate_, relax_u_, relax_v_);
     // Forces of the outer step at its end (backward Euler) and at its start positions.
     equation.velocityIndependentForces(t_next, y.data(), fx_, fy_);
+    equation.updateWallContacts(y.data());
     if (with_stress) {
       equation.buildStressPointOperator(y.data(), operator_);
       // The stiffness weight of each cell, w_i / (m_i d_i) with w_i = max_p sum_j |b_pj| (1/m):
@@ -193,6 +194,18 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         const double det = diagonal * diagonal + off * off;
         u_next_[i] = (diagonal * rhs_x + off * rhs_y) / det;
         v_next_[i] = (diagonal * rhs_y - off * rhs_x) / det;
+        if (equation.touchesWall(i)) {
+          // A wall in contact takes the normal force lambda n (lambda <= 0) that stops the motion
+          // into it: M u = rhs + lambda n with n . u = 0, so u = u0 + lambda M^-1 n and
+          // lambda = -(n . u0) det / diagonal (M = [[diagonal, -off], [off, diagonal]]).
+          const Eigen::Vector2d normal = equation.wallNormal(i);
+          const double into = u_next_[i] * normal.x() + v_next_[i] * normal.y();  // m/s
+          if (into > 0.0) {
+            const double ratio = off / diagonal;
+            u_next_[i] -= into * (normal.x() + ratio * normal.y());
+            v_next_[i] -= into * (normal.y() - ratio * normal.x());
+          }
+        }
       }
       std::swap(u_, u_next_);
       std::swap(v_, v_next_);
@@ -218,8 +231,18 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         force_y += relax_y;
         scale2 += relax_x * relax_x + relax_y * relax_y;
       }
-      const double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
-      const double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
+      double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
+      double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
+      if (equation.touchesWall(i)) {
+        // On the constraint the wall's push (normal, away from the land) is part of the balance.
+        const Eigen::Vector2d normal = equation.wallNormal(i);
+        const double on_wall = u_[i] * normal.x() + v_[i] * normal.y();
+        const double along = res_x * normal.x() + res_y * normal.y();
+        if (on_wall > -1e-12 && along < 0.0) {
+          res_x -= along * normal.x();
+          res_y -= along * normal.y();
+        }
+      }
       residual2 += res_x * res_x + res_y * res_y;
       scale2 += fx_[i] * fx_[i] + fy_[i] * fy_[i] + water_x * water_x + water_y * water_y +
                 div_x_[i] * div_x_[i] + div_y_[i] * div_y_[i];

@@ -126,8 +126,10 @@ TEST(PassivePoints, RefusesUnsortedTimesAndViewsBeforeStart) {
 }
 
 Scene freeDrift() {
+  // Areas retessellated only at the end of each full step, so that the first full step keeps every
+  // cell's area (the test's premise below).
   return loadScene(std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/free-drift.toml",
-                   {"scene.duration_days=1"});
+                   {"scene.duration_days=1", "numerics.voronoi_update_hours=0"});
 }
 
 TEST(PassivePoints, FollowTheCellsOfAFreeDriftModelThroughEverySubstep) {

@@ -200,12 +200,12 @@ void expectSameRows(const std::vector<SweepRow>& a, const std::vector<SweepRow>&
 TEST(RunSweep, ThreadsGiveTheSameRowsAndAFailedMemberIsReported) {
   const Scene base = freeDriftScene();
   std::vector<std::string> columns;
-  // The default velocity tolerance (1e-4 m/s) takes 29 substeps for the day, at most 20 in a
-  // full step; the tightest allowed (1e-8 m/s) about 50 in a full step: a cap of 20 fails at run
-  // time with it, 100000 does not.
+  // The default velocity tolerance (1e-4 m/s) takes 39 substeps for the day (the areas are
+  // retessellated every 2 h), fewer than 30 in a full step; the tightest allowed (1e-8 m/s) 188
+  // for the day: a cap of 30 fails at run time with it, 100000 does not.
   const auto members =
       sweepMembers({parseSweepAxis("numerics.velocity_tolerance_m_per_s=1e-4,1e-8"),
-                    parseSweepAxis("numerics.max_substeps_per_full_step=20,100000")},
+                    parseSweepAxis("numerics.max_substeps_per_full_step=30,100000")},
                    "", &columns);
   ASSERT_EQ(members.size(), 4u);
   SweepOptions options;
@@ -221,16 +221,15 @@ TEST(RunSweep, ThreadsGiveTheSameRowsAndAFailedMemberIsReported) {
   EXPECT_TRUE(serial[0].ok) << serial[0].error;
   EXPECT_TRUE(serial[1].ok) << serial[1].error;
   EXPECT_FALSE(serial[2].ok);
-  EXPECT_NE(serial[2].error.find("more than 20 substeps"), std::string::npos) << serial[2].error;
+  EXPECT_NE(serial[2].error.find("more than 30 substeps"), std::string::npos) << serial[2].error;
   EXPECT_TRUE(serial[3].ok) << serial[3].error;
-  EXPECT_GT(serial[3].substeps_accepted, 20 * 2);  // two full steps of more than 20
+  EXPECT_GT(serial[3].substeps_accepted, 30 * 2);  // two full steps of more than 30
   EXPECT_DOUBLE_EQ(serial[3].model_days, 1.0);
   EXPECT_EQ(serial[0].substeps_accepted, serial[1].substeps_accepted);  // the cap never bites
   // Each member ran in its own directory; sweep.csv has a row per member in member order.
   EXPECT_TRUE(fs::exists(fs::path(serial[3].directory) / "summary.json"));
   EXPECT_FALSE(fs::exists(fs::path(serial[2].directory) / "summary.json"));
-  EXPECT_EQ(fs::path(serial[3].directory).filename(),
-            "3_1e-8_100000");
+  EXPECT_EQ(fs::path(serial[3].directory).filename(), "3_1e-8_100000");
   std::ifstream csv(fs::path(options.output) / "sweep.csv");
   std::string line;
   std::vector<std::string> lines;

@@ -344,3 +344,62 @@ TEST(Model, CellsNextToWallsOwnTheWaterUpToTheWall) {
 
 }  // namespace
 }  // namespace seaice
+
+namespace seaice {
+namespace {
+
+// The wall as a contact (numerics.wall_contact_fraction, dynamics.h): one cell in free drift, no
+// Coriolis, no turning, no current, no coastal force, wind (10, 5) m/s toward the east wall of the
+// 800 km box. It stops a quarter spacing (25 km) off the wall and slides along it: with the
+// normal velocity 0 the water stress balances the tangential air stress alone, rho_w C_w v^2 =
+// rho_a C_a |G| G_y, so v = sqrt(rho_a C_a |G| G_y / (rho_w C_w)) = 0.124 m/s. Without the contact
+// (the paper) the cell crosses the wall and is put back at rest each full step.
+class WallContact : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(WallContact, StopsTheMotionIntoTheWallAndSlidesFreelyAlongIt) {
+  const std::vector<std::string> free_drift_at_the_wall = {"physics.rheology=none",
+                                                           "physics.coriolis_parameter_per_s=0",
+                                                           "physics.coriolis_latitude_deg=0",
+                                                           "physics.air_turning_angle_deg=0",
+                                                           "physics.water_turning_angle_deg=0",
+                                                           "physics.coastal_force_n_per_m2=0",
+                                                           "numerics.smoothing_length_km=0",
+                                                           "forcing.wind.v_m_per_s=5",
+                                                           "initial.ice_x_min_km=700",
+                                                           "initial.ice_y_min_km=400",
+                                                           "initial.ice_y_max_km=500",
+                                                           "scene.duration_days=5",
+                                                           "numerics.stress_solver=" + GetParam()};
+  const Scene scene = boxScene(free_drift_at_the_wall);
+  Model model(scene, ModelOptions{.threads = 1});
+  ASSERT_EQ(model.cells().size(), 1u);
+  const double wall = 800.0e3, contact = 0.25 * 100.0e3;  // m
+  double closest = wall;                                  // m
+  while (model.time() < scene.info.duration - 1.0) {
+    model.advanceTo(model.time() + scene.numerics.full_step, [&](const SubstepView& view) {
+      closest = std::min(closest, wall - view.x[0]);
+    });
+  }
+  const auto& p = scene.physics;
+  const double wind = std::hypot(10.0, 5.0);  // m/s
+  const double expected = std::sqrt(p.air_density * p.air_drag_coefficient * wind * 5.0 /
+                                    (p.water_density * p.water_drag_coefficient));  // m/s
+  EXPECT_NEAR(expected, 0.124, 0.001);
+  // Arrives at up to 0.3 m/s: one mEVP outer step (2 h) or explicit substep into the band at most.
+  EXPECT_GT(closest, contact - 0.3 * 7200.0);
+  EXPECT_LT(closest, contact);
+  EXPECT_NEAR(model.cells().u[0], 0.0, 1e-12);
+  EXPECT_NEAR(model.cells().v[0], expected, 0.01 * expected);
+  EXPECT_EQ(model.counters().cells_on_land, 0);
+
+  std::vector<std::string> paper = free_drift_at_the_wall;
+  paper.push_back("numerics.wall_contact_fraction=0");
+  Model through(boxScene(paper), ModelOptions{.threads = 1});
+  while (through.time() < scene.info.duration - 1.0) through.step();
+  EXPECT_GT(through.counters().cells_on_land, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, WallContact, ::testing::Values("mevp", "explicit"));
+
+}  // namespace
+}  // namespace seaice

@@ -17,6 +17,16 @@
 // are interpolated from the ice cells with linearly corrected weights (exact for linear fields);
 // coastal cells lend no strength unless physics.coast_lends_strength (the paper's choice).
 //
+// Walls (numerics.wall_contact_fraction > 0): a cell closer to a wall than that fraction of its
+// local spacing is in contact, and the wall takes whatever normal force stops its motion into the
+// land (a one-sided no-penetration condition, free slip along the wall; the viscous stress against
+// the coastal cells' zero velocity still acts). The wall is found from the coastal cells in the
+// cell's list, weighted by 1/r^2: where they lie along a line (their weighted spread elongated), the
+// normal to its direction (exact for a straight coast wherever the cell is), else (a corner) the
+// weighted sum of the unit vectors toward them; the distance is the smallest projection of the
+// vectors to them on that normal. Without it (0, the paper) a cell pushed through a wall is put back inside
+// at rest once per full step, a sink of momentum and a source of motion at once (docs/scenes.md).
+//
 // Within a full step the neighbour lists and each cell's area, thickness and compactness are fixed
 // between accepted substeps; the model updates them from the SPH divergence after each accepted
 // substep (`divergence`).
@@ -111,6 +121,16 @@ class MomentumEquation {
   void evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
                           std::vector<double>& target_u, std::vector<double>& target_v);
 
+  // --- Walls as contacts (numerics.wall_contact_fraction) ---
+  // Finds the cells of y in contact with a wall and the walls' inward unit normals.
+  void updateWallContacts(const double* y);
+  // After updateWallContacts: whether cell i is in contact, and the normal into the land.
+  bool touchesWall(std::size_t i) const { return !wall_contact_.empty() && wall_contact_[i]; }
+  Eigen::Vector2d wallNormal(std::size_t i) const { return {wall_nx_[i], wall_ny_[i]}; }
+  // Removes from y the velocity into the wall of every cell in contact (for the explicit solver,
+  // after each accepted substep); returns the number of cells stopped.
+  std::size_t stopAtWalls(double* y);
+
   // Air stress (N/m^2) on a cell of compactness A moving at u under wind G (all model-plane).
   Eigen::Vector2d airStress(const Eigen::Vector2d& wind, double compactness) const;
   // Water stress (N/m^2) on a cell moving at u in current U_w.
@@ -162,6 +182,7 @@ class MomentumEquation {
   const double stress_offset_;           // m
   const double stress_offset_fraction_;  // 1
   const double initial_spacing_;         // m
+  const double wall_contact_fraction_;   // 1, of the local spacing (0: no contact)
   const bool adaptive_length_;
   std::vector<Kernel> cell_kernels_;  // per cell, with adaptive lengths only
   std::vector<double> cell_offsets_;  // m, per cell, when local spacings are set
@@ -177,8 +198,10 @@ class MomentumEquation {
   std::vector<double> wind_u_, wind_v_, current_u_, current_v_;  // m/s, cached when steady
   bool wind_cached_ = false, current_cached_ = false;
   const NeighbourLists* neighbours_ = nullptr;
-  std::vector<PackedParticle> packed_;  // refreshed at each evaluate()
-  std::vector<char> has_coast_;         // per ice cell: a coastal cell is in its neighbour list
+  std::vector<PackedParticle> packed_;     // refreshed at each evaluate()
+  std::vector<char> has_coast_;            // per ice cell: a coastal cell is in its neighbour list
+  std::vector<char> wall_contact_;         // per ice cell, from updateWallContacts
+  std::vector<double> wall_nx_, wall_ny_;  // 1, the wall's normal into the land
   long long evaluations_ = 0;
   int threads_ = 0;
   const VelocityRelaxation* relaxation_ = nullptr;

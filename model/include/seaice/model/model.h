@@ -147,6 +147,7 @@ class Model {
   void integrateFullStep();
   void applyBoundaries();
   void resetAreasFromVoronoi();
+  void resetAreasFromVoronoi(std::span<const double> x, std::span<const double> y);  // m
   void smoothFields();
   void applyThermodynamics();
   void manageCells();
