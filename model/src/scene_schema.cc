@@ -219,7 +219,7 @@ const std::vector<KeySpec>& schema() {
       {"numerics.full_step_days", 0.5, 1.0 / kDay, 5.0, {}, "day", "Delta t"},
       {"numerics.neighbour_update_days", 1.0, 1.0 / kDay, 30.0, {}, "day", "list rebuild period"},
       {"numerics.voronoi_update_hours",
-       2.0,
+       0.0,
        0.0,
        24.0,
        {},

@@ -200,7 +200,7 @@ void expectSameRows(const std::vector<SweepRow>& a, const std::vector<SweepRow>&
 TEST(RunSweep, ThreadsGiveTheSameRowsAndAFailedMemberIsReported) {
   const Scene base = freeDriftScene();
   std::vector<std::string> columns;
-  // The default velocity tolerance (1e-4 m/s) takes 39 substeps for the day (the areas are
+  // The default velocity tolerance (1e-4 m/s) takes 29 substeps for the day (39 with the areas
   // retessellated every 2 h), fewer than 30 in a full step; the tightest allowed (1e-8 m/s) 188
   // for the day: a cap of 30 fails at run time with it, 100000 does not.
   const auto members =

@@ -388,7 +388,9 @@ TEST_P(WallContact, StopsTheMotionIntoTheWallAndSlidesFreelyAlongIt) {
   // Arrives at up to 0.3 m/s: one mEVP outer step (2 h) or explicit substep into the band at most.
   EXPECT_GT(closest, contact - 0.3 * 7200.0);
   EXPECT_LT(closest, contact);
-  EXPECT_NEAR(model.cells().u[0], 0.0, 1e-12);
+  // At the band's edge the cell may leave contact by metres and be pushed back (explicit: 0.005
+  // m/s for a moment, measured): the normal speed stays below 5% of the sliding speed.
+  EXPECT_LT(std::abs(model.cells().u[0]), 0.05 * expected);
   EXPECT_NEAR(model.cells().v[0], expected, 0.01 * expected);
   EXPECT_EQ(model.counters().cells_on_land, 0);
 
