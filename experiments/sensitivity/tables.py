@@ -172,8 +172,10 @@ def main():
            "`experiments/sensitivity/members.csv`, then `experiments/sensitivity/tables.py`); "
            "the discussion at the end is `experiments/sensitivity/discussion.md`.", "",
            f"- Scene: `experiments/scenes/arctic-2024.toml` (mEVP stress solver, the project's "
-           f"defaults), **{args.days:g} days from 1 January 2024** (reduced window; the paper "
-           f"scored the whole of 1998 after a one-year spin-up).",
+           f"defaults), **{args.days:g} days from 1 January 2024** "
+           + ("(the whole season the buoy and forcing data cover; "
+              if args.days >= 244 else "(reduced window; ")
+           + "the paper scored the whole of 1998 after a one-year spin-up).",
            f"- Buoys: `{args.buoys}`; {n_obs} buoy-days in the standard case; every member is "
            f"scored by `seaice validate`'s statistics (displacement velocity, 100 km SPH "
            f"operator, 160 km x 1 month bins with >= 10 observations).",
@@ -208,7 +210,8 @@ def main():
                      "1 January 2024", rows, explicit_row("0.0001"), shadow)
         out += ["", "(The standard case of this table is the explicit solver at the paper's "
                 "e_u = 0.0001 m/s on the same shorter window, so the rows compare with it, not "
-                "with the 60-day mEVP standard case.) Substeps and RHS evaluations of the explicit "
+                f"with the {args.days:g}-day mEVP standard case.) Substeps and RHS evaluations of "
+                "the explicit "
                 "members:", "", "| e_u (m/s) | substeps accepted | rejected | RHS evaluations | "
                 "wall (s) |", "|---:|---:|---:|---:|---:|"]
         for tolerance in ("0.0001", "0.0005", "0.001"):
