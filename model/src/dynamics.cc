@@ -72,7 +72,7 @@ void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
       }
     }
   }
-  wall_contact_.clear();
+  wall_seen_.clear();
   wind_cached_ = current_cached_ = false;
   wind_u_.assign(ice_count_, 0.0);
   wind_v_.assign(ice_count_, 0.0);
@@ -523,9 +523,10 @@ void MomentumEquation::evaluateRelaxation(double t, const double* y, std::vector
 
 void MomentumEquation::updateWallContacts(const double* y) {
   if (!(wall_contact_fraction_ > 0.0)) return;
-  wall_contact_.assign(ice_count_, 0);
+  wall_seen_.assign(ice_count_, 0);
   wall_nx_.assign(ice_count_, 0.0);
   wall_ny_.assign(ice_count_, 0.0);
+  wall_gap_.assign(ice_count_, std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < ice_count_; ++i) {
     if (!has_coast_[i]) continue;
     const double x = y[4 * i], yy = y[4 * i + 1];
@@ -585,12 +586,12 @@ void MomentumEquation::updateWallContacts(const double* y) {
       const double along = (px_[k] - x) * nx + (py_[k] - yy) * ny;
       if (along > 0.0) distance = std::min(distance, along);
     }
+    if (!std::isfinite(distance)) continue;
     const double spacing = stressOffset(i) / stress_offset_fraction_;  // m
-    if (distance < wall_contact_fraction_ * spacing) {
-      wall_contact_[i] = 1;
-      wall_nx_[i] = nx;
-      wall_ny_[i] = ny;
-    }
+    wall_seen_[i] = 1;
+    wall_nx_[i] = nx;
+    wall_ny_[i] = ny;
+    wall_gap_[i] = distance - wall_contact_fraction_ * spacing;
   }
 }
 
@@ -599,7 +600,7 @@ std::size_t MomentumEquation::stopAtWalls(double* y) {
   updateWallContacts(y);
   std::size_t stopped = 0;
   for (std::size_t i = 0; i < ice_count_; ++i) {
-    if (!wall_contact_[i]) continue;
+    if (!touchesWall(i)) continue;
     const double into = y[4 * i + 2] * wall_nx_[i] + y[4 * i + 3] * wall_ny_[i];  // m/s
     if (into > 0.0) {
       y[4 * i + 2] -= into * wall_nx_[i];

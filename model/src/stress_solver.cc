@@ -2,6 +2,7 @@
 // the explicit adaptive Runge-Kutta reference, and the factory that picks one by name.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -139,6 +140,17 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     // Forces of the outer step at its end (backward Euler) and at its start positions.
     equation.velocityIndependentForces(t_next, y.data(), fx_, fy_);
     equation.updateWallContacts(y.data());
+    // The fastest a cell may move into its wall over this outer step: with the trapezoidal
+    // position update it then stops at the contact band instead of crossing it (and the wall)
+    // within one step; in the band, not at all.
+    wall_limit_.assign(n, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!equation.seesWall(i)) continue;
+      const Eigen::Vector2d normal = equation.wallNormal(i);
+      const double gap = equation.wallGap(i);                                      // m
+      const double start = y[4 * i + 2] * normal.x() + y[4 * i + 3] * normal.y();  // m/s
+      wall_limit_[i] = gap <= 0.0 ? 0.0 : std::max(0.0, 2.0 * gap / dt - start);
+    }
     if (with_stress) {
       equation.buildStressPointOperator(y.data(), operator_);
       // The stiffness weight of each cell, w_i / (m_i d_i) with w_i = max_p sum_j |b_pj| (1/m):
@@ -194,16 +206,18 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         const double det = diagonal * diagonal + off * off;
         u_next_[i] = (diagonal * rhs_x + off * rhs_y) / det;
         v_next_[i] = (diagonal * rhs_y - off * rhs_x) / det;
-        if (equation.touchesWall(i)) {
-          // A wall in contact takes the normal force lambda n (lambda <= 0) that stops the motion
-          // into it: M u = rhs + lambda n with n . u = 0, so u = u0 + lambda M^-1 n and
-          // lambda = -(n . u0) det / diagonal (M = [[diagonal, -off], [off, diagonal]]).
+        if (equation.seesWall(i)) {
+          // The wall takes the normal force lambda n (lambda <= 0) that keeps the cell out of
+          // the contact band: M u = rhs + lambda n with n . u = limit, so u = u0 + lambda M^-1 n
+          // and lambda = -(n . u0 - limit) det / diagonal (M = [[diagonal, -off], [off,
+          // diagonal]]).
           const Eigen::Vector2d normal = equation.wallNormal(i);
           const double into = u_next_[i] * normal.x() + v_next_[i] * normal.y();  // m/s
-          if (into > 0.0) {
+          if (into > wall_limit_[i]) {
+            const double excess = into - wall_limit_[i];  // m/s
             const double ratio = off / diagonal;
-            u_next_[i] -= into * (normal.x() + ratio * normal.y());
-            v_next_[i] -= into * (normal.y() - ratio * normal.x());
+            u_next_[i] -= excess * (normal.x() + ratio * normal.y());
+            v_next_[i] -= excess * (normal.y() - ratio * normal.x());
           }
         }
       }
@@ -233,12 +247,12 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       }
       double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
       double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
-      if (equation.touchesWall(i)) {
+      if (equation.seesWall(i)) {
         // On the constraint the wall's push (normal, away from the land) is part of the balance.
         const Eigen::Vector2d normal = equation.wallNormal(i);
         const double on_wall = u_[i] * normal.x() + v_[i] * normal.y();
         const double along = res_x * normal.x() + res_y * normal.y();
-        if (on_wall > -1e-12 && along < 0.0) {
+        if (on_wall > wall_limit_[i] - 1e-12 && along < 0.0) {
           res_x -= along * normal.x();
           res_y -= along * normal.y();
         }

@@ -21,11 +21,12 @@
 // local spacing is in contact, and the wall takes whatever normal force stops its motion into the
 // land (a one-sided no-penetration condition, free slip along the wall; the viscous stress against
 // the coastal cells' zero velocity still acts). The wall is found from the coastal cells in the
-// cell's list, weighted by 1/r^2: where they lie along a line (their weighted spread elongated), the
-// normal to its direction (exact for a straight coast wherever the cell is), else (a corner) the
-// weighted sum of the unit vectors toward them; the distance is the smallest projection of the
-// vectors to them on that normal. Without it (0, the paper) a cell pushed through a wall is put back inside
-// at rest once per full step, a sink of momentum and a source of motion at once (docs/scenes.md).
+// cell's list, weighted by 1/r^2: where they lie along a line (their weighted spread elongated),
+// the normal to its direction (exact for a straight coast wherever the cell is), else (a corner)
+// the weighted sum of the unit vectors toward them; the distance is the smallest projection of the
+// vectors to them on that normal. Without it (0, the paper) a cell pushed through a wall is put
+// back inside at rest once per full step, a sink of momentum and a source of motion at once
+// (docs/scenes.md).
 //
 // Within a full step the neighbour lists and each cell's area, thickness and compactness are fixed
 // between accepted substeps; the model updates them from the SPH divergence after each accepted
@@ -122,11 +123,15 @@ class MomentumEquation {
                           std::vector<double>& target_u, std::vector<double>& target_v);
 
   // --- Walls as contacts (numerics.wall_contact_fraction) ---
-  // Finds the cells of y in contact with a wall and the walls' inward unit normals.
+  // Finds, for the positions of y, each cell's nearest wall (from the coastal cells in its list):
+  // the inward unit normal and the gap between the cell and the contact band.
   void updateWallContacts(const double* y);
-  // After updateWallContacts: whether cell i is in contact, and the normal into the land.
-  bool touchesWall(std::size_t i) const { return !wall_contact_.empty() && wall_contact_[i]; }
+  // After updateWallContacts: whether cell i sees a wall at all, the normal into the land, the gap
+  // (m) from the cell to the contact band (<= 0: in contact), and whether it is in contact.
+  bool seesWall(std::size_t i) const { return !wall_seen_.empty() && wall_seen_[i]; }
   Eigen::Vector2d wallNormal(std::size_t i) const { return {wall_nx_[i], wall_ny_[i]}; }
+  double wallGap(std::size_t i) const { return wall_gap_[i]; }
+  bool touchesWall(std::size_t i) const { return seesWall(i) && wall_gap_[i] <= 0.0; }
   // Removes from y the velocity into the wall of every cell in contact (for the explicit solver,
   // after each accepted substep); returns the number of cells stopped.
   std::size_t stopAtWalls(double* y);
@@ -200,8 +205,9 @@ class MomentumEquation {
   const NeighbourLists* neighbours_ = nullptr;
   std::vector<PackedParticle> packed_;     // refreshed at each evaluate()
   std::vector<char> has_coast_;            // per ice cell: a coastal cell is in its neighbour list
-  std::vector<char> wall_contact_;         // per ice cell, from updateWallContacts
+  std::vector<char> wall_seen_;            // per ice cell, from updateWallContacts
   std::vector<double> wall_nx_, wall_ny_;  // 1, the wall's normal into the land
+  std::vector<double> wall_gap_;           // m, distance to the wall minus the contact distance
   long long evaluations_ = 0;
   int threads_ = 0;
   const VelocityRelaxation* relaxation_ = nullptr;

@@ -111,6 +111,7 @@ class MevpStressSolver final : public StressSolver {
   std::vector<double> u_old_, v_old_;    // m/s, u^n
   std::vector<double> relaxation_;       // 1, alpha (= beta) per cell
   std::vector<double> stiffness_;        // s/kg, gamma_i / zeta_i per cell
+  std::vector<double> wall_limit_;       // m/s, the most a cell may move into its wall
   std::vector<StressTensor> stress_;     // N/m, 4 per cell
   std::vector<double> div_x_, div_y_;    // N/m^2
   // The velocity relaxation of the outer step (velocity_relaxation.h), at its start state.
