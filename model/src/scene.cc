@@ -278,6 +278,17 @@ std::vector<FluxGate> parseGates(const toml::table& root, const std::string& whe
 
 }  // namespace
 
+// Defined here, not inline in scene.h: inlined into Scene's constructor, GCC 12 at -O3 warns a
+// false -Wrestrict on the string assignments (twin.cc).
+VectorForcingParameters currentForcingDefaults() {
+  VectorForcingParameters current;
+  current.type = "zero";
+  current.u_variable = "u";
+  current.v_variable = "v";
+  current.grid_crs = "";
+  return current;
+}
+
 int Scene::tracerAt(const Point2& p) const {
   for (const auto& region : tracers) {
     if (region.region.contains(p)) return region.id;

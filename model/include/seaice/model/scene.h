@@ -81,7 +81,7 @@ struct NumericsParameters {
   double full_step = 43200.0;                         // s, Delta t = 0.5 day
   double neighbour_update = 86400.0;                  // s
   double voronoi_update_interval = 0.0;  // s, areas retessellated within a full step (0: paper)
-  bool adaptive_sph_length = false;         // SPH length follows the local spacing (refinements)
+  bool adaptive_sph_length = false;      // SPH length follows the local spacing (refinements)
   double stress_point_offset_fraction = 0.25;  // of initial_spacing (paper: 1/4)
   double wall_contact_fraction = 0.25;  // of the local spacing: walls stop cells there (0: paper)
   double initial_substep = 60.0;        // s, first trial step of the adaptive integrator
@@ -139,6 +139,10 @@ struct VectorForcingParameters {
   double drift_speed = 0.02;  // m/s
 };
 
+// The ocean current's defaults, where they are not the wind's (schema: forcing.current.*): no
+// current, and a gridded current's variables u, v on a longitude/latitude grid.
+VectorForcingParameters currentForcingDefaults();
+
 struct DomainParameters {
   std::string type = "box";  // "box" (idealized) | "coastline" (real coast, map projection)
   // "coastline": the ocean north of min_latitude in the projection's plane, GSHHG coast; the
@@ -188,7 +192,8 @@ struct Scene {
   NumericsParameters numerics;
   CellParameters cells;
   InitialParameters initial;
-  VectorForcingParameters wind, current;
+  VectorForcingParameters wind;
+  VectorForcingParameters current = currentForcingDefaults();
   AnalyticFrame frame;  // resolved: side > 0 always after parsing
   DomainParameters domain;
   OutputParameters output;
