@@ -92,13 +92,6 @@ TrackedPosition PassivePointTracker::current(std::size_t index) const {
   return TrackedPosition{impl_->time, p.x, p.y, p.started && p.valid};
 }
 
-void PassivePointTracker::relocate(std::size_t index, double x, double y) {
-  PointProgress& p = impl_->progress.at(index);
-  if (!p.started) throw std::logic_error("passive point: relocating a point that has not started");
-  p.x = x;
-  p.y = y;
-}
-
 void PassivePointTracker::observe(const SubstepView& view) {
   Impl& m = *impl_;
   if (!m.field) throw std::logic_error("passive points: start() must precede the first view");

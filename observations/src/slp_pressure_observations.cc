@@ -53,18 +53,6 @@ PressureSource parsePressureSource(const std::string& text) {
   throw std::invalid_argument("pressure source \"" + text + "\": expected BP, iBP or both");
 }
 
-std::string pressureSourceName(PressureSource source) {
-  switch (source) {
-    case PressureSource::kMeasured:
-      return "BP";
-    case PressureSource::kReanalysis:
-      return "iBP";
-    case PressureSource::kBoth:
-      return "both";
-  }
-  return "?";
-}
-
 CovarianceModel parseCovarianceModel(const std::string& text) {
   const std::string key = lower(text);
   if (key == "gaussian") return CovarianceModel::kGaussian;

@@ -71,8 +71,6 @@ class PassivePointTracker {
   const std::vector<TrackedPosition>& recorded(std::size_t index) const;
   // The point's current position (valid false before its start time or once uncovered).
   TrackedPosition current(std::size_t index) const;
-  // Moves a started point to (x, y) at the current time (position relaxation, restarts).
-  void relocate(std::size_t index, double x, double y);
 
  private:
   struct Impl;

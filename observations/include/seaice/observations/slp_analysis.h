@@ -44,7 +44,6 @@ namespace seaice {
 enum class PressureSource { kMeasured /* BP */, kReanalysis /* iBP */, kBoth };
 // "BP", "iBP" or "both" (case-insensitive); throws std::invalid_argument naming the text.
 PressureSource parsePressureSource(const std::string& text);
-std::string pressureSourceName(PressureSource source);
 
 struct PressureObservation {
   double unix_time = 0.0;  // s since 1970-01-01 00:00 UTC
