@@ -8,6 +8,7 @@
 
 #include "seaice/model/atomic_file.h"
 #include "seaice/model/netcdf_file.h"
+#include "seaice/observations/cf_trajectory_file.h"
 
 namespace seaice {
 
@@ -60,25 +61,14 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
   writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
     const std::string tmp = temporary.string();
     netcdf::File file(tmp, netcdf::Mode::kCreate);
-    const netcdf::Dimension dim_traj = file.defineDimension("trajectory", set.size());
-    const netcdf::Dimension dim_obs = file.defineDimension("obs", total);
-    file.putText("Conventions", "CF-1.8");
-    file.putText("featureType", "trajectory");
+    const CfTrajectoryFrame frame = defineCfTrajectoryFrame(
+        file, set.size(), total, "seconds since " + scene.info.start_date + " 00:00:00");
     file.putText("title", "observed trajectories and their model counterparts");
     file.putText("scene", scene.info.name);
     file.putText("projection", projection ? scene.domain.projection : "cartesian");
-    const netcdf::Variable v_id = file.defineVariable("trajectory_id", Type::kString, {dim_traj});
-    v_id.putText("cf_role", "trajectory_id");
-    v_id.putText("long_name", "observed platform id (buoy id)");
-    const netcdf::Variable v_used = file.defineVariable("used", Type::kByte, {dim_traj});
+    frame.trajectory_id.putText("long_name", "observed platform id (buoy id)");
+    const netcdf::Variable v_used = file.defineVariable("used", Type::kByte, {frame.trajectory});
     v_used.putText("long_name", "1: assimilated, 0: withheld (scored only)");
-    const netcdf::Variable v_rows = file.defineVariable("rowSize", Type::kInt, {dim_traj});
-    v_rows.putText("sample_dimension", "obs");
-    v_rows.putText("long_name", "number of observations for this trajectory");
-    const netcdf::Variable v_time = file.defineVariable("time", Type::kDouble, {dim_obs});
-    v_time.putText("standard_name", "time");
-    v_time.putText("units", "seconds since " + scene.info.start_date + " 00:00:00");
-    v_time.putText("calendar", "standard");
     struct Field {
       const char* name;
       const char* standard_name;
@@ -100,13 +90,13 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
         {"model_y", "", "y of the model's passive point at the observation time", "m", &my},
     };
     for (Field& f : fields) {
-      f.var = file.defineVariable(f.name, Type::kDouble, {dim_obs});
+      f.var = file.defineVariable(f.name, Type::kDouble, {frame.obs});
       if (*f.standard_name) f.var->putText("standard_name", f.standard_name);
       f.var->putText("long_name", f.long_name);
       f.var->putText("units", f.units);
       f.var->setFill(kFill);
     }
-    v_time.putText("coordinates", "time lat lon");
+    frame.time.putText("coordinates", "time lat lon");
     file.endDefinitions();
     std::vector<std::string> ids;
     std::vector<signed char> used;
@@ -116,10 +106,10 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
       used.push_back(t.used ? 1 : 0);
       rows.push_back(static_cast<int>(t.size()));
     }
-    v_id.writeStrings(ids);
+    frame.trajectory_id.writeStrings(ids);
     v_used.write(used);
-    v_rows.write(rows);
-    v_time.write(time);
+    frame.row_size.write(rows);
+    frame.time.write(time);
     for (const Field& f : fields) f.var->write(*f.values);
     file.close();
   });

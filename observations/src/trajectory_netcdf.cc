@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "seaice/model/atomic_file.h"
+#include "seaice/observations/cf_trajectory_file.h"
 #include "seaice/observations/netcdf_columns.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
@@ -33,26 +34,15 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
     netcdf::File file(tmp, netcdf::Mode::kCreate);
     std::size_t total = 0;
     for (const auto& t : set) total += t.size();
-    const netcdf::Dimension dim_traj = file.defineDimension("trajectory", set.size());
-    const netcdf::Dimension dim_obs = file.defineDimension("obs", total);
-    file.putText("Conventions", "CF-1.8");
-    file.putText("featureType", "trajectory");
-    const netcdf::Variable v_id = file.defineVariable("trajectory_id", Type::kString, {dim_traj});
-    v_id.putText("cf_role", "trajectory_id");
-    const netcdf::Variable v_rows = file.defineVariable("rowSize", Type::kInt, {dim_traj});
-    v_rows.putText("sample_dimension", "obs");
-    v_rows.putText("long_name", "number of observations for this trajectory");
-    const netcdf::Variable v_time = file.defineVariable("time", Type::kDouble, {dim_obs});
-    v_time.putText("standard_name", "time");
-    v_time.putText("units", "seconds since 1970-01-01 00:00:00");
-    v_time.putText("calendar", "standard");
-    const netcdf::Variable v_lat = file.defineVariable("lat", Type::kDouble, {dim_obs});
+    const CfTrajectoryFrame frame =
+        defineCfTrajectoryFrame(file, set.size(), total, "seconds since 1970-01-01 00:00:00");
+    const netcdf::Variable v_lat = file.defineVariable("lat", Type::kDouble, {frame.obs});
     v_lat.putText("standard_name", "latitude");
     v_lat.putText("units", "degrees_north");
-    const netcdf::Variable v_lon = file.defineVariable("lon", Type::kDouble, {dim_obs});
+    const netcdf::Variable v_lon = file.defineVariable("lon", Type::kDouble, {frame.obs});
     v_lon.putText("standard_name", "longitude");
     v_lon.putText("units", "degrees_east");
-    v_time.putText("coordinates", "time lat lon");
+    frame.time.putText("coordinates", "time lat lon");
     struct Optional {
       const char* name;
       std::vector<double> Trajectory::*member;
@@ -66,7 +56,7 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
         {"wind_north", &Trajectory::wind_north, "northward_wind", "m s-1"}};
     for (auto& o : optional) {
       if (!anyFinite(set, o.member)) continue;
-      o.var = file.defineVariable(o.name, Type::kDouble, {dim_obs});
+      o.var = file.defineVariable(o.name, Type::kDouble, {frame.obs});
       o.var->putText("standard_name", o.standard_name);
       o.var->putText("units", o.units);
       o.var->putText("coordinates", "time lat lon");
@@ -84,9 +74,9 @@ void writeTrajectoriesNetcdf(const std::string& path, const std::vector<Trajecto
       lat.insert(lat.end(), t.latitude.begin(), t.latitude.end());
       lon.insert(lon.end(), t.longitude.begin(), t.longitude.end());
     }
-    v_id.writeStrings(ids);
-    v_rows.write(rows);
-    v_time.write(time);
+    frame.trajectory_id.writeStrings(ids);
+    frame.row_size.write(rows);
+    frame.time.write(time);
     v_lat.write(lat);
     v_lon.write(lon);
     for (const auto& o : optional) {
