@@ -50,6 +50,18 @@ def fit_exponent(cells, seconds):
     return slope
 
 
+def occupancy(timings):
+    """Says whether the machine was quiet: the 1-minute load average at start and end below the
+    core count plus a half (the study itself keeps up to 2 busy)."""
+    try:
+        loads = [float(timings[k].split()[0]) for k in ("load_start", "load_end")]
+    except (KeyError, ValueError, IndexError):
+        return "load unknown"
+    if max(loads) < (os.cpu_count() or 2) + 0.5:
+        return "quiet (no other jobs)"
+    return "shared with other jobs"
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("out")
@@ -83,7 +95,7 @@ def main():
              f"({args.days / 0.5:g} full step(s)) from rest; time per model day = the model's "
              "wall time (`summary.json`: neighbour lists, Voronoi areas, mEVP, smoothing, "
              "output) / model days.",
-             f"- Machine: {model}, {os.cpu_count()} cores, shared with other engineers' jobs: "
+             f"- Machine: {model}, {os.cpu_count()} cores, {occupancy(t)}: "
              f"load average {t.get('load_start', '?')} at the start, {t.get('load_end', '?')} at "
              f"the end; total wall time of the study **{float(t.get('total', 'nan')):.0f} s**; "
              f"commit {commit}.", "",
