@@ -122,7 +122,7 @@ class MomentumEquation {
   void evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
                           std::vector<double>& target_u, std::vector<double>& target_v);
 
-  // --- Walls as contacts (numerics.wall_contact_fraction) ---
+  // --- Walls as contacts (numerics.wall_contact_fraction; wall_contact.cc) ---
   // Finds, for the positions of y, each cell's nearest wall (from the coastal cells in its list):
   // the inward unit normal and the gap between the cell and the contact band.
   void updateWallContacts(const double* y);
