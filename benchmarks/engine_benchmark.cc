@@ -2,7 +2,7 @@
 // into a reused buffer, restore(), and loading the shared inputs, against one full step.
 #include <benchmark/benchmark.h>
 
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 namespace {

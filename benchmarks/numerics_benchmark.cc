@@ -6,9 +6,9 @@
 #include <random>
 #include <vector>
 
-#include "seaice/model/kernel.h"
-#include "seaice/model/neighbours.h"
-#include "seaice/model/voronoi.h"
+#include "seaice/model/numerics/kernel.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/numerics/voronoi.h"
 
 namespace seaice {
 namespace {

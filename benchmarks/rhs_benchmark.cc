@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/dynamics.h"
-#include "seaice/model/forcing.h"
-#include "seaice/model/model.h"
-#include "seaice/model/neighbours.h"
-#include "seaice/model/rheology.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/inputs/forcing.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/processes/dynamics.h"
+#include "seaice/model/processes/rheology.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

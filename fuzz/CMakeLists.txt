@@ -24,9 +24,9 @@ if(SEAICE_BUILD_FUZZERS)
     ${SEAICE_SOURCE_DIR}/observations/src/time.cc
     ${SEAICE_SOURCE_DIR}/observations/src/qc.cc
     ${SEAICE_SOURCE_DIR}/observations/src/land_mask.cc
-    ${SEAICE_SOURCE_DIR}/model/src/netcdf_file.cc
-    ${SEAICE_SOURCE_DIR}/model/src/netcdf_lock.cc
-    ${SEAICE_SOURCE_DIR}/model/src/time_utils.cc)
+    ${SEAICE_SOURCE_DIR}/model/src/io/netcdf_file.cc
+    ${SEAICE_SOURCE_DIR}/model/src/io/netcdf_lock.cc
+    ${SEAICE_SOURCE_DIR}/model/src/io/time_utils.cc)
   find_package(PROJ REQUIRED CONFIG)
   find_library(SEAICE_FUZZ_SHAPELIB NAMES shp REQUIRED)
   pkg_check_modules(SEAICE_FUZZ_HDF5 REQUIRED IMPORTED_TARGET hdf5)  # netcdf_lock.cc
@@ -38,11 +38,11 @@ if(SEAICE_BUILD_FUZZERS)
   target_link_libraries(fuzz_csv_reader PRIVATE Eigen3::Eigen PkgConfig::NETCDF PROJ::proj
                         PkgConfig::SEAICE_FUZZ_HDF5 ${SEAICE_FUZZ_SHAPELIB})
 
-  # The scene-file parser (model/src/scene.cc) and the TOML library it uses (header-only toml++,
+  # The scene-file parser (model/src/scene/scene.cc) and the TOML library it uses (header-only toml++,
   # so it is instrumented too).
   find_package(tomlplusplus QUIET CONFIG)
-  add_executable(fuzz_scene_parser scene_parser_fuzz.cc ${SEAICE_SOURCE_DIR}/model/src/scene.cc
-                                   ${SEAICE_SOURCE_DIR}/model/src/geometry.cc)
+  add_executable(fuzz_scene_parser scene_parser_fuzz.cc ${SEAICE_SOURCE_DIR}/model/src/scene/scene.cc
+                                   ${SEAICE_SOURCE_DIR}/model/src/geometry/geometry.cc)
   target_include_directories(fuzz_scene_parser PRIVATE ${SEAICE_SOURCE_DIR}/model/include)
   target_compile_options(fuzz_scene_parser PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_scene_parser PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,9 +1,10 @@
-// libFuzzer target for the scene-file parser (seaice::parseScene, model/src/scene.cc): TOML text
-// plus `--set section.key=value` overrides. The input is split at the first NUL byte: before it the
-// TOML text, after it newline-separated overrides. The parser's contract is to refuse bad input
-// with seaice::SceneError naming the key; any std::exception with a message is tolerated (toml++
-// or the standard library may throw one), but a crash, a sanitizer report, a leak, a hang or an
-// exception that is not a std::exception is a bug (it escapes to libFuzzer, which reports it).
+// libFuzzer target for the scene-file parser (seaice::parseScene, model/src/scene/scene.cc): TOML
+// text plus `--set section.key=value` overrides. The input is split at the first NUL byte: before
+// it the TOML text, after it newline-separated overrides. The parser's contract is to refuse bad
+// input with seaice::SceneError naming the key; any std::exception with a message is tolerated
+// (toml++ or the standard library may throw one), but a crash, a sanitizer report, a leak, a hang
+// or an exception that is not a std::exception is a bug (it escapes to libFuzzer, which reports
+// it).
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -11,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);

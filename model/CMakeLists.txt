@@ -1,6 +1,6 @@
 # The forward model: cell state, kernels, neighbours, tessellation, physics, time stepping, scenes.
 # CGAL lives in voronoi.cc alone (it is slow to compile); keep it that way.
-file(GLOB SEAICE_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+file(GLOB SEAICE_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cc)
 add_library(seaice_model STATIC ${SEAICE_MODEL_SOURCES})
 target_include_directories(seaice_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(seaice_model

@@ -7,7 +7,7 @@
 
 #include "commands.h"
 #include "seaice/assimilation/assimilate.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice::cli {
 

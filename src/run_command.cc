@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "commands.h"
-#include "seaice/model/scene.h"
-#include "seaice/model/simulation.h"
+#include "seaice/model/engine/simulation.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice::cli {
 

@@ -10,7 +10,7 @@
 #include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/assimilation/sweep.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice::cli {
 

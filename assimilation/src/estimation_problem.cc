@@ -18,7 +18,7 @@
 #include "estimation_internal.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/passive_points.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 

@@ -7,11 +7,11 @@
 #include <limits>
 #include <stdexcept>
 
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/kernel.h"
-#include "seaice/model/neighbours.h"
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/sph.h"
+#include "seaice/model/io/atomic_file.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/numerics/kernel.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/numerics/sph.h"
 #include "seaice/observations/model_run.h"
 
 namespace seaice {

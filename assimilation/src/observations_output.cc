@@ -6,8 +6,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/atomic_file.h"
+#include "seaice/model/io/netcdf_file.h"
 #include "seaice/observations/cf_trajectory_file.h"
 
 namespace seaice {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seaice/model/time_utils.h"
+#include "seaice/model/io/time_utils.h"
 
 namespace seaice {
 

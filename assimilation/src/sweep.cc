@@ -13,8 +13,8 @@
 #include <stdexcept>
 
 #include "seaice/assimilation/member_runner.h"
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/simulation.h"
+#include "seaice/model/engine/simulation.h"
+#include "seaice/model/io/atomic_file.h"
 #include "seaice/observations/validate.h"
 
 namespace seaice {

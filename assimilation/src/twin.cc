@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "seaice/assimilation/member_runner.h"
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/io/atomic_file.h"
 
 namespace seaice {
 

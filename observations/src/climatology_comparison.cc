@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/io/atomic_file.h"
 #include "seaice/observations/statistics.h"
 #include "seaice/observations/time.h"
 

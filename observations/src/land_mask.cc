@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "seaice/model/geometry.h"
+#include "seaice/model/geometry/geometry.h"
 
 namespace seaice {
 

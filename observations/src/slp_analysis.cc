@@ -20,7 +20,7 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "seaice/model/time_utils.h"
+#include "seaice/model/io/time_utils.h"
 #include "seaice/observations/land_mask.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"

@@ -17,9 +17,9 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/time_utils.h"
+#include "seaice/model/io/atomic_file.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/io/time_utils.h"
 #include "seaice/observations/land_mask.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"

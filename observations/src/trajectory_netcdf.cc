@@ -5,7 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "seaice/model/atomic_file.h"
+#include "seaice/model/io/atomic_file.h"
 #include "seaice/observations/cf_trajectory_file.h"
 #include "seaice/observations/netcdf_columns.h"
 #include "seaice/observations/time.h"

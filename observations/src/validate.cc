@@ -13,8 +13,8 @@
 #include <set>
 #include <sstream>
 
-#include "seaice/model/atomic_file.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/io/atomic_file.h"
 #include "seaice/observations/climatology_baseline.h"
 #include "seaice/observations/time.h"
 

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <random>
 
-#include "seaice/model/model.h"
-#include "seaice/model/model_inputs.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/model_inputs.h"
 
 namespace seaice {
 namespace {

@@ -12,7 +12,7 @@
 #include "seaice/assimilation/current_correction.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/twin.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 namespace {

@@ -11,7 +11,7 @@
 #include <cmath>
 
 #include "seaice/assimilation/twin.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 namespace {

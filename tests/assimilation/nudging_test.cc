@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "seaice/assimilation/nudging.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -14,8 +14,8 @@
 
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/synthetic_buoys.h"
-#include "seaice/model/model.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

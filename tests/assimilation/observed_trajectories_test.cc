@@ -10,8 +10,8 @@
 #include <set>
 
 #include "seaice/assimilation/observations_output.h"
-#include "seaice/model/model_inputs.h"
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/io/netcdf_file.h"
 
 namespace seaice {
 namespace {

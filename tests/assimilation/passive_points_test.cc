@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "seaice/assimilation/synthetic_buoys.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 namespace {

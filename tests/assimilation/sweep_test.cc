@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

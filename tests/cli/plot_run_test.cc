@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "cli_shell.h"
-#include "seaice/model/cell_state.h"
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/projection.h"
-#include "seaice/model/trajectory_output.h"
+#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/io/trajectory_output.h"
 
 namespace {
 

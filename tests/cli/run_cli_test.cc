@@ -10,7 +10,7 @@
 #include <string>
 
 #include "cli_shell.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace {
 

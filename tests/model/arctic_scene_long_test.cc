@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "seaice/model/model.h"
-#include "seaice/model/shore.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/processes/shore.h"
 
 namespace seaice {
 namespace {

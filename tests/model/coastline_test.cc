@@ -1,4 +1,4 @@
-#include "seaice/model/coastline.h"
+#include "seaice/model/geometry/coastline.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // thickness and compactness (fixed seed). The reference uses its own neighbour search (sort all
 // particles by distance), its own kernels, rheology and stresses, so the test checks the physics,
 // not merely self-consistency. Agreement: 1e-10 relative in the max norm of each component kind.
-#include "seaice/model/dynamics.h"
+#include "seaice/model/processes/dynamics.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -20,11 +20,11 @@
 #include <random>
 #include <vector>
 
-#include "seaice/model/forcing.h"
-#include "seaice/model/model.h"
-#include "seaice/model/neighbours.h"
-#include "seaice/model/rheology.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/inputs/forcing.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/processes/rheology.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
-#include "seaice/model/coastline.h"
-#include "seaice/model/model.h"
-#include "seaice/model/model_inputs.h"
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/restart.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/geometry/coastline.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/io/restart.h"
 #include "state_checks.h"
 
 namespace seaice {

@@ -1,12 +1,12 @@
 // The estimable-parameter registry (estimable_parameters.h) against the scene schema.
-#include "seaice/model/estimable_parameters.h"
+#include "seaice/model/scene/estimable_parameters.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include "seaice/model/model.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

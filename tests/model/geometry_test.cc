@@ -1,5 +1,5 @@
 // Polygon area, containment, convexity and boundary distance against hand-computed values.
-#include "seaice/model/geometry.h"
+#include "seaice/model/geometry/geometry.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "seaice/model/gridded_field.h"
+#include "seaice/model/inputs/gridded_field.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <functional>
 #include <random>
 
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/netcdf_file.h"
 
 namespace seaice {
 namespace {

@@ -1,7 +1,7 @@
 // cells.nc's mean velocity over the output interval (interval_velocity.h): hand-built cases with
 // exact answers, the CF attributes of the written variables, and a run with cell creation and
 // merging that must continue bit for bit through a restart at a time that is not an output time.
-#include "seaice/model/interval_velocity.h"
+#include "seaice/model/engine/interval_velocity.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/restart.h"
-#include "seaice/model/scene.h"
-#include "seaice/model/simulation.h"
-#include "seaice/model/trajectory_output.h"
+#include "seaice/model/engine/simulation.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/io/restart.h"
+#include "seaice/model/io/trajectory_output.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -1,7 +1,7 @@
 // Property tests over every kernel (SPlisHSPlasH style): normalisation (paper eq. 3), gradient
 // factor against finite differences, antisymmetry, zero gradient sum on a lattice, monotonicity,
 // compact support, and rejection of bad input.
-#include "seaice/model/kernel.h"
+#include "seaice/model/numerics/kernel.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Land inside convex polygons (land_cover.h): exact for land made of whole pixels, within a pixel
 // of the truth for a slanted coast, continuous as a polygon moves, and the Voronoi cells' water
 // areas adding up to the domain's water.
-#include "seaice/model/land_cover.h"
+#include "seaice/model/geometry/land_cover.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "seaice/model/voronoi.h"
+#include "seaice/model/numerics/voronoi.h"
 
 namespace seaice {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/model.h"
-#include "seaice/model/restart.h"
-#include "seaice/model/simulation.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/simulation.h"
+#include "seaice/model/io/restart.h"
 
 namespace seaice {
 namespace {

@@ -1,4 +1,4 @@
-#include "seaice/model/motion_climatology.h"
+#include "seaice/model/inputs/motion_climatology.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // kd-tree neighbour queries against brute force, with ties (lattice points, duplicates), and the
 // thread-count independence of nearestLists.
-#include "seaice/model/neighbours.h"
+#include "seaice/model/numerics/neighbours.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>

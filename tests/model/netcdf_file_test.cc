@@ -1,7 +1,7 @@
-// The project's NetCDF wrapper (seaice/model/netcdf_file.h): round trips of every type it serves,
-// slabs along unlimited dimensions, fill values, strings, groups, and errors that name the file
-// and the variable.
-#include "seaice/model/netcdf_file.h"
+// The project's NetCDF wrapper (seaice/model/io/netcdf_file.h): round trips of every type it
+// serves, slabs along unlimited dimensions, fill values, strings, groups, and errors that name the
+// file and the variable.
+#include "seaice/model/io/netcdf_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

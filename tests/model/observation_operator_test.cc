@@ -2,7 +2,7 @@
 // exact: uniform translation (interval means, varying from one interval to the next), uniform
 // acceleration (instantaneous snapshots, Heun's rule is exact for velocity linear in time), a
 // linear field at the centre of a point-symmetric lattice; coverage and bad input.
-#include "seaice/model/observation_operator.h"
+#include "seaice/model/engine/observation_operator.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "seaice/model/piomas.h"
+#include "seaice/model/inputs/piomas.h"
 
 #include <gtest/gtest.h>
 

@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "seaice/model/cell_management.h"
-#include "seaice/model/neighbours.h"
-#include "seaice/model/scene.h"
-#include "seaice/model/smoothing.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/processes/cell_management.h"
+#include "seaice/model/processes/smoothing.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -1,4 +1,4 @@
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 
 #include <gtest/gtest.h>
 

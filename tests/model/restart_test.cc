@@ -1,6 +1,6 @@
 // Restart files: bit-exact round trip of every value, and refusal of truncated, incomplete or
 // unknown-version files with an error naming the file and the culprit.
-#include "seaice/model/restart.h"
+#include "seaice/model/io/restart.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/netcdf_file.h"
 #include "state_checks.h"
 
 namespace seaice {

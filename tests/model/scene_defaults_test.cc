@@ -9,7 +9,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {

@@ -1,7 +1,7 @@
 // SPH interpolation and velocity gradients (paper eqs. 2, 5) on regular and jittered lattices with
 // the paper's numerical parameters: spacing 100 km, Gaussian L = 150 km, 20 nearest neighbours.
 // The achieved errors are printed ("[sph] ...") for docs/numerics-sph.md.
-#include "seaice/model/sph.h"
+#include "seaice/model/numerics/sph.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "seaice/model/neighbours.h"
-#include "seaice/model/voronoi.h"
+#include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/numerics/voronoi.h"
 
 namespace seaice {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "seaice/model/restart.h"
+#include "seaice/model/io/restart.h"
 
 namespace seaice::testing_support {
 

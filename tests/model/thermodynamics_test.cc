@@ -1,5 +1,5 @@
 // Tests of the growth-rate table and Hibler (1979) two-level thermodynamics.
-#include "seaice/model/thermodynamics.h"
+#include "seaice/model/processes/thermodynamics.h"
 
 #include <gtest/gtest.h>
 

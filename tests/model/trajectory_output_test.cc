@@ -1,6 +1,6 @@
 // cells.nc writer: records read back with the NetCDF C API, value by value, plus the CF attributes,
 // the indexed ragged array, the temporary-file discipline, reopening and error messages.
-#include "seaice/model/trajectory_output.h"
+#include "seaice/model/io/trajectory_output.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/netcdf_file.h"
 
 namespace seaice {
 namespace {

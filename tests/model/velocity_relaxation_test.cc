@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/model.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/scene/scene.h"
 #include "state_checks.h"
 
 namespace seaice {

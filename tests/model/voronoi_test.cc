@@ -1,6 +1,6 @@
 // Voronoi cell areas: partition of the domain, exact lattice cells, an independent half-plane
 // construction, and the degenerate cases (1 or 2 generators, collinear, coincident, outside).
-#include "seaice/model/voronoi.h"
+#include "seaice/model/numerics/voronoi.h"
 
 #include <gtest/gtest.h>
 

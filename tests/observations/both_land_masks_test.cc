@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "seaice/model/coastline.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/coastline.h"
+#include "seaice/model/geometry/projection.h"
 #include "seaice/observations/land_mask.h"
 
 namespace seaice {

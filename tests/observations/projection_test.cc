@@ -1,7 +1,7 @@
 // The properties of the model's MapProjection that the observation layer relies on (EPSG:3413
 // known points, inverse round trip, east/north <-> plane rotation against finite differences of the
 // projection along the parallel and the meridian, and the analytic angle lon + 45 deg).
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 
 #include <gtest/gtest.h>
 

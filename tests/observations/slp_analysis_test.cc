@@ -10,8 +10,8 @@
 #include <fstream>
 #include <random>
 
-#include "seaice/model/netcdf_file.h"
-#include "seaice/model/time_utils.h"
+#include "seaice/model/io/netcdf_file.h"
+#include "seaice/model/io/time_utils.h"
 
 namespace seaice {
 namespace {

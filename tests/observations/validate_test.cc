@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "model_run_writer.h"
-#include "seaice/model/interval_velocity.h"
-#include "seaice/model/trajectory_output.h"
+#include "seaice/model/engine/interval_velocity.h"
+#include "seaice/model/io/trajectory_output.h"
 #include "seaice/observations/time.h"
 #include "validation_case.h"
 

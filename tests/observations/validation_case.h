@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "model_run_writer.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
 #include "seaice/observations/validate.h"

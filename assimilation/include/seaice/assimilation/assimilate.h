@@ -27,8 +27,8 @@
 
 #include "seaice/assimilation/nudging.h"
 #include "seaice/assimilation/observed_trajectories.h"
-#include "seaice/model/model_inputs.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 

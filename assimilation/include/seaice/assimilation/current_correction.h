@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/forcing.h"
+#include "seaice/model/inputs/forcing.h"
 
 namespace ceres {
 class CostFunction;

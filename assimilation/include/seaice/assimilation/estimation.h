@@ -61,10 +61,10 @@
 #include "seaice/assimilation/current_correction.h"
 #include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/observed_trajectories.h"
-#include "seaice/model/estimable_parameters.h"
-#include "seaice/model/model_inputs.h"
-#include "seaice/model/observation_operator.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/engine/observation_operator.h"
+#include "seaice/model/scene/estimable_parameters.h"
+#include "seaice/model/scene/scene.h"
 
 namespace ceres {
 class CostFunction;

@@ -47,9 +47,9 @@
 
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/assimilation/passive_points.h"
-#include "seaice/model/observation_operator.h"
-#include "seaice/model/scene.h"
-#include "seaice/model/velocity_relaxation.h"
+#include "seaice/model/engine/observation_operator.h"
+#include "seaice/model/processes/velocity_relaxation.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 

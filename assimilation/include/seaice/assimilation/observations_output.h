@@ -10,7 +10,7 @@
 
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/assimilation/passive_points.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 
 namespace seaice {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/projection.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/scene/scene.h"
 #include "seaice/observations/qc.h"
 #include "seaice/observations/trajectory.h"
 

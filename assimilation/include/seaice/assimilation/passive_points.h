@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/cell_state.h"
-#include "seaice/model/model.h"
-#include "seaice/model/observation_operator.h"
+#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/observation_operator.h"
 
 namespace seaice {
 

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "seaice/assimilation/observed_trajectories.h"
-#include "seaice/model/model.h"
+#include "seaice/model/engine/model.h"
 
 namespace seaice {
 

@@ -12,7 +12,7 @@
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/synthetic_buoys.h"
-#include "seaice/model/scene.h"
+#include "seaice/model/scene/scene.h"
 
 namespace seaice {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/netcdf_file.h"
 
 namespace seaice {
 

@@ -1,8 +1,8 @@
 #pragma once
 // The "buoy climatology" baseline of the validation: the NSIDC-0116 monthly motion climatology
-// (seaice/model/motion_climatology.h, data/nsidc-0116-monthly-climatology/) evaluated at each
-// buoy-day, i.e. the climatological velocity of the observation's calendar month (UTC, taken at
-// the buoy-day's 12 UTC time) at the buoy's 12 UTC position, rotated from east/north to the
+// (seaice/model/inputs/motion_climatology.h, data/nsidc-0116-monthly-climatology/) evaluated at
+// each buoy-day, i.e. the climatological velocity of the observation's calendar month (UTC, taken
+// at the buoy-day's 12 UTC time) at the buoy's 12 UTC position, rotated from east/north to the
 // model plane with the validation's projection. NSIDC-0116 merges satellite-derived motion with
 // IABP buoy motion (optimal interpolation), so it is a satellite+buoy climatology, not a pure buoy
 // one: it tells what a model that knows only the mean seasonal drift would score.
@@ -12,8 +12,8 @@
 // same observations as every other row; the number of such buoy-days is reported.
 #include <vector>
 
-#include "seaice/model/motion_climatology.h"
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/inputs/motion_climatology.h"
 #include "seaice/observations/positions.h"
 
 namespace seaice {

@@ -1,6 +1,6 @@
 #pragma once
 // Monthly mean model drift against the NSIDC-0116 monthly motion climatology (the study
-// experiments/climatology; seaice/model/motion_climatology.h for the data set).
+// experiments/climatology; seaice/model/inputs/motion_climatology.h for the data set).
 //
 // Comparison points: the centres of every `stride`-th cell of the climatology's 25 km EASE-Grid
 // North (stride 4: a 100 km grid), where the climatology has a value for the month. At each point
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/motion_climatology.h"
+#include "seaice/model/inputs/motion_climatology.h"
 #include "seaice/observations/model_run.h"
 
 namespace seaice {

@@ -1,6 +1,6 @@
 #pragma once
 // Land mask for the on-land QC rule. (Geographic <-> model-plane conversion is the model's
-// MapProjection, seaice/model/projection.h.)
+// MapProjection, seaice/model/geometry/projection.h.)
 #include <string>
 #include <vector>
 

@@ -5,7 +5,7 @@
 // day that covers the buoys' daily interval, and the operator that gives the model velocity at a
 // buoy: the day's model velocity SPH-interpolated to the buoy position (paper, "Validation and
 // sensitivity tests": length scale 100 km) by the one observation operator of the project
-// (seaice/model/observation_operator.h).
+// (seaice/model/engine/observation_operator.h).
 //
 // The buoys' daily velocity of day d is their displacement from 00 UTC of d to 00 UTC of d+1 over
 // one day (positions.h). The model's daily field of day d covers exactly that interval: a cell
@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/observation_operator.h"
+#include "seaice/model/engine/observation_operator.h"
 
 namespace seaice {
 

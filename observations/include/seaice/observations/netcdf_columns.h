@@ -1,12 +1,12 @@
 #pragma once
 // Columns of CF trajectory files (and of cells.nc) as the observations readers want them, over
-// the project's NetCDF wrapper (seaice/model/netcdf_file.h): 1-D, missing values as NaN, times
+// the project's NetCDF wrapper (seaice/model/io/netcdf_file.h): 1-D, missing values as NaN, times
 // in seconds since 1970; errors name the file and the variable.
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "seaice/model/netcdf_file.h"
+#include "seaice/model/io/netcdf_file.h"
 #include "seaice/observations/time.h"
 
 namespace seaice::netcdf {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 #include "seaice/observations/trajectory.h"
 
 namespace seaice {

@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/projection.h"
+#include "seaice/model/geometry/projection.h"
 #include "seaice/observations/qc.h"
 
 namespace seaice {

@@ -4,7 +4,7 @@
 // `units` strings ("seconds since 2024-01-01 00:00:00").
 #include <string>
 
-#include "seaice/model/time_utils.h"  // daysFromCivil
+#include "seaice/model/io/time_utils.h"  // daysFromCivil
 
 namespace seaice {
 

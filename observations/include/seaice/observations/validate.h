@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/motion_climatology.h"
+#include "seaice/model/inputs/motion_climatology.h"
 #include "seaice/observations/model_run.h"
 #include "seaice/observations/positions.h"
 #include "seaice/observations/qc.h"

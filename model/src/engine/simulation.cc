@@ -1,0 +1,246 @@
+#include "seaice/model/engine/simulation.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "seaice/model/engine/interval_velocity.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/io/atomic_file.h"
+#include "seaice/model/io/restart.h"
+#include "seaice/model/io/time_utils.h"
+#include "seaice/model/io/trajectory_output.h"
+
+namespace seaice {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void appendRecord(TrajectoryWriter& writer, const Model& model, IntervalVelocityTracker& tracker) {
+  std::vector<double> wu, wv, lon, lat, u_mean, v_mean, interval;
+  model.windAtCells(wu, wv);
+  tracker.record(model.time(), model.cells(), u_mean, v_mean, interval);
+  TrajectoryExtras extras;
+  extras.wind_u = wu;
+  extras.wind_v = wv;
+  extras.u_mean = u_mean;
+  extras.v_mean = v_mean;
+  extras.mean_velocity_interval = interval;
+  if (model.projection() != nullptr) {
+    model.lonLatAtCells(lon, lat);
+    extras.lon = lon;
+    extras.lat = lat;
+  }
+  writer.append(model.time(), model.cells(), extras);
+}
+
+// Progress on a terminal at most once a second; otherwise one line at the start and one at the end.
+class Progress {
+ public:
+  Progress(bool quiet, const std::string& start_date)
+      : enabled_(!quiet), tty_(isatty(fileno(stderr)) != 0), start_date_(start_date) {}
+  void update(const Model& model, double wall_seconds, double model_days_done, bool force) {
+    if (!enabled_ || !tty_) return;
+    if (!force && wall_seconds - last_ < 1.0) return;
+    last_ = wall_seconds;
+    const double rate = wall_seconds > 0 ? model_days_done / (wall_seconds / 60.0) : 0.0;
+    std::fprintf(stderr, "\r%s  substeps %lld  cells %zu  %.2f model days/wall min   ",
+                 formatDateTime(start_date_, model.time()).c_str(),
+                 model.counters().substeps_accepted, model.cells().size(), rate);
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (enabled_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_, tty_;
+  std::string start_date_;
+  double last_ = -1.0;
+};
+
+}  // namespace
+
+SimulationResult runSimulation(const Scene& scene, const SimulationOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const fs::path dir(options.output_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw std::runtime_error(dir.string() + ": cannot create output directory: " + ec.message());
+  fs::remove(dir / "summary.json", ec);
+
+  ModelOptions model_options;
+  model_options.threads = options.threads;
+  std::unique_ptr<Model> model;
+  IntervalVelocityTracker tracker;  // cells.nc's mean velocities over the output interval
+  if (options.restart_file.empty()) {
+    model = options.inputs ? std::make_unique<Model>(scene, options.inputs, model_options)
+                           : std::make_unique<Model>(scene, model_options);
+  } else {
+    const RestartState restart = readRestart(options.restart_file);
+    tracker.restore(restart.output_anchors);
+    model = std::make_unique<Model>(scene, restart, model_options);
+  }
+  if (options.setup) options.setup(*model);
+  writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
+
+  const double start_time = model->time();
+  const double days = options.days >= 0.0 ? options.days : scene.info.duration / 86400.0;
+  const double end_time = start_time + days * 86400.0;
+  const double step = scene.numerics.full_step;
+  const double volume_start = model->iceVolume();
+  const VolumeBudget budget_start = model->budget();
+  const RunCounters counters_start = model->counters();
+  const std::size_t cells_start = model->cells().size();
+  const std::vector<GateTransport> gates_start = model->gateTransports();
+
+  TrajectoryOutputOptions out;
+  out.scene_name = scene.info.name;
+  out.start_date = scene.info.start_date + " 00:00:00";
+  out.output_interval = scene.output.interval;
+  if (model->projection() != nullptr) {
+    out.projection = model->projection()->crs();
+    out.geographic = true;
+  }
+  const fs::path cells_path = dir / "cells.nc";
+  std::unique_ptr<TrajectoryWriter> writer;
+  if (!options.restart_file.empty() && fs::exists(cells_path)) {
+    writer = TrajectoryWriter::reopen(cells_path.string());
+  } else {
+    writer = std::make_unique<TrajectoryWriter>(cells_path.string(), out);
+    tracker = IntervalVelocityTracker{};  // a new file: its first record has no previous one
+    appendRecord(*writer, *model, tracker);
+  }
+  // Cells without an anchor (a restart file without them) start their interval now.
+  tracker.observe(model->time(), model->cells());
+  // Output and restart times are multiples of their intervals from the scene start.
+  auto next_multiple = [&](double interval) {
+    return interval > 0.0 ? (std::floor(start_time / interval + 1e-9) + 1.0) * interval : INFINITY;
+  };
+  double next_output = next_multiple(scene.output.interval);
+  double next_restart = next_multiple(scene.output.restart_interval);
+
+  spdlog::info("{}: {} cells, {} coastal cells, from {} for {:.2f} days, output in {}",
+               scene.info.name, model->cells().size(), model->coast().size(),
+               formatDateTime(scene.info.start_date, start_time), days, dir.string());
+  Progress progress(options.quiet, scene.info.start_date);
+  const double eps = 1e-6 * step;
+  while (model->time() < end_time - eps) {
+    if (options.observer) {
+      model->advanceTo(model->time() + step, options.observer);  // = step(), observed
+    } else {
+      model->step();
+    }
+    if (options.after_step) options.after_step(*model);
+    const double t = model->time();
+    tracker.observe(t, model->cells());  // anchors the cells born in this step
+    if (t >= next_output - eps) {
+      appendRecord(*writer, *model, tracker);
+      while (next_output <= t + eps) next_output += scene.output.interval;
+    }
+    if (t >= next_restart - eps && t < end_time - eps) {
+      RestartState r = model->restartState();
+      r.next_output_time = next_output;
+      r.output_anchors = tracker.anchors(model->cells());
+      writeRestart((dir / ("restart_" + fileTimeStamp(scene.info.start_date, t) + ".nc")).string(),
+                   r);
+      while (next_restart <= t + eps) next_restart += scene.output.restart_interval;
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    progress.update(*model, wall, (t - start_time) / 86400.0, false);
+  }
+  progress.finish();
+  RestartState final_state = model->restartState();
+  final_state.next_output_time = next_output;
+  final_state.output_anchors = tracker.anchors(model->cells());
+  writeRestart(
+      (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string(),
+      final_state);
+  writer->close();
+
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const VolumeBudget& b = model->budget();
+  const RunCounters& c = model->counters();
+  const double model_days = (model->time() - start_time) / 86400.0;
+  nlohmann::ordered_json j;
+  j["scene"] = scene.info.name;
+  j["start"] = formatDateTime(scene.info.start_date, start_time);
+  j["end"] = formatDateTime(scene.info.start_date, model->time());
+  j["model_days"] = model_days;
+  j["full_steps"] = c.full_steps - counters_start.full_steps;
+  j["substeps_accepted"] = c.substeps_accepted - counters_start.substeps_accepted;
+  j["substeps_rejected"] = c.substeps_rejected - counters_start.substeps_rejected;
+  j["rhs_evaluations"] = c.rhs_evaluations - counters_start.rhs_evaluations;
+  j["wall_seconds"] = wall;
+  j["threads"] = model->threads();
+  j["cells_start"] = cells_start;
+  j["cells_end"] = model->cells().size();
+  j["coast_cells"] = model->coast().size();
+  j["cells_removed"] = c.cells_removed - counters_start.cells_removed;
+  j["cells_merged"] = c.cells_merged - counters_start.cells_merged;
+  j["cells_created"] = c.cells_created - counters_start.cells_created;
+  j["cells_left_domain"] = c.cells_left_domain - counters_start.cells_left_domain;
+  // Pushes onto land or through a wall: returned to the water, or removed where that fails (the
+  // removed ones' ice is booked as volume_budget.on_land_m3).
+  j["cells_pushed_onto_land"] = c.cells_on_land - counters_start.cells_on_land;
+  j["ice_volume_start_m3"] = volume_start;
+  j["ice_volume_end_m3"] = model->iceVolume();
+  nlohmann::ordered_json budget;
+  budget["dynamics_m3"] = b.dynamics - budget_start.dynamics;
+  budget["thermodynamics_m3"] = b.thermodynamics - budget_start.thermodynamics;
+  budget["cells_removed_m3"] = b.cells_removed - budget_start.cells_removed;
+  budget["left_domain_m3"] = b.left_domain - budget_start.left_domain;
+  budget["on_land_m3"] = b.on_land - budget_start.on_land;
+  const double booked = b.total() - budget_start.total();
+  budget["residual_m3"] = model->iceVolume() - volume_start - booked;
+  j["volume_budget"] = budget;
+  j["max_speed_m_per_s"] = c.max_speed;
+  j["stress_solver"] = scene.numerics.stress_solver;
+  j["mevp_subcycles"] = c.mevp_subcycles - counters_start.mevp_subcycles;
+  j["mevp_residual_max"] = c.mevp_residual_max;
+  {
+    const long long outer = c.substeps_accepted - counters_start.substeps_accepted;
+    j["mevp_residual_mean"] =
+        scene.numerics.stress_solver == "mevp" && outer > 0
+            ? (c.mevp_residual_sum - counters_start.mevp_residual_sum) / static_cast<double>(outer)
+            : 0.0;
+  }
+  nlohmann::ordered_json gates = nlohmann::ordered_json::object();
+  // This run's transports, like the counters above (the model's totals run from the scene start).
+  for (std::size_t g = 0; g < gates_start.size(); ++g) {
+    const GateTransport& total = model->gateTransports()[g];
+    gates[total.name] = {{"ice_area_m2", total.area - gates_start[g].area},
+                         {"ice_volume_m3", total.volume - gates_start[g].volume}};
+  }
+  j["gate_transports"] = gates;
+  j["rhs_evaluations_per_model_day"] =
+      model_days > 0
+          ? static_cast<double>(c.rhs_evaluations - counters_start.rhs_evaluations) / model_days
+          : 0.0;
+  j["substeps_per_model_day"] =
+      model_days > 0
+          ? static_cast<double>(c.substeps_accepted - counters_start.substeps_accepted) / model_days
+          : 0.0;
+  writeFileAtomically(dir / "summary.json", j.dump(2) + "\n");
+
+  spdlog::info("{}: done, {:.2f} model days in {:.1f} s, {} cells, {} substeps, {} RHS evaluations",
+               scene.info.name, model_days, wall, model->cells().size(),
+               c.substeps_accepted - counters_start.substeps_accepted,
+               c.rhs_evaluations - counters_start.rhs_evaluations);
+  SimulationResult result;
+  result.model_days = model_days;
+  result.wall_seconds = wall;
+  result.summary_path = (dir / "summary.json").string();
+  return result;
+}
+
+}  // namespace seaice
