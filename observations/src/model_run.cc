@@ -63,7 +63,6 @@ ModelRun ModelRun::read(const std::string& run_directory, ModelVelocityKind kind
       throw std::runtime_error(path + ": variables differ in length from time");
   }
   if (cell.size() != n) throw std::runtime_error(path + ": cell_id differs in length from time");
-  run.record_count_ = n;
 
   std::set<double> output_times(time.begin(), time.end());
   const std::vector<double> interval_attribute = file.numbers("output_interval_seconds");

@@ -232,7 +232,8 @@ INSTANTIATE_TEST_SUITE_P(
         Extreme{"hurricane_wind", {"forcing.wind.u_m_per_s=50", "forcing.wind.v_m_per_s=0"}},
         Extreme{"one_cell", {"domain.x_max_km=100", "domain.y_max_km=100"}},
         Extreme{"empty", {"initial.ice_x_max_km=-10"}},
-        Extreme{"loose_position_tolerance", {"numerics.position_tolerance_m=1000"}},
+        Extreme{"loose_position_tolerance",
+                {"numerics.stress_solver=\"explicit\"", "numerics.position_tolerance_m=1000"}},
         Extreme{"one_second_full_step", {"numerics.full_step_days=1.1574074074074073e-05"}},
         Extreme{"five_day_full_step", {"numerics.full_step_days=5"}}),
     [](const auto& info) { return std::string(info.param.name); });

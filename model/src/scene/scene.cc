@@ -147,9 +147,7 @@ struct Resolved {
     const auto& v = values.at(k);
     return v.index() == 0 ? std::get<double>(v) : static_cast<double>(std::get<long long>(v));
   }
-  long long integer(const std::string& k) const { return std::get<long long>(values.at(k)); }
   const std::string& str(const std::string& k) const { return std::get<std::string>(values.at(k)); }
-  bool flag(const std::string& k) const { return std::get<bool>(values.at(k)); }
 };
 
 bool validDate(const std::string& date) {
@@ -345,156 +343,47 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
     r.values[path] = checkedValue(*spec, *node, where);
   }
 
+  // Every key that sets a field of the typed Scene sets it here (scene_schema.h); what follows
+  // checks keys against each other and resolves the values that depend on several keys.
   Scene s;
   s.source_path = source_name;
-  s.info.name = r.str("scene.name");
-  s.info.description = r.str("scene.description");
-  s.info.start_date = r.str("scene.start_date");
+  for (const auto& spec : schema()) {
+    if (spec.field.bound()) setField(spec, r.values.at(spec.path), source_name, s);
+  }
   if (!validDate(s.info.start_date)) {
     throw SceneError(where + "scene.start_date = \"" + s.info.start_date +
                      "\": expected YYYY-MM-DD");
   }
-  s.info.duration = r.num("scene.duration_days") * kDay;
-
-  auto& p = s.physics;
-  p.air_drag_coefficient = r.num("physics.air_drag_coefficient");
-  p.air_turning_angle = r.num("physics.air_turning_angle_deg") * kDegree;
-  p.water_drag_coefficient = r.num("physics.water_drag_coefficient");
-  p.water_turning_angle = r.num("physics.water_turning_angle_deg") * kDegree;
-  p.ice_strength_pstar = r.num("physics.ice_strength_pstar");
-  p.ice_strength_c = r.num("physics.ice_strength_c");
-  p.ellipse_aspect_ratio = r.num("physics.ellipse_aspect_ratio");
-  p.viscosity_cap = r.num("physics.viscosity_cap_s");
-  p.replacement_pressure = r.flag("physics.replacement_pressure");
-  p.new_ice_thickness = r.num("physics.new_ice_thickness_m");
-  p.coastal_force_length = r.num("physics.coastal_force_length_km") * 1.0e3;
-  p.coastal_force = r.num("physics.coastal_force_n_per_m2");
-  p.coast_thickness = r.num("physics.coast_thickness_m");
-  p.coast_cell_area = r.num("physics.coast_cell_area_km2") * 1.0e6;
-  p.coast_lends_strength = r.flag("physics.coast_lends_strength");
-  p.rheology = r.str("physics.rheology");
-  p.thermodynamics = r.str("physics.thermodynamics");
-  p.growth_table_file = r.str("physics.growth_table_file");
-  p.coriolis = r.str("physics.coriolis");
-  p.coriolis_latitude = r.num("physics.coriolis_latitude_deg") * kDegree;
-  p.coriolis_parameter = r.num("physics.coriolis_parameter_per_s");
-  p.ice_density = r.num("physics.ice_density_kg_per_m3");
-  p.snow_density = r.num("physics.snow_density_kg_per_m3");
-  p.water_density = r.num("physics.water_density_kg_per_m3");
-  p.air_density = r.num("physics.air_density_kg_per_m3");
-  p.sea_surface_tilt = r.str("physics.sea_surface_tilt");
-  p.stresses_scaled_by_compactness = r.flag("physics.stresses_scaled_by_compactness");
-  p.minimum_inertial_thickness = r.num("physics.minimum_inertial_thickness_m");
-
   auto& n = s.numerics;
-  n.initial_spacing = r.num("numerics.initial_spacing_km") * 1.0e3;
-  n.coast_spacing = r.num("numerics.coast_spacing_km") * 1.0e3;
-  n.neighbours = static_cast<int>(r.integer("numerics.neighbours"));
-  n.sph_length = r.num("numerics.sph_length_km") * 1.0e3;
-  n.smoothing_length = r.num("numerics.smoothing_length_km") * 1.0e3;
-  n.kernel = r.str("numerics.kernel");
-  n.gradient = r.str("numerics.gradient");
-  n.integrator = r.str("numerics.integrator");
-  n.coast_neighbours = static_cast<int>(r.integer("numerics.coast_neighbours"));
-  n.voronoi_coastal_cells = r.flag("numerics.voronoi_coastal_cells");
-  n.voronoi_reach_fraction = r.num("numerics.voronoi_reach_fraction");
-  n.stress_point_interpolation = r.str("numerics.stress_point_interpolation");
-  n.stress_solver = r.str("numerics.stress_solver");
-  n.mevp_outer_step = r.num("numerics.mevp_outer_step_s");
-  n.mevp_subcycles = static_cast<int>(r.integer("numerics.mevp_subcycles"));
-  n.mevp_alpha = r.num("numerics.mevp_alpha");
-  n.mevp_beta = r.num("numerics.mevp_beta");
-  n.mevp_stability_factor = r.num("numerics.mevp_stability_factor");
-  n.position_tolerance = r.num("numerics.position_tolerance_m");
-  n.velocity_tolerance = r.num("numerics.velocity_tolerance_m_per_s");
-  n.full_step = r.num("numerics.full_step_days") * kDay;
-  n.neighbour_update = r.num("numerics.neighbour_update_days") * kDay;
-  n.voronoi_update_interval = r.num("numerics.voronoi_update_hours") * 3600.0;
-  n.stress_point_offset_fraction = r.num("numerics.stress_point_offset_fraction");
-  n.wall_contact_fraction = r.num("numerics.wall_contact_fraction");
-  n.adaptive_sph_length = r.flag("numerics.adaptive_sph_length");
-  n.initial_substep = r.num("numerics.initial_substep_s");
-  n.max_substeps_per_full_step = r.integer("numerics.max_substeps_per_full_step");
-  // The velocity tolerance steers the explicit solver's step control only; mEVP would silently
-  // ignore it, so a value other than the default is refused with mEVP (docs/scenes.md).
-  if (n.stress_solver != "explicit" &&
-      r.values.at("numerics.velocity_tolerance_m_per_s") !=
-          findKey("numerics.velocity_tolerance_m_per_s")->default_value) {
+  // The tolerances steer the explicit solver's step control only; mEVP would silently ignore
+  // them, so a value other than the default is refused with mEVP (docs/numerics.md).
+  for (const char* key : {"numerics.position_tolerance_m", "numerics.velocity_tolerance_m_per_s"}) {
+    if (n.stress_solver == "explicit" || r.values.at(key) == findKey(key)->default_value) continue;
     std::ostringstream msg;
-    msg << where << "numerics.velocity_tolerance_m_per_s = " << n.velocity_tolerance
-        << " has no effect with numerics.stress_solver = \"" << n.stress_solver
-        << "\" (it is the explicit solver's tolerance): leave it out or set "
-           "numerics.stress_solver = \"explicit\"";
+    msg << where << key << " = " << r.num(key) << " has no effect with numerics.stress_solver = \""
+        << n.stress_solver << "\" (it is the explicit solver's tolerance): leave it out or set "
+        << "numerics.stress_solver = \"explicit\"";
     throw SceneError(msg.str());
   }
-
-  s.cells.management = r.str("cells.management");
-  s.cells.removal_thickness = r.num("cells.removal_thickness_m");
-  s.cells.merge_distance_fraction = r.num("cells.merge_distance_fraction");
-  s.cells.creation_distance_fraction = r.num("cells.creation_distance_fraction");
-
-  auto& i = s.initial;
-  i.type = r.str("initial.type");
-  i.thickness = r.num("initial.thickness_m");
-  i.compactness = r.num("initial.compactness");
-  i.snow_thickness = r.num("initial.snow_thickness_m");
-  i.u = r.num("initial.u_m_per_s");
-  i.v = r.num("initial.v_m_per_s");
-  i.ice_region = Polygon::rectangle(
+  s.initial.ice_region = Polygon::rectangle(
       r.num("initial.ice_x_min_km") * 1.0e3, r.num("initial.ice_y_min_km") * 1.0e3,
       r.num("initial.ice_x_max_km") * 1.0e3, r.num("initial.ice_y_max_km") * 1.0e3);
-
-  i.piomas_directory = resolveDataPath(r.str("initial.piomas_directory"), source_name);
-  i.thickness_scale = r.num("initial.thickness_scale");
-  i.minimum_ice_thickness = r.num("initial.minimum_ice_thickness_m");
-  i.full_compactness_thickness = r.num("initial.full_compactness_thickness_m");
-  i.coast_distance_fraction = r.num("initial.coast_distance_fraction");
-  s.cells.creation_mask = r.str("cells.creation_mask");
-
-  auto vector_forcing = [&](const std::string& prefix, VectorForcingParameters& f) {
-    f.type = r.str(prefix + ".type");
-    f.u = r.num(prefix + ".u_m_per_s");
-    f.v = r.num(prefix + ".v_m_per_s");
-    f.file = resolveDataPath(r.str(prefix + ".file"), source_name);
-    f.u_variable = r.str(prefix + ".u_variable");
-    f.v_variable = r.str(prefix + ".v_variable");
-    f.grid_crs = r.str(prefix + ".grid_crs");
-    f.scale = r.num(prefix + ".scale");
-    if (f.type == "gridded") {
-      if (f.file.empty()) throw SceneError(where + prefix + ".file: needed for type \"gridded\"");
-      if (!std::filesystem::exists(f.file)) {
-        throw SceneError(where + prefix + ".file = \"" + r.str(prefix + ".file") +
-                         "\": no such file (looked beside the scene and in the source tree)");
-      }
+  for (const auto& [prefix, forcing] :
+       {std::pair<std::string, const VectorForcingParameters*>{"forcing.wind", &s.wind},
+        {"forcing.current", &s.current}}) {
+    if (forcing->type != "gridded") continue;
+    if (forcing->file.empty()) {
+      throw SceneError(where + prefix + ".file: needed for type \"gridded\"");
     }
-  };
-  vector_forcing("forcing.wind", s.wind);
-  s.wind.period = r.num("forcing.wind.period_days") * kDay;
-  s.wind.amplitude = r.num("forcing.wind.amplitude_m_per_s");
-  vector_forcing("forcing.current", s.current);
-  s.current.gyre_speed = r.num("forcing.current.gyre_speed_m_per_s");
-  s.current.drift_speed = r.num("forcing.current.drift_speed_m_per_s");
-
-  auto& d = s.domain;
-  d.type = r.str("domain.type");
-  d.projection = r.str("domain.projection");
-  d.min_latitude = r.num("domain.min_latitude_deg");
-  d.coastline_file = resolveDataPath(r.str("domain.coastline_file"), source_name);
-  d.x_min = r.num("domain.x_min_km") * 1.0e3;
-  d.x_max = r.num("domain.x_max_km") * 1.0e3;
-  d.y_min = r.num("domain.y_min_km") * 1.0e3;
-  d.y_max = r.num("domain.y_max_km") * 1.0e3;
+    if (!std::filesystem::exists(forcing->file)) {
+      throw SceneError(where + prefix + ".file = \"" + r.str(prefix + ".file") +
+                       "\": no such file (looked beside the scene and in the source tree)");
+    }
+  }
+  const auto& d = s.domain;
   if (!(d.x_max > d.x_min && d.y_max > d.y_min)) {
     throw SceneError(where + "domain: x_max_km/y_max_km must exceed x_min_km/y_min_km");
   }
-  d.west = r.str("domain.west");
-  d.east = r.str("domain.east");
-  d.south = r.str("domain.south");
-  d.north = r.str("domain.north");
-  d.constriction_x = r.num("domain.constriction_x_km") * 1.0e3;
-  d.constriction_gap = r.num("domain.constriction_gap_km") * 1.0e3;
-  d.constriction_length = r.num("domain.constriction_length_km") * 1.0e3;
-
   if (r.num("forcing.frame_side_km") > 0.0) {
     s.frame.x0 = r.num("forcing.frame_x_min_km") * 1.0e3;
     s.frame.y0 = r.num("forcing.frame_y_min_km") * 1.0e3;
@@ -504,10 +393,6 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
     s.frame.y0 = d.y_min;
     s.frame.side = std::min(d.x_max - d.x_min, d.y_max - d.y_min);
   }
-
-  s.output.interval = r.num("output.interval_hours") * 3600.0;
-  s.output.restart_interval = r.num("output.restart_interval_days") * kDay;
-
   if (n.neighbour_update < n.full_step) n.neighbour_update = n.full_step;
 
   toml::table resolved;
@@ -572,6 +457,14 @@ Scene withOverrides(const Scene& scene, const SceneOverrides& overrides) {
     assignments.push_back(key + "=" + value);
   }
   return parseScene(scene.resolved_toml, scene.source_path, assignments);
+}
+
+std::map<std::string, SceneValue> sceneFieldValues(const Scene& scene) {
+  std::map<std::string, SceneValue> out;
+  for (const auto& spec : schema()) {
+    if (spec.field.bound()) out[spec.path] = fieldValue(spec, scene);
+  }
+  return out;
 }
 
 std::string describeSceneKeys() {

@@ -56,7 +56,6 @@ class ModelRun {
   const std::string& projection() const { return projection_; }  // "EPSG:3413" or "cartesian"
   double outputInterval() const { return output_interval_; }     // s
   ModelVelocityKind velocityKind() const { return kind_; }
-  std::size_t recordCount() const { return record_count_; }
   // Days with at least one cell covering them.
   const std::map<long, DailyModelField>& days() const { return days_; }
   const DailyModelField* day(long day_index) const;
@@ -66,7 +65,6 @@ class ModelRun {
   std::string projection_;
   double output_interval_ = 0.0;  // s
   ModelVelocityKind kind_ = ModelVelocityKind::kDisplacement;
-  std::size_t record_count_ = 0;
   std::map<long, DailyModelField> days_;
 };
 

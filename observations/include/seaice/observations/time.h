@@ -37,7 +37,6 @@ struct CfTimeUnits {
   double scale = 1.0;      // s per unit
   double reference = 0.0;  // s since epoch
   double toUnix(double value) const { return reference + value * scale; }
-  double fromUnix(double seconds) const { return (seconds - reference) / scale; }
 };
 CfTimeUnits parseCfTimeUnits(const std::string& units);  // throws std::invalid_argument
 

@@ -106,9 +106,6 @@ class Model {
   // model without one evaluates nothing of it (bit-identical to a model that never had one). The
   // relaxation is not part of the state: restarts and restore() keep whatever is set.
   void setVelocityRelaxation(std::shared_ptr<const VelocityRelaxation> relaxation);
-  const std::shared_ptr<const VelocityRelaxation>& velocityRelaxation() const {
-    return relaxation_;
-  }
 
   int threads() const { return threads_; }
   const std::shared_ptr<const ModelInputs>& inputs() const { return inputs_; }
@@ -120,7 +117,6 @@ class Model {
   const VolumeBudget& budget() const { return budget_; }
   const RunCounters& counters() const { return counters_; }
   double iceVolume() const;                                // m^3
-  double iceVolumeStart() const { return volume_start_; }  // m^3
   // Wind (m/s, model-plane) at each cell at the current time, for output.
   void windAtCells(std::vector<double>& u, std::vector<double>& v) const;
   // Longitude and latitude (deg) of each cell; only for map-projected scenes.

@@ -231,7 +231,6 @@ class File : public Group {
 
   const std::string& path() const { return file_path_; }
   const std::string& context() const { return context_; }
-  bool isOpen() const { return group_ >= 0; }
   Format format() const;
   // Bytes per value of a type.
   std::size_t typeSize(Type type) const;

@@ -140,7 +140,6 @@ class GrowthTableThermodynamics final : public Thermodynamics {
                            double time_of_year /* s */) const;  // 1/s
 
   const GrowthTable& table() const { return table_; }
-  double newIceThickness() const { return new_ice_thickness_; }  // m
   int substeps() const { return substeps_; }
 
  private:

@@ -5,8 +5,12 @@
 // against the schema (unknown key, wrong type, out-of-range value and unknown choice are refused
 // with a message naming the key), and resolved: every default written out, so that the `scene.toml`
 // a run leaves behind reproduces it exactly. Units follow the key's suffix (_km, _deg, _days,
-// _m_per_s,
-// ...); inside the model everything is SI (the typed structs below hold SI values).
+// _m_per_s, ...); inside the model everything is SI (the typed structs below hold SI values).
+//
+// Each key is declared once, in the schema (scene_schema.cc: its field below, range or choices,
+// units and meaning); its default is the initializer of its field here, which the schema reads
+// back in the key's units. So a default Scene and the parse of an empty file are the same scene
+// (tests/model/scene_defaults_test.cc).
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -238,6 +242,11 @@ Scene withOverrides(const Scene& scene, const SceneOverrides& overrides);
 // A data path from a scene: absolute as given; relative ones beside the scene file if they exist
 // there, else in the project's source tree (so `data/...` works from any run directory).
 std::string resolveDataPath(const std::string& path, const std::string& scene_path);
+
+// The fields of `scene` that keys set, read back in their keys' units, by key (the keys read by
+// name, such as the [assimilation] settings, are absent): what a scene file would have to say to
+// give these fields.
+std::map<std::string, SceneValue> sceneFieldValues(const Scene& scene);
 
 // One line per key: path, type, default, range or choices, units, description (for `seaice
 // scene-keys`).
