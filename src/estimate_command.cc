@@ -2,11 +2,12 @@
 // [--correction-spacing-km S] [--correction-extent-km X0,X1,Y0,Y1] [--correction-sd-m-per-s A]
 // [--correction-difference-sd-m-per-s D]] --output DIR [--days D] [--window-days W]
 // [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]` and
-// `seaice twin SCENE.toml --truth KEY=VALUE[,...] --start KEY=VALUE[,...] --params NAME[,...]
-// --output DIR [--days D] [--noise-m M] [--rgps]`: parse, then the assimilation library
-// (estimation.h, twin.h) does the work.
+// `seaice twin SCENE.toml --truth KEY=VALUE[,...] --start KEY=VALUE[,...] [--params NAME[,...]]
+// [--current-correction ...] [--truth-current U,V] --output DIR [--days D] [--noise-m M] [--rgps]`:
+// parse, then the assimilation library (estimation.h, twin.h) does the work.
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <sstream>
 
 #include "commands.h"
@@ -70,6 +71,102 @@ EstimationSettings estimationSettings(const EstimationArgs& a) {
   return s;
 }
 
+// The current correction's options, shared by both commands. Its settings are the scene keys
+// assimilation.correction_*; the flags given are applied as `--set` overrides after every --set
+// (so a flag wins), through the scene's range checks.
+struct CorrectionArgs {
+  bool enabled = false;
+  double spacing_km = 0.0, sd = 0.0, difference_sd = 0.0;
+  std::string extent;
+  CLI::Option *spacing_option = nullptr, *sd_option = nullptr, *difference_option = nullptr;
+};
+
+void addCorrectionOptions(CLI::App* cmd, CorrectionArgs& a) {
+  cmd->add_flag("--current-correction", a.enabled,
+                "also estimate an ocean-current correction: Gaussian radial basis functions on a "
+                "coarse grid with a smoothness prior (settings: assimilation.correction_*)");
+  a.spacing_option = cmd->add_option("--correction-spacing-km", a.spacing_km,
+                                     "= --set assimilation.correction_spacing_km=S (default 500)")
+                         ->check(CLI::PositiveNumber);
+  cmd->add_option("--correction-extent-km", a.extent,
+                  "x_min,x_max,y_min,y_max: = --set assimilation.correction_{x,y}_{min,max}_km "
+                  "(default: estimate the used buoys' box, twin the domain box)");
+  a.sd_option = cmd->add_option("--correction-sd-m-per-s", a.sd,
+                                "= --set assimilation.correction_sd_m_per_s=A (default 0.1)")
+                    ->check(CLI::PositiveNumber);
+  a.difference_option =
+      cmd->add_option("--correction-difference-sd-m-per-s", a.difference_sd,
+                      "= --set assimilation.correction_difference_sd_m_per_s=D (default 0.02)")
+          ->check(CLI::PositiveNumber);
+}
+
+std::string numberText(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+// Appends the given correction flags to `overrides`; throws std::invalid_argument for a malformed
+// extent, naming the flag.
+void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>& overrides) {
+  if (a.spacing_option->count() > 0) {
+    overrides.push_back("assimilation.correction_spacing_km=" + numberText(a.spacing_km));
+  }
+  if (a.sd_option->count() > 0) {
+    overrides.push_back("assimilation.correction_sd_m_per_s=" + numberText(a.sd));
+  }
+  if (a.difference_option->count() > 0) {
+    overrides.push_back("assimilation.correction_difference_sd_m_per_s=" +
+                        numberText(a.difference_sd));
+  }
+  if (a.extent.empty()) return;
+  std::vector<double> box;
+  for (const auto& item : splitList(a.extent)) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw std::invalid_argument("--correction-extent-km: '" + item + "' is not a number");
+    }
+    box.push_back(value);
+  }
+  if (box.size() != 4) {
+    throw std::invalid_argument("--correction-extent-km '" + a.extent +
+                                "': give x_min,x_max,y_min,y_max");
+  }
+  const char* keys[] = {"x_min", "x_max", "y_min", "y_max"};
+  for (int k = 0; k < 4; ++k) {
+    overrides.push_back(std::string("assimilation.correction_") + keys[k] +
+                        "_km=" + numberText(box[k]));
+  }
+}
+
+// "U,V" (m/s) of --truth-current.
+std::vector<double> parseTruthCurrent(const std::string& text) {
+  std::vector<double> uv;
+  for (const auto& item : splitList(text)) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw std::invalid_argument("--truth-current: '" + item + "' is not a number");
+    }
+    uv.push_back(value);
+  }
+  if (uv.size() != 2) {
+    throw std::invalid_argument("--truth-current '" + text + "': give U,V (m/s, the plane's x, y)");
+  }
+  return uv;
+}
+
 }  // namespace
 
 void addEstimateCommand(CLI::App& app, int& exit_code) {
@@ -77,8 +174,7 @@ void addEstimateCommand(CLI::App& app, int& exit_code) {
     EstimateOptions options;
     EstimationArgs estimation;
     std::string exclude, split;
-    double correction_spacing_km = 500.0;
-    std::string correction_extent;
+    CorrectionArgs correction;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -95,40 +191,14 @@ void addEstimateCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("!--no-validation", args->options.validate,
                 "skip the runs and validations with the initial and estimated parameters");
   addEstimationOptions(cmd, args->estimation);
-  cmd->add_flag("--current-correction", args->options.current_correction,
-                "also estimate an ocean-current correction: Gaussian radial basis functions on a "
-                "coarse grid with a smoothness prior");
-  cmd->add_option("--correction-spacing-km", args->correction_spacing_km,
-                  "node spacing of the correction's grid (km, default 500)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--correction-extent-km", args->correction_extent,
-                  "x_min,x_max,y_min,y_max of the grid in the scene's plane (km; default: the "
-                  "used buoys' box)");
-  cmd->add_option("--correction-sd-m-per-s", args->options.correction_prior.sigma_amplitude,
-                  "prior sd of a coefficient (m/s, default 0.1)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--correction-difference-sd-m-per-s",
-                  args->options.correction_prior.sigma_difference,
-                  "prior sd of the difference of neighbouring coefficients (m/s, default 0.02)")
-      ->check(CLI::PositiveNumber);
+  addCorrectionOptions(cmd, args->correction);
   cmd->callback([args, &exit_code] {
     EstimateOptions options = args->options;
     try {
       if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
       if (!args->split.empty()) parseSplit(args->split, options.selection);
-      options.correction_spacing = args->correction_spacing_km * 1e3;
-      if (!args->correction_extent.empty()) {
-        for (const auto& item : splitList(args->correction_extent)) {
-          std::size_t used = 0;
-          const double value = std::stod(item, &used);
-          if (used != item.size()) throw std::invalid_argument("'" + item + "' is not a number");
-          options.correction_extent.push_back(value * 1e3);
-        }
-        if (options.correction_extent.size() != 4) {
-          throw std::invalid_argument("--correction-extent-km '" + args->correction_extent +
-                                      "': give x_min,x_max,y_min,y_max");
-        }
-      }
+      options.current_correction = args->correction.enabled;
+      appendCorrectionOverrides(args->correction, options.overrides);
     } catch (const std::exception& e) {
       spdlog::error("estimate: {}", e.what());
       exit_code = 2;
@@ -144,9 +214,10 @@ void addTwinCommand(CLI::App& app, int& exit_code) {
   struct Args {
     TwinOptions options;
     EstimationArgs estimation;
-    std::string truth, start;
+    std::string truth, start, truth_current;
     double noise = 250.0;
     bool rgps = false;
+    CorrectionArgs correction;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -164,11 +235,20 @@ void addTwinCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--rgps", args->rgps, "a dense RGPS-like lattice observed every 3 days");
   cmd->add_option("--set", args->options.overrides, "override a scene key: section.key=value");
   addEstimationOptions(cmd, args->estimation);
+  addCorrectionOptions(cmd, args->correction);
+  cmd->add_option("--truth-current", args->truth_current,
+                  "U,V: a uniform ocean current (m/s, the plane's x, y) added in the truth run "
+                  "only; the estimation does not see it");
   cmd->callback([args, &exit_code] {
     TwinOptions options = args->options;
     try {
       options.settings.truth = parseKeyValueList(args->truth);
       options.settings.start = parseKeyValueList(args->start);
+      options.current_correction = args->correction.enabled;
+      appendCorrectionOverrides(args->correction, options.overrides);
+      if (!args->truth_current.empty()) {
+        options.truth_current = parseTruthCurrent(args->truth_current);
+      }
     } catch (const std::exception& e) {
       spdlog::error("twin: {}", e.what());
       exit_code = 2;

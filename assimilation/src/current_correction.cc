@@ -115,6 +115,36 @@ CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double 
   return g;
 }
 
+CurrentCorrectionSettings currentCorrectionSettings(const Scene& scene) {
+  CurrentCorrectionSettings s;
+  s.spacing = scene.number("assimilation.correction_spacing_km") * 1e3;
+  s.prior.width_factor = scene.number("assimilation.correction_width_factor");
+  s.prior.sigma_amplitude = scene.number("assimilation.correction_sd_m_per_s");
+  s.prior.sigma_difference = scene.number("assimilation.correction_difference_sd_m_per_s");
+  const std::vector<double> box = {scene.number("assimilation.correction_x_min_km") * 1e3,
+                                   scene.number("assimilation.correction_x_max_km") * 1e3,
+                                   scene.number("assimilation.correction_y_min_km") * 1e3,
+                                   scene.number("assimilation.correction_y_max_km") * 1e3};
+  if (box[0] == 0.0 && box[1] == 0.0 && box[2] == 0.0 && box[3] == 0.0) return s;
+  if (!(box[1] >= box[0])) {
+    throw std::invalid_argument(
+        "assimilation.correction_x_max_km must not be below assimilation.correction_x_min_km");
+  }
+  if (!(box[3] >= box[2])) {
+    throw std::invalid_argument(
+        "assimilation.correction_y_max_km must not be below assimilation.correction_y_min_km");
+  }
+  s.extent = box;
+  return s;
+}
+
+CurrentCorrectionGrid correctionGridFor(const CurrentCorrectionSettings& settings,
+                                        const std::vector<double>& fallback) {
+  const std::vector<double>& box = settings.extent.empty() ? fallback : settings.extent;
+  if (box.size() != 4) throw std::invalid_argument("current correction: no box to cover");
+  return correctionGridCovering(box[0], box[1], box[2], box[3], settings.spacing, settings.prior);
+}
+
 int smoothnessPriorResiduals(const CurrentCorrectionGrid& grid) {
   return 2 * static_cast<int>(neighbourPairs(grid).size() + grid.centres());
 }

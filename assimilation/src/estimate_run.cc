@@ -69,27 +69,25 @@ nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
   return out;
 }
 
-// The correction's grid: the given extent, or the box of the used buoys' positions in [0, D].
-CurrentCorrectionGrid correctionGrid(const EstimateOptions& options,
+// The correction's grid: the scene's extent, or the box of the used buoys' positions in [0, D].
+CurrentCorrectionGrid correctionGrid(const CurrentCorrectionSettings& correction,
+                                     const EstimateOptions& options,
                                      const ObservationSet& observations) {
-  std::vector<double> box = options.correction_extent;
-  if (box.empty()) {
-    const double inf = std::numeric_limits<double>::infinity();
-    box = {inf, -inf, inf, -inf};
-    for (const auto& t : observations.trajectories) {
-      if (!t.used) continue;
-      for (std::size_t k = 0; k < t.size(); ++k) {
-        if (t.time[k] < 0.0 || t.time[k] > options.settings.duration) continue;
-        box[0] = std::min(box[0], t.x[k]);
-        box[1] = std::max(box[1], t.x[k]);
-        box[2] = std::min(box[2], t.y[k]);
-        box[3] = std::max(box[3], t.y[k]);
-      }
+  if (!correction.extent.empty()) return correctionGridFor(correction, {});
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> box = {inf, -inf, inf, -inf};
+  for (const auto& t : observations.trajectories) {
+    if (!t.used) continue;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (t.time[k] < 0.0 || t.time[k] > options.settings.duration) continue;
+      box[0] = std::min(box[0], t.x[k]);
+      box[1] = std::max(box[1], t.x[k]);
+      box[2] = std::min(box[2], t.y[k]);
+      box[3] = std::max(box[3], t.y[k]);
     }
-    if (!(box[1] >= box[0])) throw std::invalid_argument("no used buoy position in the run");
   }
-  return correctionGridCovering(box[0], box[1], box[2], box[3], options.correction_spacing,
-                                options.correction_prior);
+  if (!(box[1] >= box[0])) throw std::invalid_argument("no used buoy position in the run");
+  return correctionGridFor(correction, box);
 }
 
 // Longitude, latitude and the east/north components of the correction at every node.
@@ -141,20 +139,9 @@ bool EstimateOptions::IsValid(std::string* error) const {
   if (scene_path.empty()) return fail("no scene file");
   if (buoys.empty()) return fail("no buoys (--buoys)");
   if (output.empty()) return fail("no output directory (--output)");
-  if (current_correction) {
-    if (!(correction_spacing > 0.0)) return fail("the correction's spacing must be > 0");
-    if (!correction_extent.empty() && correction_extent.size() != 4) {
-      return fail("the correction's extent is x_min,x_max,y_min,y_max");
-    }
-    if (correction_extent.size() == 4 && (!(correction_extent[1] >= correction_extent[0]) ||
-                                          !(correction_extent[3] >= correction_extent[2]))) {
-      return fail("the correction's extent is empty (x_min,x_max,y_min,y_max)");
-    }
-    if (!correction_prior.IsValid(error)) return false;
-  }
   // The settings' own check wants a key or a correction; the correction's grid is set later.
   EstimationSettings check = settings;
-  if (current_correction && !check.current_correction) check.current_correction = correction_prior;
+  if (current_correction && !check.current_correction) check.current_correction.emplace();
   if (!check.IsValid(error)) return false;
   if (!selection.IsValid(error)) return false;
   return errors.IsValid(error);
@@ -164,8 +151,10 @@ int runEstimate(const EstimateOptions& given) {
   EstimateOptions options = given;
   std::string error;
   Scene scene;
+  CurrentCorrectionSettings correction;
   try {
     scene = loadScene(options.scene_path, options.overrides);
+    correction = currentCorrectionSettings(scene);
   } catch (const std::exception& e) {
     spdlog::error("estimate: {}", e.what());
     return 2;
@@ -206,13 +195,13 @@ int runEstimate(const EstimateOptions& given) {
     spdlog::info("estimate: {} buoys used, {} withheld", observations.usedCount(),
                  observations.withheldCount());
     if (options.current_correction) {
-      options.settings.current_correction = correctionGrid(options, observations);
+      options.settings.current_correction = correctionGrid(correction, options, observations);
       const auto& g = *options.settings.current_correction;
       spdlog::info(
           "estimate: current correction on {} x {} centres {:.0f} km apart ({} "
           "coefficients), x {:.0f}..{:.0f} km, y {:.0f}..{:.0f} km",
-          g.nx, g.ny, options.correction_spacing / 1e3, g.coefficients(), g.x_min / 1e3,
-          g.x_max / 1e3, g.y_min / 1e3, g.y_max / 1e3);
+          g.nx, g.ny, correction.spacing / 1e3, g.coefficients(), g.x_min / 1e3, g.x_max / 1e3,
+          g.y_min / 1e3, g.y_max / 1e3);
     }
     problem = std::make_unique<DisplacementProblem>(scene, inputs, observations, options.settings);
   } catch (const std::invalid_argument& e) {
@@ -264,8 +253,11 @@ int runEstimate(const EstimateOptions& given) {
                        {"exclude_buoys", options.selection.exclude},
                        {"current_correction", options.current_correction}};
     if (options.current_correction) {
-      out["settings"]["correction_spacing_km"] = options.correction_spacing / 1e3;
-      out["settings"]["correction_extent_m"] = options.correction_extent;
+      out["settings"]["correction_spacing_km"] = correction.spacing / 1e3;
+      out["settings"]["correction_extent_m"] = correction.extent;
+      out["settings"]["correction_width_factor"] = correction.prior.width_factor;
+      out["settings"]["correction_sd_m_per_s"] = correction.prior.sigma_amplitude;
+      out["settings"]["correction_difference_sd_m_per_s"] = correction.prior.sigma_difference;
     }
     out["buoys_used"] = observations.usedIds();
     out["buoys_withheld"] = observations.withheldIds();

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "seaice/assimilation/member_runner.h"
@@ -31,7 +32,24 @@ bool TwinOptions::IsValid(std::string* error) const {
     if (error) *error = "no output directory (--output)";
     return false;
   }
-  return settings.IsValid(error);
+  if (!truth_current.empty()) {
+    if (truth_current.size() != 2) {
+      if (error) *error = "--truth-current: give U,V (m/s)";
+      return false;
+    }
+    for (double c : truth_current) {
+      if (!(std::abs(c) <= kMaxCurrentCoefficient)) {
+        if (error) *error = "--truth-current: each component within +-1 m/s";
+        return false;
+      }
+    }
+  }
+  // The settings' own check wants a key or a correction; the correction's grid is set later.
+  TwinSettings check = settings;
+  if (current_correction && !check.estimation.current_correction) {
+    check.estimation.current_correction.emplace();
+  }
+  return check.IsValid(error);
 }
 
 SceneOverrides parseKeyValueList(const std::string& text) {
@@ -48,6 +66,58 @@ SceneOverrides parseKeyValueList(const std::string& text) {
   }
   return out;
 }
+
+namespace {
+
+// The basis functions phi_k(x, y) of the correction's grid (current_correction.h, F1).
+std::vector<double> basisAt(const CurrentCorrectionGrid& grid, double x, double y) {
+  std::vector<double> phi(grid.centres());
+  const double r = grid.radius();
+  for (int k = 0; k < grid.centres(); ++k) {
+    const double dx = x - grid.centreX(k), dy = y - grid.centreY(k);
+    phi[k] = std::exp(-(dx * dx + dy * dy) / (2.0 * r * r));
+  }
+  return phi;
+}
+
+// sqrt(g^T C g) per component: the standard error of the linear functional sum_k g_k c_k of the
+// estimated coefficients (g = phi(x, y): the field (F1) at a place; g = a mean of phi: the mean
+// field over places), from the coefficients' covariance C_kl = correlation_kl sd_k sd_l (the
+// coefficients follow the keys in z; they are linear controls, so their sd in z is in m/s). NaN
+// when no covariance was computed.
+Eigen::Vector2d functionalStdError(const EstimationResult& e, const std::vector<double>& g) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto& c = *e.current_correction;
+  const int centres = c.grid.centres();
+  const std::size_t keys = e.parameters.size();
+  if (e.correlation.size() != keys + static_cast<std::size_t>(2 * centres)) return {nan, nan};
+  Eigen::Vector2d out;
+  for (int component = 0; component < 2; ++component) {
+    const int offset = component * centres;
+    double variance = 0.0;
+    for (int k = 0; k < centres; ++k) {
+      for (int l = 0; l < centres; ++l) {
+        variance += g[k] * g[l] * e.correlation[keys + offset + k][keys + offset + l] *
+                    c.std_error[offset + k] * c.std_error[offset + l];
+      }
+    }
+    out[component] = std::sqrt(std::max(0.0, variance));
+  }
+  return out;
+}
+
+// The value of the functional g for coefficients c (a then b).
+Eigen::Vector2d functionalValue(const std::vector<double>& g, const std::vector<double>& c) {
+  const std::size_t centres = g.size();
+  Eigen::Vector2d out(0.0, 0.0);
+  for (std::size_t k = 0; k < centres; ++k) {
+    out.x() += g[k] * c[k];
+    out.y() += g[k] * c[centres + k];
+  }
+  return out;
+}
+
+}  // namespace
 
 TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
   std::string error;
@@ -89,17 +159,43 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
     const auto& c = *result.estimation.current_correction;
     const RadialBasisCurrent estimate(c.grid, c.estimate);
     double truth_sum = 0.0, error_sum = 0.0;
+    result.current_max_error_in_std_errors = 0.0;
     for (int k = 0; k < c.grid.centres(); ++k) {
       const double x = c.grid.centreX(k), y = c.grid.centreY(k);
+      const Eigen::Vector2d sd = functionalStdError(result.estimation, basisAt(c.grid, x, y));
+      result.current_std_error.push_back(sd);
       const Eigen::Vector2d truth = settings.truth_current ? settings.truth_current->at(x, y, 0.0)
                                                            : Eigen::Vector2d(0.0, 0.0);
       const Eigen::Vector2d value = estimate.at(x, y, 0.0);
       result.current_truth.push_back(truth);
       result.current_estimate.push_back(value);
+      for (int i = 0; i < 2; ++i) {
+        const double ratio = std::abs(value[i] - truth[i]) / sd[i];
+        if (!std::isfinite(ratio)) {
+          result.current_max_error_in_std_errors = std::numeric_limits<double>::quiet_NaN();
+        } else if (!std::isnan(result.current_max_error_in_std_errors)) {
+          result.current_max_error_in_std_errors =
+              std::max(result.current_max_error_in_std_errors, ratio);
+        }
+      }
       truth_sum += truth.squaredNorm();
       error_sum += (value - truth).squaredNorm();
     }
     const double centres = static_cast<double>(c.grid.centres());
+    // The mean over the points' start positions (the observed area), truth against estimate.
+    std::vector<double> g(c.grid.centres(), 0.0);
+    Eigen::Vector2d truth_mean(0.0, 0.0);
+    const auto& points = problem.points();
+    for (const auto& point : points) {
+      const auto phi = basisAt(c.grid, point.start_x, point.start_y);
+      for (int k = 0; k < c.grid.centres(); ++k) g[k] += phi[k] / points.size();
+      if (settings.truth_current) {
+        truth_mean += settings.truth_current->at(point.start_x, point.start_y, 0.0) / points.size();
+      }
+    }
+    result.current_mean_truth = truth_mean;
+    result.current_mean_estimate = functionalValue(g, c.estimate);
+    result.current_mean_std_error = functionalStdError(result.estimation, g);
     result.current_estimated = true;
     result.current_truth_rms = std::sqrt(truth_sum / centres);
     result.current_error_rms = std::sqrt(error_sum / centres);
@@ -130,6 +226,7 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
 
 nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) {
   using nlohmann::json;
+  auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json out = estimationJson(result.estimation);
   json parameters = json::object();
   for (std::size_t j = 0; j < result.estimation.parameters.size(); ++j) {
@@ -157,6 +254,8 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
       {"seed", settings.buoys.seed},
       {"position_error_m", settings.errors.position}};
   out["settings"] = {{"days", settings.estimation.duration / 86400.0},
+                     {"truth_current", settings.truth_current ? settings.truth_current->name()
+                                                              : std::string("none")},
                      {"window_days", settings.estimation.window / 86400.0},
                      {"record_interval_hours", settings.estimation.record_interval / 3600.0},
                      {"model_error_m_per_s", settings.estimation.model_error},
@@ -187,11 +286,22 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                        {"truth_u_m_per_s", result.current_truth[k].x()},
                        {"truth_v_m_per_s", result.current_truth[k].y()},
                        {"u_m_per_s", result.current_estimate[k].x()},
-                       {"v_m_per_s", result.current_estimate[k].y()}});
+                       {"v_m_per_s", result.current_estimate[k].y()},
+                       {"u_std_error_m_per_s", finiteOrNull(result.current_std_error[k].x())},
+                       {"v_std_error_m_per_s", finiteOrNull(result.current_std_error[k].y())}});
     }
-    out["current_correction"]["twin"] = {{"truth_rms_at_nodes_m_per_s", result.current_truth_rms},
-                                         {"error_rms_at_nodes_m_per_s", result.current_error_rms},
-                                         {"nodes", nodes}};
+    out["current_correction"]["twin"] = {
+        {"mean_over_points",
+         {{"truth_u_m_per_s", result.current_mean_truth.x()},
+          {"truth_v_m_per_s", result.current_mean_truth.y()},
+          {"u_m_per_s", result.current_mean_estimate.x()},
+          {"v_m_per_s", result.current_mean_estimate.y()},
+          {"u_std_error_m_per_s", finiteOrNull(result.current_mean_std_error.x())},
+          {"v_std_error_m_per_s", finiteOrNull(result.current_mean_std_error.y())}}},
+        {"truth_rms_at_nodes_m_per_s", result.current_truth_rms},
+        {"error_rms_at_nodes_m_per_s", result.current_error_rms},
+        {"max_error_in_std_errors", finiteOrNull(result.current_max_error_in_std_errors)},
+        {"nodes", nodes}};
   }
   out["truth_wall_seconds"] = result.truth_wall_seconds;
   return out;
@@ -212,6 +322,27 @@ int runTwin(const TwinOptions& given) {
   if (!options.IsValid(&error)) {
     spdlog::error("twin: {}", error);
     return 2;
+  }
+  try {
+    if (options.current_correction) {
+      const std::vector<double> domain = {
+          scene.number("domain.x_min_km") * 1e3, scene.number("domain.x_max_km") * 1e3,
+          scene.number("domain.y_min_km") * 1e3, scene.number("domain.y_max_km") * 1e3};
+      options.settings.estimation.current_correction =
+          correctionGridFor(currentCorrectionSettings(scene), domain);
+      const auto& g = *options.settings.estimation.current_correction;
+      spdlog::info(
+          "twin: current correction on {} x {} centres, x {:.0f}..{:.0f} km, y "
+          "{:.0f}..{:.0f} km, R {:.0f} km",
+          g.nx, g.ny, g.x_min / 1e3, g.x_max / 1e3, g.y_min / 1e3, g.y_max / 1e3, g.radius() / 1e3);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("twin: {}", e.what());
+    return 2;
+  }
+  if (!options.truth_current.empty()) {
+    options.settings.truth_current =
+        std::make_shared<UniformField>(options.truth_current[0], options.truth_current[1]);
   }
   if (options.settings.nudging_output.empty()) {
     options.settings.nudging_output = (fs::path(options.output) / "nudging").string();

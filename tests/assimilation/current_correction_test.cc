@@ -1,6 +1,7 @@
 // The current correction (current_correction.h): the radial-basis field against its formula, its
 // smoothness prior's Jacobian with ceres::GradientChecker, and the model hook
-// (ModelInputs::withCurrentCorrection) against a scene whose current already holds the correction.
+// (ModelInputs::withCurrentCorrection) against a scene whose current already holds the correction;
+// the grid settings as [assimilation] scene keys (currentCorrectionSettings).
 #include "seaice/assimilation/current_correction.h"
 
 #include <ceres/ceres.h>
@@ -98,6 +99,72 @@ TEST(CurrentCorrection, ModelWithCorrectedInputsEqualsTheSceneWithThatCurrent) {
   uncorrected.advanceTo(86400.0);
   EXPECT_GT(std::abs(uncorrected.cells().x[0] - a.cells().x[0]), 100.0);  // m: it mattered
   EXPECT_THROW(ModelInputs::withCurrentCorrection(base, nullptr), std::invalid_argument);
+}
+
+// The grid settings come from the scene: the schema's defaults (those EstimateOptions had before
+// they became keys), values set by --set, and the range and box checks naming the key.
+TEST(CurrentCorrectionSettings, AreTheSceneKeysWithTheirDefaultsAndChecks) {
+  const Scene defaults = parseScene("", "defaults");
+  const CurrentCorrectionSettings d = currentCorrectionSettings(defaults);
+  EXPECT_DOUBLE_EQ(d.spacing, 500e3);
+  EXPECT_TRUE(d.extent.empty());
+  const CurrentCorrectionGrid declared;
+  EXPECT_DOUBLE_EQ(d.prior.width_factor, declared.width_factor);
+  EXPECT_DOUBLE_EQ(d.prior.sigma_amplitude, declared.sigma_amplitude);
+  EXPECT_DOUBLE_EQ(d.prior.sigma_difference, declared.sigma_difference);
+
+  const Scene set =
+      withOverrides(defaults, {{"assimilation.correction_spacing_km", "250"},
+                               {"assimilation.correction_width_factor", "1.5"},
+                               {"assimilation.correction_sd_m_per_s", "0.05"},
+                               {"assimilation.correction_difference_sd_m_per_s", "0.01"},
+                               {"assimilation.correction_x_min_km", "-100"},
+                               {"assimilation.correction_x_max_km", "400"},
+                               {"assimilation.correction_y_min_km", "0"},
+                               {"assimilation.correction_y_max_km", "250"}});
+  const CurrentCorrectionSettings s = currentCorrectionSettings(set);
+  EXPECT_DOUBLE_EQ(s.spacing, 250e3);
+  EXPECT_DOUBLE_EQ(s.prior.width_factor, 1.5);
+  EXPECT_DOUBLE_EQ(s.prior.sigma_amplitude, 0.05);
+  EXPECT_DOUBLE_EQ(s.prior.sigma_difference, 0.01);
+  ASSERT_EQ(s.extent.size(), 4u);
+  // 500 km / 250 km + 1 = 3 centres in x, 2 in y; R = 1.5 x 250 km.
+  const CurrentCorrectionGrid g = correctionGridFor(s, {});
+  EXPECT_EQ(g.nx, 3);
+  EXPECT_EQ(g.ny, 2);
+  EXPECT_DOUBLE_EQ(g.x_min, -100e3);
+  EXPECT_DOUBLE_EQ(g.y_max, 250e3);
+  EXPECT_DOUBLE_EQ(g.radius(), 375e3);
+  EXPECT_DOUBLE_EQ(g.sigma_amplitude, 0.05);
+  // Without an extent the fallback box is covered.
+  const CurrentCorrectionGrid f = correctionGridFor(d, {0.0, 1.0e6, 0.0, 1.0e6});
+  EXPECT_EQ(f.nx, 3);
+  EXPECT_EQ(f.ny, 3);
+
+  // Out of range: the scene refuses it, naming the key.
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"assimilation.correction_spacing_km", "0"},
+           {"assimilation.correction_width_factor", "20"},
+           {"assimilation.correction_sd_m_per_s", "2"},
+           {"assimilation.correction_difference_sd_m_per_s", "0"}}) {
+    try {
+      withOverrides(defaults, {{key, value}});
+      ADD_FAILURE() << key << " = " << value << " was accepted";
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  // An empty box: refused by currentCorrectionSettings, naming the keys.
+  const Scene inverted = withOverrides(defaults, {{"assimilation.correction_x_min_km", "500"},
+                                                  {"assimilation.correction_x_max_km", "100"}});
+  try {
+    currentCorrectionSettings(inverted);
+    ADD_FAILURE() << "an inverted box was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("assimilation.correction_x_max_km"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 // End-to-end tests of `seaice estimate` and `seaice twin`: bad input (an unknown or not estimable
 // parameter, no buoys in the window) exits non-zero with a message naming it and leaves no
-// estimate.json / twin.json; a short twin writes twin.json with the keys.
+// estimate.json / twin.json; a short twin writes twin.json with the keys; the current
+// correction's settings are scene keys (listed, range-checked, the flags their overrides); a twin
+// with a truth current the estimator does not see recovers it.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +115,93 @@ TEST(TwinCli, ShortTwinWritesTwinJson) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_FALSE(fs::exists(out / "twin.json.tmp"));
+}
+
+TEST(EstimateCli, CorrectionSettingsAreSceneKeysWithRangeChecks) {
+  const Result keys = run("scene-keys");
+  ASSERT_EQ(keys.exit_code, 0) << keys.output;
+  for (const char* key :
+       {"assimilation.correction_spacing_km", "assimilation.correction_width_factor",
+        "assimilation.correction_sd_m_per_s", "assimilation.correction_difference_sd_m_per_s",
+        "assimilation.correction_x_min_km", "assimilation.correction_y_max_km"}) {
+    EXPECT_NE(keys.output.find(key), std::string::npos) << key;
+  }
+  // Out of range by --set, and by a flag (applied as the same key), refused naming the key.
+  const fs::path out = scratch("bad_spacing");
+  for (const std::string& option : {std::string("--set assimilation.correction_width_factor=0"),
+                                    std::string("--correction-spacing-km 20000")}) {
+    const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
+                         " --current-correction " + option + " --days 1 --output " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(option.find("width") != std::string::npos
+                                ? "assimilation.correction_width_factor"
+                                : "assimilation.correction_spacing_km"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(out / "estimate.json"));
+  }
+  // An inverted box, refused naming the keys.
+  const Result inverted =
+      run("twin " + scenePath("twin-box.toml") + " --current-correction" +
+          " --correction-extent-km 800,100,0,1000 --days 1 --output " + out.string());
+  EXPECT_EQ(inverted.exit_code, 2) << inverted.output;
+  EXPECT_NE(inverted.output.find("assimilation.correction_x_max_km"), std::string::npos)
+      << inverted.output;
+  EXPECT_FALSE(fs::exists(out / "twin.json"));
+}
+
+TEST(TwinCli, BadTruthCurrentIsRefused) {
+  const fs::path out = scratch("bad_truth_current");
+  for (const std::string& value : {"0.05", "0.05,x", "2,0"}) {
+    const Result r =
+        run("twin " + scenePath("twin-box.toml") + " --current-correction --truth-current " +
+            value + " --days 1 --output " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << value << "\n" << r.output;
+    EXPECT_NE(r.output.find("--truth-current"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "twin.json"));
+  }
+}
+
+// The twin of the current correction from the command line: the truth run has a uniform current of
+// (0.05, -0.03) m/s that neither the estimation's model nor its start knows (the scene has none);
+// RGPS-like points every 3 days, one 3-day window; a 2 x 2 grid on the domain's corners
+// (--correction-spacing-km 1000) with R = 2 S (correction_width_factor 2). A uniform field is
+// outside the span of Gaussians, so the nodes (the box's corners, 100+ km from any point) carry
+// a representation error; the mean field over the observed points is what the data constrain.
+// Measured (load 6.6): mean (0.04984, -0.02996) m/s, -0.79 and +0.18 standard errors (0.0002 m/s);
+// nodes 5.5% off in RMS; 10 iterations, 76 runs, 14.5 s.
+TEST(TwinCli, CurrentTwinRecoversATruthCurrentTheEstimatorDoesNotSee) {
+  const fs::path out = scratch("twin_current");
+  const Result r = run(
+      "twin " + scenePath("twin-box.toml") + " --current-correction --truth-current 0.05,-0.03" +
+      " --correction-spacing-km 1000 --set assimilation.correction_width_factor=2" +
+      " --rgps --days 3 --window-days 3 --threads 2 --output " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "twin.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["settings"]["truth_current"].get<std::string>(), "uniform");
+  // The estimator's start does not see the current: its misfit is far above the noise.
+  const double residuals = j["residuals"].get<double>();
+  EXPECT_GT(j["data_cost_initial"].get<double>() / residuals, 10.0);
+  EXPECT_LT(j["data_cost_final"].get<double>() / residuals, 1.0);  // chi^2 / 2m; noise: 0.5
+  const auto& grid = j["current_correction"]["grid"];
+  EXPECT_EQ(grid["nx"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(grid["radius_m"].get<double>(), 2.0e6);
+  const auto& twin = j["current_correction"]["twin"];
+  const auto& mean = twin["mean_over_points"];
+  EXPECT_NEAR(mean["truth_u_m_per_s"].get<double>(), 0.05, 1e-12);  // a mean of 0.05s
+  for (const char* c : {"u", "v"}) {
+    const double truth = mean[std::string("truth_") + c + "_m_per_s"].get<double>();
+    const double estimate = mean[std::string(c) + "_m_per_s"].get<double>();
+    const double sd = mean[std::string(c) + "_std_error_m_per_s"].get<double>();
+    EXPECT_NEAR(estimate, truth, 0.02 * std::abs(truth)) << c;  // within 2%
+    EXPECT_GT(sd, 0.0) << c;
+    EXPECT_LT(std::abs(estimate - truth), 2.0 * sd) << c;  // the truth inside 2 standard errors
+  }
+  // At the nodes: within 10% (measured 5.5%), the representation error of a uniform field.
+  EXPECT_LT(twin["error_rms_at_nodes_m_per_s"].get<double>(),
+            0.1 * twin["truth_rms_at_nodes_m_per_s"].get<double>());
 }
 
 }  // namespace

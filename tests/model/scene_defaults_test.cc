@@ -215,7 +215,11 @@ TEST(SceneSchema, StructDefaultsAreTheSchemaDefaults) {
       "assimilation.radius_km", "assimilation.time_scale_hours", "assimilation.max_gap_hours",
       "assimilation.interpolation_length_km", "assimilation.position_error_m",
       "assimilation.position_relaxation", "assimilation.position_time_scale_hours",
-      "assimilation.grid_spacing_km"};
+      "assimilation.grid_spacing_km", "assimilation.correction_spacing_km",
+      "assimilation.correction_width_factor", "assimilation.correction_sd_m_per_s",
+      "assimilation.correction_difference_sd_m_per_s", "assimilation.correction_x_min_km",
+      "assimilation.correction_x_max_km", "assimilation.correction_y_min_km",
+      "assimilation.correction_y_max_km"};
   EXPECT_EQ(d.unchecked(without_struct_default), std::vector<std::string>{})
       << "schema keys with no default check: add them above";
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "seaice/model/forcing.h"
+#include "seaice/model/scene.h"
 
 namespace ceres {
 class CostFunction;
@@ -65,6 +66,22 @@ class RadialBasisCurrent final : public VectorField {
 CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double y_min, double y_max,
                                              double spacing,
                                              const CurrentCorrectionGrid& prior = {});
+
+// The correction's settings as a scene holds them, the `[assimilation]` keys correction_* (listed
+// by `seaice scene-keys`; their ranges are checked when the scene is read): the centre spacing S,
+// the box to cover (empty when the four correction_*_km keys are all 0: the caller chooses, e.g.
+// the observed positions' box), and in `prior` the width factor and the two prior sds.
+struct CurrentCorrectionSettings {
+  double spacing = 500e3;       // m, S
+  std::vector<double> extent;   // m, x_min, x_max, y_min, y_max; empty: not given
+  CurrentCorrectionGrid prior;  // width_factor, sigma_difference, sigma_amplitude (extent unused)
+};
+// Throws std::invalid_argument naming the keys for an empty box (x_max < x_min or y_max < y_min).
+CurrentCorrectionSettings currentCorrectionSettings(const Scene& scene);
+// The grid of `settings` over its extent, or over `fallback` (m, x_min, x_max, y_min, y_max) when
+// it has none.
+CurrentCorrectionGrid correctionGridFor(const CurrentCorrectionSettings& settings,
+                                        const std::vector<double>& fallback);
 
 // The prior residuals above for one parameter block of grid.coefficients() values; the caller owns
 // the returned cost function (give it to a ceres::Problem, which takes ownership).

@@ -213,14 +213,11 @@ struct EstimateOptions {
   ObservationErrors errors;
   bool validate = true;  // runs with the initial and estimated parameters, scored by validate
   // --current-correction: also estimate a RadialBasisCurrent correction
-  // (settings.current_correction is then set here) on a grid of `correction_spacing` covering
-  // `correction_extent` (m, model plane: x_min, x_max, y_min, y_max; empty: the box of the used
-  // buoys' positions in [0, D]), with the width factor and prior sds of `correction_prior` (its
-  // extent is ignored).
+  // (settings.current_correction is then set here) with the scene's correction settings
+  // (currentCorrectionSettings: the [assimilation] correction_* keys, set in the scene file or
+  // by --set); without an extent there, the grid covers the box of the used buoys' positions in
+  // [0, D].
   bool current_correction = false;
-  double correction_spacing = 500e3;      // m
-  std::vector<double> correction_extent;  // m
-  CurrentCorrectionGrid correction_prior;
   bool IsValid(std::string* error) const;
 };
 

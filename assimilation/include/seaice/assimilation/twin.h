@@ -45,8 +45,20 @@ struct TwinResult {
   // of the error |estimate - truth| over the nodes.
   bool current_estimated = false;
   std::vector<Eigen::Vector2d> current_truth, current_estimate;  // m/s, per node
-  double current_truth_rms = 0.0;                                // m/s
-  double current_error_rms = 0.0;                                // m/s
+  // The formal standard error of the estimated field (F1) at each node, per component: the
+  // coefficients' covariance (std_error and correlation) propagated through the basis functions,
+  // sqrt(phi^T C phi); NaN when no covariance was computed.
+  std::vector<Eigen::Vector2d> current_std_error;  // m/s, per node
+  double current_truth_rms = 0.0;                  // m/s
+  double current_error_rms = 0.0;                  // m/s
+  // The largest |estimate - truth| / std_error over the nodes and both components (NaN: none).
+  double current_max_error_in_std_errors = 0.0;
+  // The field's mean over the estimation points' start positions (the observed area): the truth's,
+  // the estimate's and the estimate's standard error (the same propagation). For a truth outside
+  // the basis' span (a uniform current: Gaussians cannot sum to a constant) the nodes carry the
+  // representation error; this mean is what the observations constrain.
+  Eigen::Vector2d current_mean_truth{0.0, 0.0}, current_mean_estimate{0.0, 0.0};  // m/s
+  Eigen::Vector2d current_mean_std_error{0.0, 0.0};                               // m/s
   // The nudging twin (settings.nudging_output set): daily-velocity RMS at the withheld synthetic
   // buoys of the start model, free and nudged toward the used half.
   bool nudged = false;
@@ -70,6 +82,13 @@ struct TwinOptions {
   std::vector<std::string> overrides;  // --set
   std::string output;
   TwinSettings settings;
+  // --current-correction: estimate a correction (settings.estimation.current_correction is then
+  // set by runTwin) with the scene's correction settings (currentCorrectionSettings); without an
+  // extent there, the grid covers the domain box (domain.{x,y}_{min,max}_km).
+  bool current_correction = false;
+  // --truth-current U,V: a uniform current (m/s, plane components) in the truth run only
+  // (settings.truth_current is then set by runTwin); empty: none. At most 1 m/s per component.
+  std::vector<double> truth_current;
   bool IsValid(std::string* error) const;
 };
 
