@@ -1,5 +1,6 @@
 // `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
-//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]`: parses and calls
+//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
+//  [--restart FILE [--free-restart FILE]]`: parses and calls
 // runAssimilation (assimilation/assimilate.h), which does the work.
 #include <spdlog/spdlog.h>
 
@@ -13,7 +14,7 @@ namespace seaice::cli {
 
 void addAssimilateCommand(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string scene, buoys, output, method = "nudging", exclude, split;
+    std::string scene, buoys, output, method = "nudging", exclude, split, restart, free_restart;
     double days = -1.0;
     int threads = 0;
     bool quiet = false;
@@ -39,6 +40,12 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
+  cmd->add_option("--restart", args->restart,
+                  "continue the nudged run from this restart file (seaice assimilate or run) for "
+                  "--days more days");
+  cmd->add_option(
+      "--free-restart", args->free_restart,
+      "the free run's restart (default: FILE's namesake in free/ beside it, else FILE)");
   cmd->callback([args, &exit_code] {
     try {
       AssimilateOptions options;
@@ -48,6 +55,8 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       options.method = args->method;
       options.threads = args->threads;
       options.quiet = args->quiet;
+      options.restart_file = args->restart;
+      options.free_restart_file = args->free_restart;
       if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
       if (!args->split.empty()) parseSplit(args->split, options.selection);
       std::string error;

@@ -18,6 +18,7 @@
 #include "seaice/assimilation/passive_points.h"
 #include "seaice/model/atomic_file.h"
 #include "seaice/model/model.h"
+#include "seaice/model/restart.h"
 #include "seaice/model/simulation.h"
 #include "seaice/model/time_utils.h"
 #include "seaice/observations/model_run.h"
@@ -35,7 +36,26 @@ bool AssimilateOptions::IsValid(std::string* error) const {
   if (output.empty()) return fail("no output directory given");
   if (method != "nudging") return fail("--method " + method + ": only \"nudging\" is available");
   if (threads < 0) return fail("--threads must be >= 1");
+  if (!free_restart_file.empty() && restart_file.empty()) {
+    return fail("--free-restart needs --restart");
+  }
+  for (const auto& [flag, file] :
+       {std::pair<const char*, const std::string&>{"--restart", restart_file},
+        {"--free-restart", free_restart_file}}) {
+    if (!file.empty() && !fs::is_regular_file(file)) {
+      return fail(std::string(flag) + " " + file + ": no such restart file");
+    }
+  }
   return selection.IsValid(error);
+}
+
+double assimilationStartTime(const AssimilateOptions& options) {
+  if (options.restart_file.empty()) return 0.0;
+  try {
+    return readRestart(options.restart_file).time;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("--restart: ") + e.what());
+  }
 }
 
 namespace {
@@ -79,7 +99,7 @@ struct ScoredDay {
 // lon/lat Trajectory of positions.h is not (and synthetic buoys on an idealized plane have no
 // lon/lat at all), so the three positions are taken here with the same rule.
 std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& observations,
-                                 double days, const std::string& nudged_dir,
+                                 long first_day, double days, const std::string& nudged_dir,
                                  const std::string& free_dir,
                                  const ObservationOperatorSettings& operator_settings) {
   const ModelRun nudged_run = ModelRun::read(nudged_dir, ModelVelocityKind::kDisplacement);
@@ -92,7 +112,7 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
   const long whole_days = static_cast<long>(std::floor(days + 1e-9));
   for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
     const ObservedTrajectory& t = observations.trajectories[k];
-    for (long d = 0; d < whole_days; ++d) {
+    for (long d = first_day; d < first_day + whole_days; ++d) {
       const double t0 = d * 86400.0;
       double x0, y0, x1, y1, xm, ym;
       if (!t.positionAt(t0, max_gap, x0, y0) || !t.positionAt(t0 + 86400.0, max_gap, x1, y1) ||
@@ -180,8 +200,10 @@ ObservationSet loadAssimilationObservations(const Scene& scene, const ModelInput
   ObservationLoadOptions load;
   load.buoys = options.buoys;
   // Half a velocity window either side, so the observed velocity (1) exists from the start.
-  load.begin = -0.5 * nudging.velocity_window - nudging.max_gap;
-  load.end = runDays(scene, options) * 86400.0 + 0.5 * nudging.velocity_window + nudging.max_gap;
+  const double start = assimilationStartTime(options);
+  load.begin = start - 0.5 * nudging.velocity_window - nudging.max_gap;
+  load.end =
+      start + runDays(scene, options) * 86400.0 + 0.5 * nudging.velocity_window + nudging.max_gap;
   load.selection = options.selection;
   load.errors.position = nudging.position_error;
   return loadObservations(load, scene, *inputs.projection());
@@ -212,7 +234,24 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     throw std::invalid_argument("no buoy is used for the nudging (all excluded or withheld)");
   }
   const double days = runDays(scene, options);
-  const double end = days * 86400.0;  // s
+  const double start = assimilationStartTime(options);  // s
+  const double end = start + days * 86400.0;            // s
+  if (!options.restart_file.empty() && nudging.position_relaxation) {
+    throw std::invalid_argument(
+        "--restart with assimilation.position_relaxation = true: the passive points the position "
+        "relaxation follows are not in a restart file, so the run would not continue as it was");
+  }
+  // The free run's restart: given, the namesake under free/ beside the nudged one, or the same.
+  std::string free_restart = options.free_restart_file;
+  if (!options.restart_file.empty() && free_restart.empty()) {
+    const fs::path beside = fs::path(options.restart_file).parent_path() / "free" /
+                            fs::path(options.restart_file).filename();
+    free_restart = fs::is_regular_file(beside) ? beside.string() : options.restart_file;
+  }
+  if (!free_restart.empty() && readRestart(free_restart).time != start) {
+    throw std::invalid_argument("--free-restart " + free_restart +
+                                " is not at the time of --restart " + options.restart_file);
+  }
   if (!inputs) inputs = ModelInputs::load(scene);
 
   const fs::path dir(options.output), free_dir = dir / "free";
@@ -221,8 +260,10 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   if (ec) throw std::runtime_error(free_dir.string() + ": cannot create: " + ec.message());
   fs::remove(dir / "assimilation.json", ec);  // never a complete-looking stale directory
 
-  PassivePointTracker nudged_points = observationTracker(observations, nudging.model_operator, end);
-  PassivePointTracker free_points = observationTracker(observations, nudging.model_operator, end);
+  PassivePointTracker nudged_points =
+      observationTracker(observations, nudging.model_operator, end, start);
+  PassivePointTracker free_points =
+      observationTracker(observations, nudging.model_operator, end, start);
   auto relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
 
   int threads = options.threads;
@@ -235,6 +276,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     s.threads = threads;
     s.quiet = options.quiet;
     s.inputs = inputs;
+    s.restart_file = nudged ? options.restart_file : free_restart;
     s.setup = [&points, nudged, relaxation](Model& model) {
       points.start(model.time(), model.cells());
       if (nudged) model.setVelocityRelaxation(relaxation);
@@ -284,7 +326,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
 
   // Innovation statistics, per day and over the run, at the used and the withheld buoys.
   const std::vector<ScoredDay> scored =
-      scoreDays(scene, observations, days, dir.string(), free_dir.string(), nudging.model_operator);
+      scoreDays(scene, observations, static_cast<long>(std::floor(start / 86400.0 + 1e-9)), days,
+                dir.string(), free_dir.string(), nudging.model_operator);
   struct Groups {
     std::vector<const VelocityPair*> free_used, free_withheld, nudged_used, nudged_withheld;
   };
@@ -319,9 +362,13 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   j["scene"] = scene.info.name;
   j["scene_file"] = scene.source_path;
   j["buoys"] = options.buoys;
-  j["start"] = formatDateTime(scene.info.start_date, 0.0);
+  j["start"] = formatDateTime(scene.info.start_date, start);
   j["end"] = formatDateTime(scene.info.start_date, end);
   j["model_days"] = days;
+  j["restart"] =
+      options.restart_file.empty()
+          ? nlohmann::ordered_json(nullptr)
+          : nlohmann::ordered_json{{"nudged", options.restart_file}, {"free", free_restart}};
   j["nudged_run"] = dir.string();
   j["free_run"] = free_dir.string();
   nlohmann::ordered_json settings;

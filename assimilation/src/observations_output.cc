@@ -119,14 +119,15 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
 // [0, end] to its last one there. A trajectory without one there gets a point that never starts
 // (start after the end), so point k is trajectory k (BuoyNudging's position relaxation).
 PassivePointTracker observationTracker(const ObservationSet& observations,
-                                       const ObservationOperatorSettings& settings, double end) {
+                                       const ObservationOperatorSettings& settings, double end,
+                                       double begin) {
   PassivePointTracker tracker(settings);
   for (const ObservedTrajectory& t : observations.trajectories) {
     PassivePoint point;
     point.label = t.id;
     std::size_t first = t.size();
     for (std::size_t j = 0; j < t.size(); ++j) {
-      if (t.time[j] >= 0.0 && t.time[j] <= end) {
+      if (t.time[j] >= begin && t.time[j] <= end) {
         if (first == t.size()) first = j;
         point.times.push_back(t.time[j]);
       }

@@ -91,4 +91,45 @@ TEST(AssimilateCli, UnknownSetKeyIsRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+std::string fileBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// --restart on the 2024 Arctic with the real buoys: 1 day, then 1 more from its restart files,
+// against 2 days in one go. The day-2 restart files of the nudged and the free run are the same
+// bytes, and so is the second day's entry of assimilation.json (measured: both hold).
+TEST(AssimilateCli, RestartContinuesBitForBit) {
+  const fs::path first = scratch("restart_first"), second = scratch("restart_second"),
+                 whole = scratch("restart_whole");
+  const std::string common = "--buoys " + kBuoys + " --split 1/2 --days ";
+  ASSERT_EQ(run(command(common + "1 --output " + first.string())).exit_code, 0);
+  const fs::path restart = first / "restart_2024-01-02T000000.nc";
+  const Result r =
+      run(command(common + "1 --restart " + restart.string() + " --output " + second.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(run(command(common + "2 --output " + whole.string())).exit_code, 0);
+  for (const char* f : {"restart_2024-01-03T000000.nc", "free/restart_2024-01-03T000000.nc"}) {
+    ASSERT_TRUE(fs::exists(second / f)) << f;
+    EXPECT_TRUE(fileBytes(second / f) == fileBytes(whole / f)) << f << " differs";
+  }
+  std::ifstream in_second(second / "assimilation.json"), in_whole(whole / "assimilation.json");
+  const auto js = nlohmann::json::parse(in_second), jw = nlohmann::json::parse(in_whole);
+  EXPECT_EQ(js["start"], "2024-01-02T00:00:00");
+  EXPECT_EQ(js["restart"]["free"], (first / "free" / "restart_2024-01-02T000000.nc").string());
+  ASSERT_EQ(js["daily"].size(), 1u);
+  ASSERT_EQ(jw["daily"].size(), 2u);
+  EXPECT_EQ(js["daily"][0], jw["daily"][1]);
+  EXPECT_GT(js["daily"][0]["nudged"]["used"]["count"].get<int>(), 10);
+}
+
+TEST(AssimilateCli, MissingRestartIsRefused) {
+  const fs::path out = scratch("restart_missing");
+  const Result r = run(command("--buoys " + kBuoys + " --output " + out.string() +
+                               " --days 1 --restart /nonexistent/restart.nc"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--restart /nonexistent/restart.nc"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "assimilation.json"));
+}
+
 }  // namespace

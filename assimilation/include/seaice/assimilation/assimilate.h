@@ -1,6 +1,7 @@
 #pragma once
 // `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
-//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]`
+//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
+//  [--restart FILE [--free-restart FILE]]`
 // (docs/assimilation.md, nudging).
 //
 // Runs the scene twice on one set of shared inputs, at the same time in two threads: nudged toward
@@ -40,6 +41,16 @@ struct AssimilateOptions {
   BuoySelection selection;
   int threads = 0;    // OpenMP threads of each model (0: half the cores each, at least 1)
   bool quiet = true;  // no progress lines
+  // --restart FILE: the nudged run continues from this restart file (of `seaice assimilate` or
+  // `seaice run`; the scene must be the one it ran) for `days` more days. The free run continues
+  // from `free_restart_file`, or when that is empty from FILE's namesake in the `free/` folder
+  // beside FILE when there is one (a `seaice assimilate` directory), else from FILE itself.
+  // The relaxation is stateless (a function of the time, the cells and the observations), so the
+  // continuation is bit for bit; the passive points are not in a restart file, so they start
+  // again at the buoys' first observations after the restart time (observations.nc), and the
+  // position relaxation (TRAM), which depends on them, is refused with a restart.
+  std::string restart_file;
+  std::string free_restart_file;
   bool IsValid(std::string* error) const;
 };
 
@@ -62,6 +73,10 @@ struct AssimilationResult {
   double model_wall_seconds = 0.0;  // s, the two runs (in parallel)
   std::size_t used = 0, withheld = 0;
 };
+
+// The time (s since the scene start) the run starts at: 0, or the restart file's time (throws
+// std::invalid_argument naming --restart when it cannot be read).
+double assimilationStartTime(const AssimilateOptions& options);
 
 // The buoys of `options.buoys` over the run (plus half the velocity window on either side), on the
 // scene's map projection; throws std::runtime_error when the scene is not map-projected or the

@@ -27,11 +27,12 @@ void writeObservationsNetcdf(const std::string& path, const ObservationSet& obse
                              const MapProjection* projection);
 
 // The passive points of every trajectory of `observations` (used and withheld) from its first
-// observation in [0, end] to its last one there, recorded at its observation times; a trajectory
-// without one there gets a point that never starts (start after the end), so point k is
+// observation in [begin, end] to its last one there, recorded at its observation times; a
+// trajectory without one there gets a point that never starts (start after the end), so point k is
 // trajectory k. Start the tracker on the model and give its observer to advanceTo.
 PassivePointTracker observationTracker(const ObservationSet& observations,
-                                       const ObservationOperatorSettings& settings, double end);
+                                       const ObservationOperatorSettings& settings, double end,
+                                       double begin = 0.0);
 
 // The model positions of the tracker's points at each observation time (NaN where none), for
 // writeObservationsNetcdf.
