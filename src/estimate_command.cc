@@ -236,6 +236,10 @@ void addTwinCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", args->options.overrides, "override a scene key: section.key=value");
   addEstimationOptions(cmd, args->estimation);
   addCorrectionOptions(cmd, args->correction);
+  cmd->add_option("--ensemble", args->options.settings.ensemble,
+                  "N more noise realisations (seeds + 1..N) estimated from the same start: "
+                  "ensemble_std in twin.json")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--truth-current", args->truth_current,
                   "U,V: a uniform ocean current (m/s, the plane's x, y) added in the truth run "
                   "only; the estimation does not see it");

@@ -18,6 +18,10 @@ namespace seaice {
 namespace fs = std::filesystem;
 
 bool TwinSettings::IsValid(std::string* error) const {
+  if (ensemble < 0 || ensemble > 1000) {
+    if (error) *error = "--ensemble must be in [0, 1000]";
+    return false;
+  }
   if (!estimation.IsValid(error)) return false;
   if (!buoys.IsValid(error)) return false;
   return errors.IsValid(error);
@@ -200,6 +204,42 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
     result.current_truth_rms = std::sqrt(truth_sum / centres);
     result.current_error_rms = std::sqrt(error_sum / centres);
   }
+  if (settings.ensemble > 0) {
+    // The same truth, other noise: each member's observations from a fresh truth run (the run is
+    // deterministic, the noise is drawn last) with its own seed, estimated from the same start.
+    const auto e0 = std::chrono::steady_clock::now();
+    std::vector<double> first;
+    for (const auto& p : result.estimation.parameters) first.push_back(p.estimate);
+    result.ensemble_estimates.push_back(first);
+    for (int member = 1; member <= settings.ensemble; ++member) {
+      SyntheticBuoySettings buoys = settings.buoys;
+      buoys.seed = settings.buoys.seed + static_cast<std::uint64_t>(member);
+      const auto truth_inputs = settings.truth_current ? ModelInputs::withCurrentCorrection(
+                                                             inputs, settings.truth_current)
+                                                       : inputs;
+      Model truth(truth_scene, truth_inputs, ModelOptions{.threads = 1});
+      const ObservationSet noisy =
+          syntheticObservations(truth, settings.estimation.duration, buoys, settings.errors);
+      const DisplacementProblem member_problem(start_scene, inputs, noisy, settings.estimation);
+      const EstimationResult e = estimateParameters(member_problem, settings.estimation);
+      std::vector<double> values;
+      for (const auto& p : e.parameters) values.push_back(p.estimate);
+      result.ensemble_estimates.push_back(values);
+      spdlog::info("twin: ensemble member {} (seed {}): {} iterations, cost {} -> {}", member,
+                   buoys.seed, e.iterations, e.cost_initial, e.cost_final);
+    }
+    const std::size_t members = result.ensemble_estimates.size();
+    for (std::size_t j = 0; j < first.size(); ++j) {
+      double sum = 0.0, sum2 = 0.0;
+      for (const auto& m : result.ensemble_estimates) sum += m[j];
+      const double mean = sum / members;
+      for (const auto& m : result.ensemble_estimates) sum2 += (m[j] - mean) * (m[j] - mean);
+      result.ensemble_mean.push_back(mean);
+      result.ensemble_std.push_back(std::sqrt(sum2 / (members - 1)));
+    }
+    result.ensemble_wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+  }
   // Rank 0 alone under MPI: the nudging runs no members and writes one run directory.
   if (!settings.nudging_output.empty() && MpiSession::rank() == 0) {
     // Nudging the wrong (start) model toward half the truth's buoys, scored at the other half:
@@ -242,9 +282,26 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                   {"upper", p.upper}};
     entry["error_in_std_errors"] =
         std::isfinite(p.std_error) && p.std_error > 0 ? json(error / p.std_error) : json(nullptr);
+    if (!result.ensemble_std.empty()) {
+      json members = json::array();
+      for (const auto& m : result.ensemble_estimates) members.push_back(m[j]);
+      entry["ensemble_mean"] = result.ensemble_mean[j];
+      entry["ensemble_std"] = result.ensemble_std[j];
+      entry["ensemble_estimates"] = members;
+      entry["ensemble_std_over_std_error"] = std::isfinite(p.std_error) && p.std_error > 0
+                                                 ? json(result.ensemble_std[j] / p.std_error)
+                                                 : json(nullptr);
+    }
     parameters[p.key] = entry;
   }
   out["parameters"] = parameters;
+  if (!result.ensemble_std.empty()) {
+    json seeds = json::array();
+    for (int m = 0; m <= settings.ensemble; ++m) seeds.push_back(settings.buoys.seed + m);
+    out["ensemble"] = {{"realisations", result.ensemble_estimates.size()},
+                       {"noise_seeds", seeds},
+                       {"wall_seconds", result.ensemble_wall_seconds}};
+  }
   out["synthetic_buoys"] = {
       {"trajectories", result.buoys},
       {"fixes", result.observations},

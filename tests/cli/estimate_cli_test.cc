@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -202,6 +203,36 @@ TEST(TwinCli, CurrentTwinRecoversATruthCurrentTheEstimatorDoesNotSee) {
   // At the nodes: within 10% (measured 5.5%), the representation error of a uniform field.
   EXPECT_LT(twin["error_rms_at_nodes_m_per_s"].get<double>(),
             0.1 * twin["truth_rms_at_nodes_m_per_s"].get<double>());
+}
+
+// The noise ensemble: 5 more realisations of the synthetic buoys' noise (seeds + 1..5), each
+// estimated from the same start. The members must differ (the seeds reach the noise), their mean
+// recover the truth, and their spread be of the size of the formal standard error (the model is
+// perfect and the noise what the whitening states, so the two measure the same sampling error;
+// with 6 realisations a sample sd is within a factor 0.5-1.6 of the true one at 95%, hence the
+// bounds 1/3 and 3). Measured: see docs/assimilation.md (ensemble).
+TEST(TwinCli, NoiseEnsembleSpreadMatchesTheStandardError) {
+  const fs::path out = scratch("twin_ensemble");
+  const Result r =
+      run("twin " + scenePath("twin-box.toml") + " --truth physics.air_drag_coefficient=0.0012" +
+          " --start physics.air_drag_coefficient=0.00084" +
+          " --params physics.air_drag_coefficient --days 1 --window-days 1 --ensemble 5" +
+          " --threads 2 --output " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "twin.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["ensemble"]["realisations"].get<int>(), 6);
+  const auto& p = j["parameters"]["physics.air_drag_coefficient"];
+  const auto members = p["ensemble_estimates"].get<std::vector<double>>();
+  ASSERT_EQ(members.size(), 6u);
+  EXPECT_EQ(members[0], p["estimate"].get<double>());
+  for (std::size_t k = 1; k < members.size(); ++k) EXPECT_NE(members[k], members[k - 1]) << k;
+  EXPECT_NEAR(p["ensemble_mean"].get<double>(), 0.0012, 0.03 * 0.0012);
+  const double ratio = p["ensemble_std_over_std_error"].get<double>();
+  EXPECT_GT(ratio, 1.0 / 3.0);
+  EXPECT_LT(ratio, 3.0);
+  std::cout << "ensemble: mean " << p["ensemble_mean"] << " sd " << p["ensemble_std"] << " formal "
+            << p["std_error"] << " ratio " << ratio << "\n";
 }
 
 }  // namespace

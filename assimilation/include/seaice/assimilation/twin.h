@@ -30,6 +30,12 @@ struct TwinSettings {
   // the synthetic buoys (--split 1/2 of their ids) into this run directory, and scored at the
   // other half against the same model free (assimilate.h). Empty: no nudging twin.
   std::string nudging_output;
+  // The noise ensemble (--ensemble N): N more realisations of the synthetic observations, the
+  // same truth with the noise seeds buoys.seed + 1 .. buoys.seed + N, each estimated from the
+  // same start; the spread of their estimates is the sampling error the formal standard errors
+  // claim to be (0: none). The members run one after another, each estimation's forward runs
+  // through its MemberRunner as usual.
+  int ensemble = 0;
   bool IsValid(std::string* error) const;
 };
 
@@ -59,6 +65,12 @@ struct TwinResult {
   // representation error; this mean is what the observations constrain.
   Eigen::Vector2d current_mean_truth{0.0, 0.0}, current_mean_estimate{0.0, 0.0};  // m/s
   Eigen::Vector2d current_mean_std_error{0.0, 0.0};                               // m/s
+  // The noise ensemble (settings.ensemble > 0): per member, the estimated parameters (key units,
+  // the estimation's order), and per parameter the members' mean and sample standard deviation
+  // (n - 1), the main estimate included (ensemble + 1 realisations).
+  std::vector<std::vector<double>> ensemble_estimates;
+  std::vector<double> ensemble_mean, ensemble_std;
+  double ensemble_wall_seconds = 0.0;
   // The nudging twin (settings.nudging_output set): daily-velocity RMS at the withheld synthetic
   // buoys of the start model, free and nudged toward the used half.
   bool nudged = false;
