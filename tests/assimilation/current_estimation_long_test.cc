@@ -2,7 +2,7 @@
 // experiments/scenes/twin-box.toml, a truth current that is not in the grid's span (an analytic
 // shear field), RGPS-like positions every 3 days over 6 days; and the same with the air drag
 // estimated jointly from a +20% start, where a uniform current and the drag compete for the same
-// drift (docs/assimilation.md, the forcing correction).
+// drift (docs/current-correction.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
 // The larger identical twins (label `long`): air drag, air turning angle and P* together on
 // experiments/scenes/twin-box.toml over 5 days (one 5-day window), hourly synthetic buoys with 250
 // m noise, from +30% and -30% starts. The targets are C_a within 3%, alpha within 2 deg,
-// P* within 15%, the truth inside 2 standard errors. Measured (docs/assimilation.md, estimation):
+// P* within 15%, the truth inside 2 standard errors. Measured (docs/estimation.md):
 // C_a and alpha are recovered to 0.7% and 0.3 deg from both starts; P* to +7.6% from the +30%
 // start and to -20% from the -30% start, where Levenberg-Marquardt stalls in the km-scale noise of
 // the VP pack's response (the P* bound below is 25%, not the 15%); the formal standard

@@ -210,7 +210,7 @@ TEST(TwinCli, CurrentTwinRecoversATruthCurrentTheEstimatorDoesNotSee) {
 // recover the truth, and their spread be of the size of the formal standard error (the model is
 // perfect and the noise what the whitening states, so the two measure the same sampling error;
 // with 6 realisations a sample sd is within a factor 0.5-1.6 of the true one at 95%, hence the
-// bounds 1/3 and 3). Measured: see docs/assimilation.md (ensemble).
+// bounds 1/3 and 3). Measured: see docs/estimation.md (ensemble).
 TEST(TwinCli, NoiseEnsembleSpreadMatchesTheStandardError) {
   const fs::path out = scratch("twin_ensemble");
   const Result r =

@@ -1,6 +1,6 @@
 #pragma once
 // Variational estimation of model parameters from observed trajectories (`seaice estimate`,
-// `seaice twin`), with Ceres Solver (docs/assimilation.md, estimation).
+// `seaice twin`), with Ceres Solver (docs/estimation.md).
 //
 // Observations. The run [0, D] is cut into windows [t_w, t_w + W], t_w = 0, W, 2W, ... Each used
 // trajectory with a position at t_w (linear interpolation between fixes at most `max_start_gap`

@@ -1,5 +1,5 @@
 #pragma once
-// Identical-twin experiments (`seaice twin`, docs/assimilation.md, estimation): a truth run with
+// Identical-twin experiments (`seaice twin`, docs/estimation.md): a truth run with
 // known parameters generates synthetic buoys (synthetic_buoys.h: hourly fixes with Gaussian noise,
 // or a dense RGPS-like lattice every 3 days), and the estimation (estimation.h) starts from
 // perturbed parameters and must recover the truth. The truth, the start and the estimation run on
