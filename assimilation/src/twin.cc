@@ -22,6 +22,11 @@ bool TwinSettings::IsValid(std::string* error) const {
     if (error) *error = "--ensemble must be in [0, 1000]";
     return false;
   }
+  if (ensemble > 0 && estimation.parameters.empty()) {
+    // The ensemble reports the spread of the estimated keys; a correction alone has none.
+    if (error) *error = "--ensemble needs --params (the spread is reported per parameter)";
+    return false;
+  }
   if (!estimation.IsValid(error)) return false;
   if (!buoys.IsValid(error)) return false;
   return errors.IsValid(error);

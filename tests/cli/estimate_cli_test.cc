@@ -152,6 +152,15 @@ TEST(EstimateCli, CorrectionSettingsAreSceneKeysWithRangeChecks) {
   EXPECT_FALSE(fs::exists(out / "twin.json"));
 }
 
+TEST(TwinCli, EnsembleWithoutParametersIsRefused) {
+  const fs::path out = scratch("ensemble_no_params");
+  const Result r = run("twin " + scenePath("twin-box.toml") +
+                       " --current-correction --ensemble 2 --days 1 --output " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--ensemble needs --params"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "twin.json"));
+}
+
 TEST(TwinCli, BadTruthCurrentIsRefused) {
   const fs::path out = scratch("bad_truth_current");
   for (const std::string& value : {"0.05", "0.05,x", "2,0"}) {

@@ -34,7 +34,8 @@ struct TwinSettings {
   // same truth with the noise seeds buoys.seed + 1 .. buoys.seed + N, each estimated from the
   // same start; the spread of their estimates is the sampling error the formal standard errors
   // claim to be (0: none). The members run one after another, each estimation's forward runs
-  // through its MemberRunner as usual.
+  // through its MemberRunner as usual. Needs at least one estimated key (the spread is reported
+  // per key; the correction's coefficients are estimated by every member but not summarised).
   int ensemble = 0;
   bool IsValid(std::string* error) const;
 };
