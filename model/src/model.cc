@@ -200,20 +200,27 @@ void Model::integrateFullStep() {
   // of a symmetric neighbourhood vanishes), so such motion meets no pressure until the areas are
   // retessellated; once per full step (the paper) that delay drives a two-full-step oscillation of
   // cells at rest (docs/scenes.md, ridging-1d). Every numerics.voronoi_update_hours within the
-  // full step the areas are therefore taken from the tessellation of the current positions.
+  // full step the areas are therefore taken from the tessellation of the current positions, and,
+  // as after the reset at the full step, the compactness is smoothed at once. The Voronoi area of a
+  // cell in a crowded row (cells stopped in a wall's contact band) jumps by factors of 5-10 within
+  // hours; the ice area is capped at each new area (A <= 1), so that noise ratchets into ridging,
+  // and A jumps between 0.35 and 1 from one cell to the next, which exp(-C (1 - A)) makes a
+  // pressure contrast of 0 against 700 kN/m: left until the end of the full step, it drove the
+  // 16 km Hunke box to 8 m/s (docs/scenes.md, open problems). The thickness is not smoothed here:
+  // h = V/a answering the new areas at once is the point of the retessellation, and smoothing it
+  // as well brought back the ridging-1d jitter. Velocities (in the solver's state) are untouched.
   const double voronoi_interval = scene_.numerics.voronoi_update_interval;  // s, 0: full step only
   double last_tessellation = time_;                                         // s
-  std::vector<double> at_x, at_y;                                           // m
   auto after_step = [&](double t_substep, double dt, const double* state) {
     if (voronoi_interval > 0.0 && t_substep - last_tessellation >= voronoi_interval - 1e-6 &&
         t_substep < t_end - 1e-6) {
-      at_x.resize(n);
-      at_y.resize(n);
+      // The positions of the substep (the end of the full step copies the whole state anyway).
       for (std::size_t i = 0; i < n; ++i) {
-        at_x[i] = state[4 * i];
-        at_y[i] = state[4 * i + 1];
+        cells_.x[i] = state[4 * i];
+        cells_.y[i] = state[4 * i + 1];
       }
-      resetAreasFromVoronoi(at_x, at_y);
+      resetAreasFromVoronoi();
+      smoothFields(SmoothedFields::kCompactness);
       last_tessellation = t_substep;
     } else {
       equation_->divergence(state, div);
@@ -323,12 +330,12 @@ void Model::resetAreasFromVoronoi(std::span<const double> xs, std::span<const do
 
 // Smoothing of velocity, thickness and compactness (smoothing.h); the renormalisation leaves the
 // rounding of the ice volume, booked as dynamics.
-void Model::smoothFields() {
+void Model::smoothFields(SmoothedFields fields) {
   if (!smoothing_) return;  // numerics.smoothing_length_km = 0
   const bool adaptive = scene_.numerics.adaptive_sph_length && !scene_.refinements.empty();
   const double before = iceVolume();
-  smoothing_->apply(cells_, coast_, neighbours_,
-                    adaptive ? localSpacings() : std::vector<double>{});
+  smoothing_->apply(cells_, coast_, neighbours_, adaptive ? localSpacings() : std::vector<double>{},
+                    fields);
   budget_.dynamics += iceVolume() - before;
 }
 
@@ -434,7 +441,7 @@ void Model::advanceOneFullStep() {
   applyBoundaries();
   resetAreasFromVoronoi();
   if (!neighbours_valid_) rebuildNeighbours();
-  smoothFields();
+  smoothFields(SmoothedFields::kAll);
   applyThermodynamics();
   manageCells();
   time_ += scene_.numerics.full_step;

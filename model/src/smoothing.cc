@@ -33,9 +33,10 @@ SphSmoothing::SphSmoothing(Options options)
       kernel_(Kernel::fromName(options_.kernel, options_.length)) {}
 
 void SphSmoothing::apply(IceCells& cells, const CoastCells& coast, const NeighbourLists& neighbours,
-                         std::span<const double> local_spacing) const {
+                         std::span<const double> local_spacing, SmoothedFields fields) const {
   const std::size_t n = cells.size();
   if (n == 0) return;
+  const bool all = fields == SmoothedFields::kAll;  // else the compactness alone
   const bool adaptive = options_.adaptive_length && !local_spacing.empty();
   // The shared SPH interpolation (sph.h) over [ice..., coast...]: velocity with the coastal
   // cells at rest in the weights; thickness and compactness over the ice cells only, which a zero
@@ -69,10 +70,16 @@ void SphSmoothing::apply(IceCells& cells, const CoastCells& coast, const Neighbo
             ? Kernel(kernel_.type(), options_.length * local_spacing[i] / options_.initial_spacing)
             : kernel_;
     const auto list = neighbours.of(i);
-    u[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fu, fu[i]);
-    v[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fv, fv[i]);
-    h[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fh, fh[i]);
+    if (all) {
+      u[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fu, fu[i]);
+      v[i] = sphInterpolate(kernel, px[i], py[i], list, with_coast, fv, fv[i]);
+      h[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fh, fh[i]);
+    }
     a[i] = sphInterpolate(kernel, px[i], py[i], list, ice_only, fa, fa[i]);
+  }
+  if (!all) {
+    for (std::size_t i = 0; i < n; ++i) cells.ice_area[i] = std::min(a[i], 1.0) * cells.area[i];
+    return;
   }
   double before = 0.0, after = 0.0;  // m^3
   for (double volume : cells.ice_volume) before += volume;

@@ -2,6 +2,7 @@
 // management (cell_management.h). Off means absent; on, each conserves what the paper says.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "seaice/model/cell_management.h"
@@ -50,7 +51,7 @@ TEST(Processes, SmoothingKeepsUniformFieldsAndVolume) {
       NeighbourSearch(cells.x, cells.y).nearestLists(cells.x, cells.y, 12, 1);
   double before = 0.0;
   for (double v : cells.ice_volume) before += v;
-  makeSmoothing(scene(), 1)->apply(cells, coast, lists, {});
+  makeSmoothing(scene(), 1)->apply(cells, coast, lists, {}, SmoothedFields::kAll);
   double after = 0.0;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     EXPECT_NEAR(cells.u[i], 0.1, 1e-12);
@@ -59,6 +60,33 @@ TEST(Processes, SmoothingKeepsUniformFieldsAndVolume) {
     after += cells.ice_volume[i];
   }
   EXPECT_NEAR(after, before, 1e-12 * before);
+}
+
+// After a retessellation within the full step only the compactness is smoothed (model.cc): the
+// velocities (in the solver's state then) and the ice volumes stay exactly as they were.
+TEST(Processes, CompactnessSmoothingLeavesVelocityAndVolume) {
+  IceCells cells;
+  for (int j = 0; j < 6; ++j) {
+    for (int i = 0; i < 6; ++i) {
+      const double compactness = (i + j) % 2 == 0 ? 1.0 : 0.35;  // the wall row's alternation
+      cells.push_back(j * 6 + i, 50e3 + 100e3 * i, 50e3 + 100e3 * j, 0.01 * i, -0.02 * j, 1.0e10,
+                      (1.0 + 0.1 * i) * 1.0e10, compactness * 1.0e10, 0.0, 0);
+    }
+  }
+  const IceCells before = cells;
+  const CoastCells coast;
+  const NeighbourLists lists =
+      NeighbourSearch(cells.x, cells.y).nearestLists(cells.x, cells.y, 12, 1);
+  makeSmoothing(scene(), 1)->apply(cells, coast, lists, {}, SmoothedFields::kCompactness);
+  double spread = 0.0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    EXPECT_EQ(cells.u[i], before.u[i]);
+    EXPECT_EQ(cells.v[i], before.v[i]);
+    EXPECT_EQ(cells.ice_volume[i], before.ice_volume[i]);
+    EXPECT_LE(cells.ice_area[i], cells.area[i]);
+    spread = std::max(spread, std::abs(cells.compactness(i) - 0.675));
+  }
+  EXPECT_LT(spread, 0.325 * 0.8);  // the 0.35 / 1 alternation is damped
 }
 
 // Two cells closer than the merge distance become one at their centre of mass, with their summed

@@ -87,6 +87,18 @@ TEST(Hunke2001BoxLong, TenDaysAt16kmKeepInvariants) {
   EXPECT_GT(stats.mean_speed, 0.01);
 }
 
+// With the areas retessellated every 2 h the 16 km box once reached 8 m/s on day 10: the cells
+// crowded in the east wall's contact band had their compactness jump between 0.35 and 1 at each
+// retessellation (the ice area capped at the new area), a pressure contrast of 0 against
+// 700 kN/m; the compactness is now smoothed after every retessellation (docs/scenes.md).
+TEST(Hunke2001BoxLong, TenDaysAt16kmWithTwoHourRetessellationKeepInvariants) {
+  const Scene scene =
+      loadScene(kScenes + "hunke2001-box.toml", {"numerics.voronoi_update_hours=2"});
+  const auto stats = test::runAndCheck(scene, 1.0);
+  EXPECT_NEAR(stats.mean_speed, 0.115, 0.0115);  // CICE's day-10 mean, within 10%
+  EXPECT_LT(stats.max_thickness, 15.0);
+}
+
 TEST(Mehlmann2021CycloneLong, TwoDaysAt8kmKeepInvariants) {
   const Scene scene = loadScene(kScenes + "mehlmann2021-cyclone.toml");
   const auto stats = test::runAndCheck(scene, 1.0);

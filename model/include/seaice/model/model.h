@@ -148,7 +148,7 @@ class Model {
   void applyBoundaries();
   void resetAreasFromVoronoi();
   void resetAreasFromVoronoi(std::span<const double> x, std::span<const double> y);  // m
-  void smoothFields();
+  void smoothFields(SmoothedFields fields);
   void applyThermodynamics();
   void manageCells();
   double timeOfYear() const;                  // s since Jan 1 00:00 UTC of the current model year

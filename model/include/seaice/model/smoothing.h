@@ -15,15 +15,22 @@
 
 namespace seaice {
 
+// Which fields a smoothing pass replaces: all of them (the full step), or the compactness alone
+// (after a retessellation within the full step: the velocities are then in the solver's state, not
+// in `cells`, and the thickness must answer the new areas at once, which is what the
+// retessellation is for; docs/physics.md, continuity).
+enum class SmoothedFields { kAll, kCompactness };
+
 class Smoothing {
  public:
   virtual ~Smoothing() = default;
   virtual std::string name() const = 0;
-  // Smooths u, v, ice volume and ice area of `cells` in place over each cell's neighbour list
-  // (indices into [ice..., coast...]). local_spacing: each ice cell's local initial spacing (m)
-  // where the scene has refinement regions, else empty.
+  // Smooths u, v, ice volume and ice area of `cells` in place (SmoothedFields::kCompactness: the
+  // ice area alone, as compactness x area) over each cell's neighbour list (indices into [ice...,
+  // coast...]). local_spacing: each ice cell's local initial spacing (m) where the scene has
+  // refinement regions, else empty.
   virtual void apply(IceCells& cells, const CoastCells& coast, const NeighbourLists& neighbours,
-                     std::span<const double> local_spacing) const = 0;
+                     std::span<const double> local_spacing, SmoothedFields fields) const = 0;
 };
 
 // The paper's SPH smoothing over the neighbour lists of the dynamics (sph.h's interpolation).
@@ -44,7 +51,7 @@ class SphSmoothing final : public Smoothing {
 
   std::string name() const override { return "sph"; }
   void apply(IceCells& cells, const CoastCells& coast, const NeighbourLists& neighbours,
-             std::span<const double> local_spacing) const override;
+             std::span<const double> local_spacing, SmoothedFields fields) const override;
 
  private:
   Options options_;
