@@ -81,8 +81,10 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfile) {
   }
 }
 
+// The paper's setting: areas retessellated once per full step.
 TEST(Hunke2001BoxLong, TenDaysAt16kmKeepInvariants) {
-  const Scene scene = loadScene(kScenes + "hunke2001-box.toml");
+  const Scene scene =
+      loadScene(kScenes + "hunke2001-box.toml", {"numerics.voronoi_update_hours=0"});
   const auto stats = test::runAndCheck(scene, 1.0);
   EXPECT_GT(stats.mean_speed, 0.01);
 }
@@ -92,6 +94,7 @@ TEST(Hunke2001BoxLong, TenDaysAt16kmKeepInvariants) {
 // retessellation (the ice area capped at the new area), a pressure contrast of 0 against
 // 700 kN/m; the compactness is now smoothed after every retessellation (docs/scenes.md).
 TEST(Hunke2001BoxLong, TenDaysAt16kmWithTwoHourRetessellationKeepInvariants) {
+  // 2 h is the default since session 6; set here so that the test keeps its meaning.
   const Scene scene =
       loadScene(kScenes + "hunke2001-box.toml", {"numerics.voronoi_update_hours=2"});
   const auto stats = test::runAndCheck(scene, 1.0);

@@ -84,8 +84,8 @@ struct NumericsParameters {
   double velocity_tolerance = 1.0e-4;                 // m/s, e_u
   double full_step = 43200.0;                         // s, Delta t = 0.5 day
   double neighbour_update = 86400.0;                  // s
-  double voronoi_update_interval = 0.0;  // s, areas retessellated within a full step (0: paper)
-  bool adaptive_sph_length = false;      // SPH length follows the local spacing (refinements)
+  double voronoi_update_interval = 7200.0;  // s, areas retessellated within a full step (0: paper)
+  bool adaptive_sph_length = false;         // SPH length follows the local spacing (refinements)
   double stress_point_offset_fraction = 0.25;  // of initial_spacing (paper: 1/4)
   double wall_contact_fraction = 0.25;  // of the local spacing: walls stop cells there (0: paper)
   double initial_substep = 60.0;        // s, first trial step of the adaptive integrator
