@@ -269,6 +269,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   int threads = options.threads;
   if (threads == 0)
     threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+  // The two runs, built here (so that a bad restart file fails before either starts), each with
+  // its passive points started at its first time and followed at every substep.
   auto simulation = [&](const fs::path& out, PassivePointTracker& points, bool nudged) {
     SimulationOptions s;
     s.output_dir = out.string();
@@ -277,15 +279,14 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     s.quiet = options.quiet;
     s.inputs = inputs;
     s.restart_file = nudged ? options.restart_file : free_restart;
-    s.setup = [&points, nudged, relaxation](Model& model) {
-      points.start(model.time(), model.cells());
-      if (nudged) model.setVelocityRelaxation(relaxation);
-    };
-    s.observer = points.observer();
-    return s;
+    auto run = std::make_unique<Simulation>(scene, s);
+    points.start(run->model().time(), run->model().cells());
+    if (nudged) run->model().setVelocityRelaxation(relaxation);
+    run->onSubstep(points.observer());
+    return run;
   };
-  const SimulationOptions nudged_options = simulation(dir, nudged_points, true);
-  const SimulationOptions free_options = simulation(free_dir, free_points, false);
+  const std::unique_ptr<Simulation> nudged_run = simulation(dir, nudged_points, true);
+  const std::unique_ptr<Simulation> free_run = simulation(free_dir, free_points, false);
 
   spdlog::info("assimilate: {} buoys used, {} withheld; nudged run in {}, free run in {}",
                observations.usedCount(), observations.withheldCount(), dir.string(),
@@ -294,14 +295,14 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   std::exception_ptr free_failure;
   std::thread free_thread([&] {
     try {
-      runSimulation(scene, free_options);
+      free_run->run();
     } catch (...) {
       free_failure = std::current_exception();
     }
   });
   std::exception_ptr nudged_failure;
   try {
-    runSimulation(scene, nudged_options);
+    nudged_run->run();
   } catch (...) {
     nudged_failure = std::current_exception();
   }

@@ -121,9 +121,10 @@ void runWithObservations(const Scene& scene, std::shared_ptr<const ModelInputs> 
   sim.quiet = true;
   sim.output_dir = directory;
   sim.inputs = std::move(inputs);
-  sim.setup = [&points](Model& model) { points.start(model.time(), model.cells()); };
-  sim.observer = points.observer();
-  runSimulation(scene, sim);
+  Simulation run(scene, sim);
+  points.start(run.model().time(), run.model().cells());
+  run.onSubstep(points.observer());
+  run.run();
   writeObservationsNetcdf((fs::path(directory) / "observations.nc").string(), observations,
                           modelCounterparts(observations, points), scene, sim.inputs->projection());
   if (sim.days >= 1.0) writeSceneGriddedDaily(directory, scene);

@@ -67,9 +67,24 @@ class Progress {
 
 }  // namespace
 
-SimulationResult runSimulation(const Scene& scene, const SimulationOptions& options) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const fs::path dir(options.output_dir);
+struct Simulation::Run {
+  Scene scene;
+  SimulationOptions options;
+  std::chrono::steady_clock::time_point wall_start;
+  std::unique_ptr<Model> model;
+  IntervalVelocityTracker tracker;  // cells.nc's mean velocities over the output interval
+  SubstepObserver on_substep;
+  std::vector<ModelCallback> on_step, on_output;
+  std::vector<RestartCallback> on_restart;
+  bool done = false;
+};
+
+Simulation::Simulation(const Scene& scene, SimulationOptions options)
+    : run_(std::make_unique<Run>()) {
+  run_->scene = scene;
+  run_->options = std::move(options);
+  run_->wall_start = std::chrono::steady_clock::now();
+  const fs::path dir(run_->options.output_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec)
@@ -77,18 +92,43 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   fs::remove(dir / "summary.json", ec);
 
   ModelOptions model_options;
-  model_options.threads = options.threads;
-  std::unique_ptr<Model> model;
-  IntervalVelocityTracker tracker;  // cells.nc's mean velocities over the output interval
-  if (options.restart_file.empty()) {
-    model = options.inputs ? std::make_unique<Model>(scene, options.inputs, model_options)
-                           : std::make_unique<Model>(scene, model_options);
+  model_options.threads = run_->options.threads;
+  const auto& inputs = run_->options.inputs;
+  if (run_->options.restart_file.empty()) {
+    run_->model = inputs ? std::make_unique<Model>(scene, inputs, model_options)
+                         : std::make_unique<Model>(scene, model_options);
   } else {
-    const RestartState restart = readRestart(options.restart_file);
-    tracker.restore(restart.output_anchors);
-    model = std::make_unique<Model>(scene, restart, model_options);
+    const RestartState restart = readRestart(run_->options.restart_file);
+    run_->tracker.restore(restart.output_anchors);
+    run_->model = std::make_unique<Model>(scene, restart, model_options);
   }
-  if (options.setup) options.setup(*model);
+}
+
+Simulation::~Simulation() = default;
+
+Model& Simulation::model() { return *run_->model; }
+void Simulation::onSubstep(SubstepObserver observer) { run_->on_substep = std::move(observer); }
+void Simulation::onStep(ModelCallback callback) { run_->on_step.push_back(std::move(callback)); }
+void Simulation::onOutput(ModelCallback callback) {
+  run_->on_output.push_back(std::move(callback));
+}
+void Simulation::onRestart(RestartCallback callback) {
+  run_->on_restart.push_back(std::move(callback));
+}
+
+SimulationResult runSimulation(const Scene& scene, const SimulationOptions& options) {
+  return Simulation(scene, options).run();
+}
+
+SimulationResult Simulation::run() {
+  if (run_->done) throw std::logic_error("Simulation::run: a simulation runs once");
+  run_->done = true;
+  const Scene& scene = run_->scene;
+  const SimulationOptions& options = run_->options;
+  const auto wall_start = run_->wall_start;
+  const fs::path dir(options.output_dir);
+  std::unique_ptr<Model>& model = run_->model;
+  IntervalVelocityTracker& tracker = run_->tracker;
   writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
 
   const double start_time = model->time();
@@ -117,6 +157,7 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
     writer = std::make_unique<TrajectoryWriter>(cells_path.string(), out);
     tracker = IntervalVelocityTracker{};  // a new file: its first record has no previous one
     appendRecord(*writer, *model, tracker);
+    for (const auto& callback : run_->on_output) callback(*model);
   }
   // Cells without an anchor (a restart file without them) start their interval now.
   tracker.observe(model->time(), model->cells());
@@ -133,24 +174,27 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   Progress progress(options.quiet, scene.info.start_date);
   const double eps = 1e-6 * step;
   while (model->time() < end_time - eps) {
-    if (options.observer) {
-      model->advanceTo(model->time() + step, options.observer);  // = step(), observed
+    if (run_->on_substep) {
+      model->advanceTo(model->time() + step, run_->on_substep);  // = step(), observed
     } else {
       model->step();
     }
-    if (options.after_step) options.after_step(*model);
+    for (const auto& callback : run_->on_step) callback(*model);
     const double t = model->time();
     tracker.observe(t, model->cells());  // anchors the cells born in this step
     if (t >= next_output - eps) {
       appendRecord(*writer, *model, tracker);
+      for (const auto& callback : run_->on_output) callback(*model);
       while (next_output <= t + eps) next_output += scene.output.interval;
     }
     if (t >= next_restart - eps && t < end_time - eps) {
       RestartState r = model->restartState();
       r.next_output_time = next_output;
       r.output_anchors = tracker.anchors(model->cells());
-      writeRestart((dir / ("restart_" + fileTimeStamp(scene.info.start_date, t) + ".nc")).string(),
-                   r);
+      const std::string path =
+          (dir / ("restart_" + fileTimeStamp(scene.info.start_date, t) + ".nc")).string();
+      writeRestart(path, r);
+      for (const auto& callback : run_->on_restart) callback(*model, path);
       while (next_restart <= t + eps) next_restart += scene.output.restart_interval;
     }
     const double wall =
@@ -161,9 +205,10 @@ SimulationResult runSimulation(const Scene& scene, const SimulationOptions& opti
   RestartState final_state = model->restartState();
   final_state.next_output_time = next_output;
   final_state.output_anchors = tracker.anchors(model->cells());
-  writeRestart(
-      (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string(),
-      final_state);
+  const std::string final_path =
+      (dir / ("restart_" + fileTimeStamp(scene.info.start_date, model->time()) + ".nc")).string();
+  writeRestart(final_path, final_state);
+  for (const auto& callback : run_->on_restart) callback(*model, final_path);
   writer->close();
 
   const double wall =

@@ -1,7 +1,7 @@
 #pragma once
 // A Simulation runs a Model over a time window: the clock and stop condition, the output writers
-// (cells.nc, restart files, summary.json, scene.toml), progress reports (Oceananigans' split of
-// Model and Simulation).
+// (cells.nc, restart files, summary.json, scene.toml), progress reports and the callbacks that let
+// other programs follow the run (Oceananigans' split of Model and Simulation).
 #include <functional>
 #include <memory>
 #include <string>
@@ -18,13 +18,9 @@ struct SimulationOptions {
   std::string restart_file;  // continue from this restart file ("" = fresh start)
   int threads = 0;           // OpenMP threads (0 = OpenMP's default)
   bool quiet = false;        // no progress lines
-
-  // For programs that run a modified model with the same outputs (the assimilation's nudged run,
-  // `seaice assimilate`); all empty for `seaice run`.
-  std::shared_ptr<const ModelInputs> inputs;  // shared inputs (nullptr: loaded for this run alone)
-  std::function<void(Model&)> setup;          // once the model is built, before the first step
-  SubstepObserver observer;                   // every accepted substep (Model::advanceTo)
-  std::function<void(const Model&)> after_step;  // after every full step, before its output
+  // Shared immutable inputs (nullptr: loaded for this run alone); the assimilation's runs share
+  // them.
+  std::shared_ptr<const ModelInputs> inputs;
 };
 
 struct SimulationResult {
@@ -33,7 +29,42 @@ struct SimulationResult {
   std::string summary_path;
 };
 
-// Runs the scene; throws std::runtime_error (or SceneError) on failure, leaving no summary.json.
+// One run of a scene into an output directory with the `seaice run` contract: scene.toml,
+// cells.nc every output.interval, restart files every output.restart_interval and at the end,
+// summary.json last (its presence says the run is complete). Programs that run a modified model
+// with the same outputs (`seaice assimilate`'s nudged run, the estimation's passive points) set the
+// model up through model() before run() and follow it through the callbacks.
+class Simulation {
+ public:
+  using ModelCallback = std::function<void(const Model&)>;
+  using RestartCallback = std::function<void(const Model&, const std::string& path)>;
+
+  // Creates the output directory, removes a stale summary.json, and builds the model: fresh, or
+  // from options.restart_file. Throws std::runtime_error (or SceneError) naming what failed.
+  Simulation(const Scene& scene, SimulationOptions options);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // The model, for setup before run() (a velocity relaxation, the start of passive points).
+  Model& model();
+  // Called at every accepted substep (Model::advanceTo's observer).
+  void onSubstep(SubstepObserver observer);
+  // Called after every full step, before its output.
+  void onStep(ModelCallback callback);
+  // Called after each cells.nc record is appended (the initial record included).
+  void onOutput(ModelCallback callback);
+  // Called after each restart file is written (the final one included), with its path.
+  void onRestart(RestartCallback callback);
+  // Runs to the end of the window once; throws on failure, leaving no summary.json.
+  SimulationResult run();
+
+ private:
+  struct Run;
+  std::unique_ptr<Run> run_;
+};
+
+// Simulation(scene, options).run().
 SimulationResult runSimulation(const Scene& scene, const SimulationOptions& options);
 
 }  // namespace seaice

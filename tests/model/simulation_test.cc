@@ -1,0 +1,91 @@
+// Simulation (simulation.h): the run of a scene into a directory, and the callbacks through which
+// other programs follow it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/simulation.h"
+#include "seaice/model/scene/scene.h"
+
+namespace seaice {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Free drift for 2 days, records every 12 h, a restart file every day.
+Scene twoDays() {
+  return loadScene(
+      std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/free-drift.toml",
+      {"scene.duration_days=2", "output.interval_hours=12", "output.restart_interval_days=1"});
+}
+
+TEST(Simulation, CallbacksFollowTheRunAndChangeNothing) {
+  const fs::path base =
+      fs::temp_directory_path() / ("seaice_simulation_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  const Scene scene = twoDays();
+  SimulationOptions options;
+  options.quiet = true;
+  options.threads = 1;
+  options.output_dir = (base / "plain").string();
+  runSimulation(scene, options);
+
+  options.output_dir = (base / "followed").string();
+  Simulation simulation(scene, options);
+  EXPECT_EQ(simulation.model().time(), 0.0);
+  std::vector<double> outputs, steps;  // s
+  std::vector<std::string> restarts;
+  long long substeps = 0;
+  simulation.onSubstep([&](const SubstepView&) { ++substeps; });
+  simulation.onStep([&](const Model& m) { steps.push_back(m.time()); });
+  simulation.onOutput([&](const Model& m) { outputs.push_back(m.time()); });
+  simulation.onRestart([&](const Model& m, const std::string& path) {
+    EXPECT_TRUE(fs::exists(path)) << path << " at " << m.time();  // written before the call
+    restarts.push_back(fs::path(path).filename().string());
+  });
+  const SimulationResult result = simulation.run();
+
+  EXPECT_DOUBLE_EQ(result.model_days, 2.0);
+  EXPECT_EQ(steps, (std::vector<double>{43200.0, 86400.0, 129600.0, 172800.0}));
+  EXPECT_EQ(outputs, (std::vector<double>{0.0, 43200.0, 86400.0, 129600.0, 172800.0}));
+  EXPECT_EQ(restarts, (std::vector<std::string>{"restart_2024-01-02T000000.nc",
+                                                "restart_2024-01-03T000000.nc"}));
+  EXPECT_EQ(substeps, simulation.model().counters().substeps_accepted);
+  EXPECT_GT(substeps, 0);
+  // Followed or not, the run writes the same bytes.
+  EXPECT_EQ(bytes(base / "plain" / "cells.nc"), bytes(base / "followed" / "cells.nc"));
+  EXPECT_EQ(bytes(base / "plain" / "restart_2024-01-03T000000.nc"),
+            bytes(base / "followed" / "restart_2024-01-03T000000.nc"));
+  EXPECT_THROW(simulation.run(), std::logic_error);  // a simulation runs once
+  fs::remove_all(base);
+}
+
+TEST(Simulation, ABadRestartFileFailsBeforeAnythingIsWritten) {
+  const fs::path base =
+      fs::temp_directory_path() / ("seaice_simulation_bad_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  { std::ofstream(base / "summary.json") << "{}\n"; }  // a stale, complete-looking directory
+  SimulationOptions options;
+  options.quiet = true;
+  options.output_dir = base.string();
+  options.restart_file = (base / "no_such_restart.nc").string();
+  EXPECT_ANY_THROW(Simulation(twoDays(), options));
+  EXPECT_FALSE(fs::exists(base / "summary.json"));
+  EXPECT_FALSE(fs::exists(base / "cells.nc"));
+  fs::remove_all(base);
+}
+
+}  // namespace
+}  // namespace seaice
