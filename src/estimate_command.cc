@@ -106,6 +106,26 @@ std::string numberText(double value) {
   return buffer;
 }
 
+// The comma-separated numbers of `flag`'s value; throws std::invalid_argument naming the flag and
+// the item that is no number.
+std::vector<double> numberList(const std::string& text, const std::string& flag) {
+  std::vector<double> values;
+  for (const auto& item : splitList(text)) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw std::invalid_argument(flag + ": '" + item + "' is not a number");
+    }
+    values.push_back(value);
+  }
+  return values;
+}
+
 // Appends the given correction flags to `overrides`; throws std::invalid_argument for a malformed
 // extent, naming the flag.
 void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>& overrides) {
@@ -120,20 +140,7 @@ void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>
                         numberText(a.difference_sd));
   }
   if (a.extent.empty()) return;
-  std::vector<double> box;
-  for (const auto& item : splitList(a.extent)) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) {
-      throw std::invalid_argument("--correction-extent-km: '" + item + "' is not a number");
-    }
-    box.push_back(value);
-  }
+  const std::vector<double> box = numberList(a.extent, "--correction-extent-km");
   if (box.size() != 4) {
     throw std::invalid_argument("--correction-extent-km '" + a.extent +
                                 "': give x_min,x_max,y_min,y_max");
@@ -147,20 +154,7 @@ void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>
 
 // "U,V" (m/s) of --truth-current.
 std::vector<double> parseTruthCurrent(const std::string& text) {
-  std::vector<double> uv;
-  for (const auto& item : splitList(text)) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) {
-      throw std::invalid_argument("--truth-current: '" + item + "' is not a number");
-    }
-    uv.push_back(value);
-  }
+  const std::vector<double> uv = numberList(text, "--truth-current");
   if (uv.size() != 2) {
     throw std::invalid_argument("--truth-current '" + text + "': give U,V (m/s, the plane's x, y)");
   }
