@@ -368,11 +368,6 @@ std::vector<double> DisplacementProblem::sceneValues() const {
   return v;
 }
 
-std::vector<double> DisplacementProblem::modelPositions(
-    const std::vector<double>& values, const std::vector<double>& coefficients) const {
-  return impl_->run(impl_->points, values, coefficients, nullptr);
-}
-
 std::vector<double> DisplacementProblem::residuals(const std::vector<double>& positions) const {
   return impl_->residuals(positions);
 }

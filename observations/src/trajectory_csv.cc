@@ -310,13 +310,6 @@ std::vector<Trajectory> parseGenericCsv(std::istream& in, const std::string& sou
   return trajectories;
 }
 
-std::vector<Trajectory> readGenericCsv(const std::string& path, const CsvColumnMapping& mapping,
-                                       std::vector<ReadIssue>* issues) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  return parseGenericCsv(in, path, mapping, issues);
-}
-
 std::vector<Trajectory> readTrajectorySource(const std::string& path,
                                              const CsvColumnMapping& mapping,
                                              std::vector<ReadIssue>* issues) {

@@ -131,11 +131,6 @@ class DisplacementProblem {
   std::size_t residualCount() const;  // 2 sum_points K
   // The parameters' values in the scene (key units).
   std::vector<double> sceneValues() const;
-  // Runs the model with the parameters at `values` (key units) and the current correction's
-  // coefficients (m/s; empty: zero) and returns the model positions at every point's recorded
-  // times, packed [x_00, y_00, x_01, ...]. Thread-safe.
-  std::vector<double> modelPositions(const std::vector<double>& values,
-                                     const std::vector<double>& coefficients = {}) const;
   // The member inputs of one evaluation: the shared inputs, with the correction of `coefficients`
   // added to the current when the problem has one.
   std::shared_ptr<const ModelInputs> inputsWith(const std::vector<double>& coefficients) const;

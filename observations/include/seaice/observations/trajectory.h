@@ -71,8 +71,6 @@ struct CsvColumnMapping {
 std::vector<Trajectory> parseGenericCsv(std::istream& in, const std::string& source_name,
                                         const CsvColumnMapping& mapping,
                                         std::vector<ReadIssue>* issues);
-std::vector<Trajectory> readGenericCsv(const std::string& path, const CsvColumnMapping& mapping,
-                                       std::vector<ReadIssue>* issues);
 
 // CF-1.8 trajectory NetCDF (featureType = "trajectory"). Writing uses the contiguous ragged
 // layout (trajectory_id(trajectory) string, rowSize(trajectory) with sample_dimension = "obs",
