@@ -81,6 +81,11 @@ struct KeySpec {
 
 // The table, in the order `seaice scene-keys` lists it and scene.toml is written.
 const std::vector<KeySpec>& schema();
+// Its sections, in that order (scene_keys_*.cc), before schema() fills their defaults.
+std::vector<KeySpec> physicsKeys();       // [scene], [physics]
+std::vector<KeySpec> numericsKeys();      // [numerics], [cells]
+std::vector<KeySpec> setupKeys();         // [initial], [forcing], [domain]
+std::vector<KeySpec> assimilationKeys();  // [assimilation]
 
 // The value of `spec`'s field in `scene`, in the key's units (a double rounded to 12 significant
 // digits when a unit factor applies, so that 30 deg reads back as 30, not 29.999999999999996).
