@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "seaice/model/engine/model.h"
+#include "seaice/model/geometry/projection.h"
 #include "seaice/model/inputs/forcing.h"
 #include "seaice/model/numerics/neighbours.h"
 #include "seaice/model/processes/dynamics.h"
@@ -26,7 +27,7 @@
 namespace seaice {
 namespace {
 
-constexpr double kEarthRotation = 7.2921e-5;  // 1/s
+constexpr double kEarthRotation = MapProjection::kEarthRotationRate;  // 1/s, the model's
 
 std::string sceneText(std::int64_t cells, const std::string& rheology) {
   const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(cells))));
