@@ -1,4 +1,4 @@
-// The scene schema (scene_schema.cc) binds each key to one field of the typed Scene (scene.h), and
+// The scene schema (scene_keys_*.cc) binds each key to one field of the typed Scene (scene.h), and
 // the field's initializer is the key's default: these tests check that every key reaches its own
 // field, in the right units, and that the defaults read back are the parsed defaults.
 #include <gtest/gtest.h>

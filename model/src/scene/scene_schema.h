@@ -1,6 +1,6 @@
 #pragma once
 // The scene schema: every scene key with its field in the typed Scene, range or choices, units and
-// meaning, declared once. Private to the scene files (scene.cc, scene_schema.cc,
+// meaning, declared once. Private to the scene files (scene.cc, scene_schema.cc, scene_keys_*.cc,
 // estimable_parameters.cc).
 //
 // A key's default is the initializer of the field it sets (scene.h): the schema reads it back from

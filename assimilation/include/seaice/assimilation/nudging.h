@@ -67,7 +67,8 @@ struct NudgingSettings {
   double position_time_scale = 2.0 * 86400.0;  // s, T in (4)
   double position_error = 250.0;               // m, sigma in (4)
   bool IsValid(std::string* error) const;
-  // The scene's [assimilation] keys (scene_schema.cc), read through Scene::number/flag/text.
+  // The scene's [assimilation] keys (scene_keys_assimilation.cc), read through
+  // Scene::number/flag/text.
   static NudgingSettings fromScene(const Scene& scene);
 };
 

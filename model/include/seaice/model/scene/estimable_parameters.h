@@ -1,7 +1,7 @@
 #pragma once
 // The estimable parameters: the scene keys that `seaice estimate` and `seaice twin` may estimate,
 // with their estimation space, prior and bounds. They are declared once, in the scene schema next
-// to each key's default and range (scene_schema.cc, KeySpec::estimation); this header lists them.
+// to each key's field and range (scene_keys_*.cc, KeySpec::estimation); this header lists them.
 // Values are read and set by key through Scene::number and withOverrides (scene.h), in the units of
 // the scene file (degrees for angles).
 //

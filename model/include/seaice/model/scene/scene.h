@@ -7,7 +7,7 @@
 // a run leaves behind reproduces it exactly. Units follow the key's suffix (_km, _deg, _days,
 // _m_per_s, ...); inside the model everything is SI (the typed structs below hold SI values).
 //
-// Each key is declared once, in the schema (scene_schema.cc: its field below, range or choices,
+// Each key is declared once, in the schema (scene_keys_*.cc: its field below, range or choices,
 // units and meaning); its default is the initializer of its field here, which the schema reads
 // back in the key's units. So a default Scene and the parse of an empty file are the same scene
 // (tests/model/scene_defaults_test.cc).
