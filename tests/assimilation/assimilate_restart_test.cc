@@ -16,6 +16,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../model/state_checks.h"
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/engine/model.h"
@@ -73,29 +74,11 @@ std::string lastRestart(const fs::path& dir) {
   return last;
 }
 
-template <class T>
-void expectSameBits(const std::vector<T>& a, const std::vector<T>& b, const char* name) {
-  ASSERT_EQ(a.size(), b.size()) << name;
-  if (!a.empty()) {
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << name;
-  }
-}
-
+// The two restart files' states, every member bit for bit (tests/model/state_checks.h).
 void expectSameState(const std::string& a_path, const std::string& b_path) {
   const RestartState a = readRestart(a_path), b = readRestart(b_path);
-  EXPECT_EQ(a.time, b.time);
-  expectSameBits(a.cells.id, b.cells.id, "id");
-  expectSameBits(a.cells.x, b.cells.x, "x");
-  expectSameBits(a.cells.y, b.cells.y, "y");
-  expectSameBits(a.cells.u, b.cells.u, "u");
-  expectSameBits(a.cells.v, b.cells.v, "v");
-  expectSameBits(a.cells.area, b.cells.area, "area");
-  expectSameBits(a.cells.ice_volume, b.cells.ice_volume, "ice_volume");
-  expectSameBits(a.cells.ice_area, b.cells.ice_area, "ice_area");
-  EXPECT_EQ(a.suggested_substep, b.suggested_substep);
-  EXPECT_EQ(a.counters.substeps_accepted, b.counters.substeps_accepted);
-  EXPECT_EQ(a.counters.rhs_evaluations, b.counters.rhs_evaluations);
-  EXPECT_EQ(a.next_output_time, b.next_output_time);
+  testing_support::expectSameState(a, b);
+  testing_support::expectSameBits(a.next_output_time, b.next_output_time, "next_output_time");
 }
 
 nlohmann::json readJson(const fs::path& path) {
