@@ -38,6 +38,7 @@ struct EstimationArgs {
   int max_iterations = 15;
   int threads = 1;
   bool prior = false;
+  int bootstrap = 2000;
 };
 
 void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
@@ -57,6 +58,9 @@ void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
   cmd->add_flag("--prior", a.prior, "add the registry's Gaussian priors");
   cmd->add_option("--threads", a.threads, "model members run at once (per MPI rank)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--bootstrap", a.bootstrap,
+                  "one-step bootstrap replicates over trajectories (default 2000; 0: none)")
+      ->check(CLI::Range(0, 1000000));
 }
 
 EstimationSettings estimationSettings(const EstimationArgs& a) {
@@ -68,6 +72,7 @@ EstimationSettings estimationSettings(const EstimationArgs& a) {
   s.max_iterations = a.max_iterations;
   s.use_prior = a.prior;
   s.threads = a.threads;
+  s.bootstrap_replicates = a.bootstrap;
   return s;
 }
 

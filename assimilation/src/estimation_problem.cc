@@ -58,6 +58,9 @@ bool EstimationSettings::IsValid(std::string* error) const {
   }
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return fail("rank_tolerance in (0, 1)");
   if (threads < 1) return fail("threads must be >= 1");
+  if (bootstrap_replicates < 0 || bootstrap_replicates > 1000000) {
+    return fail("bootstrap_replicates must be in [0, 1000000]");
+  }
   return point_operator.IsValid(error);
 }
 

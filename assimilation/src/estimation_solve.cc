@@ -232,7 +232,10 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
     smoothness->Evaluate(blocks, r.data(), nullptr);
     prior_cost_initial += halfSumOfSquares(r);
   }
-  for (auto& cost : priors) ceres_problem.AddResidualBlock(cost.release(), nullptr, z.data());
+  std::vector<ceres::ResidualBlockId> prior_blocks;
+  for (auto& cost : priors) {
+    prior_blocks.push_back(ceres_problem.AddResidualBlock(cost.release(), nullptr, z.data()));
+  }
   // The estimation bounds are not given to Ceres as bounds: a bounded problem makes its trust
   // region evaluate every candidate with the Jacobian (a projected line search), 2n + 1 model
   // runs where one would do. DisplacementCost instead refuses a point outside them, which the
@@ -278,7 +281,7 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
   problem.evaluate(z, r, &jacobian);
   result.data_cost_final = halfSumOfSquares(r);
   result.data_cost_initial = summary.initial_cost - prior_cost_initial;
-  estimateUncertainty(ceres_problem, z, problem, settings, initial, jacobian,
+  estimateUncertainty(ceres_problem, prior_blocks, z, problem, settings, initial, r, jacobian,
                       settings.use_prior || grid != nullptr, result);
   result.model_runs = problem.modelRuns();
   result.wall_seconds =

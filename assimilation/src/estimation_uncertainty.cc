@@ -1,7 +1,9 @@
 // The uncertainty of the variational estimation (estimation.h, Uncertainty): the rank check and
 // SVD of the whitened data Jacobian, ceres::Covariance of z, the standard errors in key units and
-// m/s, and estimate.json's core (estimationJson).
+// m/s, the errors clustered by trajectory with the warnings on the error bars, and estimate.json's
+// core (estimationJson).
 #include <ceres/ceres.h>
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Dense>
@@ -9,19 +11,124 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "estimation_internal.h"
+#include "seaice/assimilation/clustered_uncertainty.h"
 #include "seaice/assimilation/estimation.h"
 
 namespace seaice {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The data residuals as clusters, one per trajectory (each point's residuals are contiguous, in
+// point order: DisplacementProblem::residuals), and the prior blocks' Hessian J_p^T J_p and
+// gradient J_p^T r_p at z from Ceres.
+ClusteredProblem clusteredProblem(ceres::Problem& ceres_problem,
+                                  const std::vector<ceres::ResidualBlockId>& prior_blocks,
+                                  const DisplacementProblem& problem,
+                                  const std::vector<double>& residuals,
+                                  const Eigen::MatrixXd& jacobian) {
+  ClusteredProblem clustered;
+  clustered.jacobian = jacobian;
+  clustered.residuals = Eigen::Map<const Eigen::VectorXd>(
+      residuals.data(), static_cast<Eigen::Index>(residuals.size()));
+  std::map<std::string, int> index;
+  for (const auto& point : problem.points()) {
+    const int g = index.emplace(point.trajectory, static_cast<int>(index.size())).first->second;
+    clustered.cluster.insert(clustered.cluster.end(), 2 * point.times.size(), g);
+  }
+  if (!prior_blocks.empty()) {
+    ceres::Problem::EvaluateOptions options;
+    options.residual_blocks = prior_blocks;
+    options.num_threads = 1;
+    double cost = 0.0;
+    std::vector<double> r;
+    ceres::CRSMatrix crs;
+    ceres_problem.Evaluate(options, &cost, &r, nullptr, &crs);
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int row = 0; row < crs.num_rows; ++row) {
+      for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) j(row, crs.cols[k]) = crs.values[k];
+    }
+    const Eigen::Map<const Eigen::VectorXd> rp(r.data(), static_cast<Eigen::Index>(r.size()));
+    clustered.prior_hessian = j.transpose() * j;
+    clustered.prior_gradient = j.transpose() * rp;
+  }
+  return clustered;
+}
+
+// The reasons why the error bars of `result` should not be trusted (uncertainty_warnings).
+std::vector<std::string> uncertaintyWarnings(const EstimationResult& result, std::size_t controls) {
+  std::vector<std::string> warnings;
+  if (!result.converged) {
+    warnings.push_back("the solve did not converge (" + result.termination +
+                       "): the error bars linearise the cost at the last iterate, not at a "
+                       "minimum");
+  }
+  if (result.rank_deficient) {
+    warnings.push_back(
+        "the data Jacobian is rank-deficient: the combinations listed under "
+        "unidentifiable_combinations are not constrained by the observations");
+  }
+  for (const auto& p : result.parameters) {
+    const double margin = 0.01 * (p.upper - p.lower);
+    if (p.estimate - p.lower < margin || p.upper - p.estimate < margin) {
+      warnings.push_back(p.key +
+                         " is at its estimation bound: its error bar does not describe "
+                         "the cost's minimum");
+    }
+    if (std::isfinite(p.std_error_clustered) && p.std_error > 0.0 &&
+        p.std_error_clustered > 2.0 * p.std_error) {
+      warnings.push_back(p.key + ": the error clustered by trajectory is " +
+                         fmt::format("{:.1f}", p.std_error_clustered / p.std_error) +
+                         " times the formal one: the residuals of a trajectory are correlated "
+                         "(a model error the whitening does not describe); quote "
+                         "std_error_clustered");
+    }
+  }
+  for (const auto& p : result.parameters) {
+    if (std::isfinite(p.bootstrap_lower) && std::isfinite(p.bootstrap_upper) &&
+        (p.estimate < p.bootstrap_lower || p.estimate > p.bootstrap_upper)) {
+      warnings.push_back(p.key + " lies outside its bootstrap 95% interval [" +
+                         fmt::format("{:.6g}, {:.6g}", p.bootstrap_lower, p.bootstrap_upper) +
+                         "]: the Gauss-Newton step from the estimate is larger than the "
+                         "resampling spread, so the estimate is not at a minimum of the "
+                         "linearised cost");
+    }
+  }
+  if (result.clusters > 0 && result.clusters < 20) {
+    warnings.push_back("only " + std::to_string(result.clusters) +
+                       " trajectories: the clustered errors and the bootstrap rest on few "
+                       "independent clusters and are themselves uncertain");
+  }
+  const int drawn = result.bootstrap_replicates + result.bootstrap_failed;
+  if (drawn > 0 && result.bootstrap_failed > drawn / 20) {
+    warnings.push_back(std::to_string(result.bootstrap_failed) + " of " + std::to_string(drawn) +
+                       " bootstrap resamples (" +
+                       fmt::format("{:.0f}%", 100.0 * result.bootstrap_failed / drawn) +
+                       ") left a combination of the " + std::to_string(controls) +
+                       " controls unconstrained: the estimate rests on a few trajectories");
+  }
+  return warnings;
+}
+
+// The q-quantile of sorted values (linear between order statistics).
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return kNaN;
+  const double at = q * static_cast<double>(sorted.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(at));
+  const std::size_t above = std::min(sorted.size() - 1, below + 1);
+  return sorted[below] + (at - static_cast<double>(below)) * (sorted[above] - sorted[below]);
+}
+
 }  // namespace
 
-void estimateUncertainty(ceres::Problem& ceres_problem, std::vector<double>& z,
-                         const DisplacementProblem& problem, const EstimationSettings& settings,
-                         const std::vector<double>& initial, const std::vector<double>& jacobian,
+void estimateUncertainty(ceres::Problem& ceres_problem,
+                         const std::vector<ceres::ResidualBlockId>& prior_blocks,
+                         std::vector<double>& z, const DisplacementProblem& problem,
+                         const EstimationSettings& settings, const std::vector<double>& initial,
+                         const std::vector<double>& residuals, const std::vector<double>& jacobian,
                          bool regularised, EstimationResult& result) {
   const auto& parameters = problem.parameters();
   const std::size_t keys = parameters.size();
@@ -66,6 +173,23 @@ void estimateUncertainty(ceres::Problem& ceres_problem, std::vector<double>& z,
       spdlog::warn("estimation: ceres::Covariance failed; no standard errors");
     }
   }
+  // Clustered by trajectory, where the formal errors exist (the same regularity condition).
+  std::vector<double> sd_clustered(n, kNaN);
+  ClusteredUncertainty clustered;
+  if (!result.rank_deficient || regularised) {
+    clustered = clusteredUncertainty(
+        clusteredProblem(ceres_problem, prior_blocks, problem, residuals, Eigen::MatrixXd(J)),
+        settings.bootstrap_replicates, settings.bootstrap_seed);
+    if (clustered.valid) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto k = static_cast<Eigen::Index>(i);
+        sd_clustered[i] = std::sqrt(std::max(0.0, clustered.covariance(k, k)));
+      }
+    }
+    result.clusters = clustered.clusters;
+    result.bootstrap_replicates = static_cast<int>(clustered.steps.size());
+    result.bootstrap_failed = clustered.failed_replicates;
+  }
   const double dof = static_cast<double>(m) - static_cast<double>(n);
   const double misfit =
       dof > 0 ? std::sqrt(std::max(1.0, 2.0 * result.data_cost_final / dof)) : kNaN;
@@ -76,6 +200,26 @@ void estimateUncertainty(ceres::Problem& ceres_problem, std::vector<double>& z,
     e.estimate = parameters[j].fromEstimationSpace(z[j]);
     e.std_error = parameters[j].log_space ? e.estimate * sd_z[j] : sd_z[j];
     e.std_error_scaled = e.std_error * misfit;
+    e.std_error_clustered =
+        parameters[j].log_space ? e.estimate * sd_clustered[j] : sd_clustered[j];
+    // The bootstrap in key units: each replicate's z mapped back, so that a log-space key gets
+    // its skewed interval.
+    std::vector<double> values;
+    for (const auto& step : clustered.steps) {
+      values.push_back(
+          parameters[j].fromEstimationSpace(z[j] + step[static_cast<Eigen::Index>(j)]));
+    }
+    std::sort(values.begin(), values.end());
+    e.bootstrap_lower = quantile(values, 0.025);
+    e.bootstrap_upper = quantile(values, 0.975);
+    e.bootstrap_std_error = kNaN;
+    if (values.size() >= 2) {
+      double mean = 0.0, sum2 = 0.0;
+      for (const double v : values) mean += v;
+      mean /= static_cast<double>(values.size());
+      for (const double v : values) sum2 += (v - mean) * (v - mean);
+      e.bootstrap_std_error = std::sqrt(sum2 / static_cast<double>(values.size() - 1));
+    }
     e.lower = parameters[j].lower;
     e.upper = parameters[j].upper;
     result.parameters.push_back(e);
@@ -87,8 +231,13 @@ void estimateUncertainty(ceres::Problem& ceres_problem, std::vector<double>& z,
       c.estimate.push_back(z[j]);  // m/s: a coefficient is its own estimation space
       c.std_error.push_back(sd_z[j]);
       c.std_error_scaled.push_back(sd_z[j] * misfit);
+      c.std_error_clustered.push_back(sd_clustered[j]);
     }
     result.current_correction = std::move(c);
+  }
+  result.uncertainty_warnings = uncertaintyWarnings(result, n);
+  for (const auto& warning : result.uncertainty_warnings) {
+    spdlog::warn("estimation: error bars: {}", warning);
   }
 }
 
@@ -102,6 +251,10 @@ nlohmann::json estimationJson(const EstimationResult& result) {
                          {"estimate", p.estimate},
                          {"std_error", number(p.std_error)},
                          {"std_error_scaled", number(p.std_error_scaled)},
+                         {"std_error_clustered", number(p.std_error_clustered)},
+                         {"bootstrap_std_error", number(p.bootstrap_std_error)},
+                         {"bootstrap_lower_95", number(p.bootstrap_lower)},
+                         {"bootstrap_upper_95", number(p.bootstrap_upper)},
                          {"lower", p.lower},
                          {"upper", p.upper}};
   }
@@ -125,6 +278,8 @@ nlohmann::json estimationJson(const EstimationResult& result) {
                        {"b_std_error", number(c.std_error[centres + k])},
                        {"a_std_error_scaled", number(c.std_error_scaled[k])},
                        {"b_std_error_scaled", number(c.std_error_scaled[centres + k])},
+                       {"a_std_error_clustered", number(c.std_error_clustered[k])},
+                       {"b_std_error_clustered", number(c.std_error_clustered[centres + k])},
                        {"u_m_per_s", at.x()},
                        {"v_m_per_s", at.y()}});
     }
@@ -158,6 +313,11 @@ nlohmann::json estimationJson(const EstimationResult& result) {
   out["correlation"] = result.correlation.empty() ? json(nullptr) : json(result.correlation);
   out["singular_values"] = result.singular_values;
   out["rank_deficient"] = result.rank_deficient;
+  out["uncertainty"] = {{"clusters", result.clusters},
+                        {"clustered_by", "trajectory"},
+                        {"bootstrap_replicates", result.bootstrap_replicates},
+                        {"bootstrap_failed", result.bootstrap_failed},
+                        {"warnings", result.uncertainty_warnings}};
   json null_space = json::array();
   for (const auto& v : result.null_space) {
     json combination = json::object();

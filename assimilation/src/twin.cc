@@ -115,6 +115,17 @@ Eigen::Vector2d functionalStdError(const EstimationResult& e, const std::vector<
   return out;
 }
 
+// The functional of the field's mean over the points' start positions (the observed area).
+std::vector<double> meanOverPoints(const CurrentCorrectionGrid& grid,
+                                   const std::vector<EstimationPoint>& points) {
+  std::vector<double> g(grid.centres(), 0.0);
+  for (const auto& point : points) {
+    const auto phi = basisAt(grid, point.start_x, point.start_y);
+    for (int k = 0; k < grid.centres(); ++k) g[k] += phi[k] / points.size();
+  }
+  return g;
+}
+
 // The value of the functional g for coefficients c (a then b).
 Eigen::Vector2d functionalValue(const std::vector<double>& g, const std::vector<double>& c) {
   const std::size_t centres = g.size();
@@ -192,13 +203,11 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
     }
     const double centres = static_cast<double>(c.grid.centres());
     // The mean over the points' start positions (the observed area), truth against estimate.
-    std::vector<double> g(c.grid.centres(), 0.0);
-    Eigen::Vector2d truth_mean(0.0, 0.0);
     const auto& points = problem.points();
-    for (const auto& point : points) {
-      const auto phi = basisAt(c.grid, point.start_x, point.start_y);
-      for (int k = 0; k < c.grid.centres(); ++k) g[k] += phi[k] / points.size();
-      if (settings.truth_current) {
+    const std::vector<double> g = meanOverPoints(c.grid, points);
+    Eigen::Vector2d truth_mean(0.0, 0.0);
+    if (settings.truth_current) {
+      for (const auto& point : points) {
         truth_mean += settings.truth_current->at(point.start_x, point.start_y, 0.0) / points.size();
       }
     }
@@ -213,9 +222,15 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
     // The same truth, other noise: each member's observations from a fresh truth run (the run is
     // deterministic, the noise is drawn last) with its own seed, estimated from the same start.
     const auto e0 = std::chrono::steady_clock::now();
-    std::vector<double> first;
-    for (const auto& p : result.estimation.parameters) first.push_back(p.estimate);
+    std::vector<double> first, first_clustered;
+    for (const auto& p : result.estimation.parameters) {
+      first.push_back(p.estimate);
+      first_clustered.push_back(p.std_error_clustered);
+    }
     result.ensemble_estimates.push_back(first);
+    result.ensemble_clustered_std_errors.push_back(first_clustered);
+    if (result.current_estimated)
+      result.ensemble_current_means.push_back(result.current_mean_estimate);
     for (int member = 1; member <= settings.ensemble; ++member) {
       SyntheticBuoySettings buoys = settings.buoys;
       buoys.seed = settings.buoys.seed + static_cast<std::uint64_t>(member);
@@ -227,9 +242,18 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
           syntheticObservations(truth, settings.estimation.duration, buoys, settings.errors);
       const DisplacementProblem member_problem(start_scene, inputs, noisy, settings.estimation);
       const EstimationResult e = estimateParameters(member_problem, settings.estimation);
-      std::vector<double> values;
-      for (const auto& p : e.parameters) values.push_back(p.estimate);
+      std::vector<double> values, clustered;
+      for (const auto& p : e.parameters) {
+        values.push_back(p.estimate);
+        clustered.push_back(p.std_error_clustered);
+      }
       result.ensemble_estimates.push_back(values);
+      result.ensemble_clustered_std_errors.push_back(clustered);
+      if (e.current_correction) {
+        result.ensemble_current_means.push_back(
+            functionalValue(meanOverPoints(e.current_correction->grid, member_problem.points()),
+                            e.current_correction->estimate));
+      }
       spdlog::info("twin: ensemble member {} (seed {}): {} iterations, cost {} -> {}", member,
                    buoys.seed, e.iterations, e.cost_initial, e.cost_final);
     }
@@ -241,6 +265,19 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
       for (const auto& m : result.ensemble_estimates) sum2 += (m[j] - mean) * (m[j] - mean);
       result.ensemble_mean.push_back(mean);
       result.ensemble_std.push_back(std::sqrt(sum2 / (members - 1)));
+      // The members' clustered standard errors, averaged as variances (NaN if any is missing).
+      double variance = 0.0;
+      for (const auto& m : result.ensemble_clustered_std_errors) variance += m[j] * m[j];
+      result.ensemble_mean_clustered_std_error.push_back(std::sqrt(variance / members));
+    }
+    const std::size_t current_members = result.ensemble_current_means.size();
+    if (current_members >= 2) {
+      Eigen::Vector2d mean(0.0, 0.0), sum2(0.0, 0.0);
+      for (const auto& m : result.ensemble_current_means) mean += m / current_members;
+      for (const auto& m : result.ensemble_current_means) {
+        sum2 += (m - mean).cwiseProduct(m - mean);
+      }
+      result.ensemble_current_mean_std = (sum2 / (current_members - 1)).cwiseSqrt();
     }
     result.ensemble_wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
@@ -281,6 +318,8 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                   {"start", result.start[j]},
                   {"estimate", p.estimate},
                   {"std_error", std::isfinite(p.std_error) ? json(p.std_error) : json(nullptr)},
+                  {"std_error_clustered", finiteOrNull(p.std_error_clustered)},
+                  {"bootstrap_std_error", finiteOrNull(p.bootstrap_std_error)},
                   {"error", error},
                   {"relative_error", result.truth[j] != 0.0 ? error / result.truth[j] : 0.0},
                   {"lower", p.lower},
@@ -296,6 +335,13 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
       entry["ensemble_std_over_std_error"] = std::isfinite(p.std_error) && p.std_error > 0
                                                  ? json(result.ensemble_std[j] / p.std_error)
                                                  : json(nullptr);
+      // Against the errors clustered by buoy, the members' root-mean-square: near 1 when the
+      // clustered errors describe the spread the formal ones miss.
+      const double clustered = result.ensemble_mean_clustered_std_error[j];
+      entry["ensemble_mean_std_error_clustered"] = finiteOrNull(clustered);
+      entry["ensemble_std_over_std_error_clustered"] =
+          std::isfinite(clustered) && clustered > 0 ? json(result.ensemble_std[j] / clustered)
+                                                    : json(nullptr);
     }
     parameters[p.key] = entry;
   }
@@ -364,6 +410,14 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
         {"error_rms_at_nodes_m_per_s", result.current_error_rms},
         {"max_error_in_std_errors", finiteOrNull(result.current_max_error_in_std_errors)},
         {"nodes", nodes}};
+    if (result.ensemble_current_means.size() >= 2) {
+      json members = json::array();
+      for (const auto& m : result.ensemble_current_means) members.push_back({m.x(), m.y()});
+      out["current_correction"]["twin"]["ensemble"] = {
+          {"mean_over_points_m_per_s", members},
+          {"u_std_m_per_s", result.ensemble_current_mean_std.x()},
+          {"v_std_m_per_s", result.ensemble_current_mean_std.y()}};
+    }
   }
   out["truth_wall_seconds"] = result.truth_wall_seconds;
   return out;

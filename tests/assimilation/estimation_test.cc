@@ -129,6 +129,14 @@ TEST(EstimationUncertainty, AParameterTheModelDoesNotUseIsReportedUnidentifiable
   EXPECT_TRUE(json["rank_deficient"].get<bool>());
   EXPECT_TRUE(json["parameters"]["physics.ice_strength_pstar"]["std_error"].is_null());
   EXPECT_TRUE(json["unidentifiable_combinations"][0].contains("physics.ice_strength_pstar"));
+  // No clustered errors either, and the warnings say why the error bars are missing.
+  EXPECT_TRUE(std::isnan(result.parameters[0].std_error_clustered));
+  EXPECT_TRUE(json["parameters"]["physics.ice_strength_pstar"]["bootstrap_std_error"].is_null());
+  bool warned = false;
+  for (const auto& w : json["uncertainty"]["warnings"]) {
+    warned |= w.get<std::string>().find("rank-deficient") != std::string::npos;
+  }
+  EXPECT_TRUE(warned) << json["uncertainty"].dump();
 }
 
 TEST(EstimationSettings, BadSettingsAndParametersAreRefused) {
@@ -194,6 +202,17 @@ TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   EXPECT_NEAR(e.parameters[1].estimate, 30.0, 2.0);
   EXPECT_FALSE(e.rank_deficient);
   EXPECT_GT(e.parameters[0].std_error, 0.0);
+  // A perfect model with white position noise: the errors clustered by buoy agree with the formal
+  // ones (their ratio is a sampling estimate from the twin's few buoys: within a factor 2.5), and
+  // the bootstrap's 95% interval holds the estimate.
+  for (const auto& p : e.parameters) {
+    EXPECT_GT(p.std_error_clustered, p.std_error / 2.5) << p.key;
+    EXPECT_LT(p.std_error_clustered, p.std_error * 2.5) << p.key;
+    EXPECT_LT(p.bootstrap_lower, p.estimate) << p.key;
+    EXPECT_GT(p.bootstrap_upper, p.estimate) << p.key;
+  }
+  EXPECT_GT(e.clusters, 1);
+  EXPECT_EQ(e.bootstrap_replicates + e.bootstrap_failed, 2000);
   // At the truth the whitened cost is chi^2 / 2 with m degrees of freedom: about m / 2.
   EXPECT_LT(2.0 * e.data_cost_final / static_cast<double>(e.residual_count), 1.5);
   const auto json = twinJson(result, settings);
@@ -209,7 +228,11 @@ TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   std::cout << "fast twin nudging: withheld RMS " << result.nudging_rms_free << " -> "
             << result.nudging_rms_nudged << " m/s\n";
   std::cout << "fast twin: C_a " << e.parameters[0].estimate << " +- " << e.parameters[0].std_error
-            << ", alpha " << e.parameters[1].estimate << " +- " << e.parameters[1].std_error << ", "
+            << " (clustered " << e.parameters[0].std_error_clustered << ", bootstrap "
+            << e.parameters[0].bootstrap_std_error << "), alpha " << e.parameters[1].estimate
+            << " +- " << e.parameters[1].std_error << " (clustered "
+            << e.parameters[1].std_error_clustered << ", bootstrap "
+            << e.parameters[1].bootstrap_std_error << "), " << e.clusters << " buoys, "
             << e.iterations << " iterations, " << e.model_runs << " runs, " << e.wall_seconds
             << " s\n";
 }

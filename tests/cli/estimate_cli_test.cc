@@ -44,6 +44,16 @@ TEST(EstimateCli, UnknownParameterIsRefusedByName) {
   EXPECT_FALSE(fs::exists(out / "estimate.json"));
 }
 
+TEST(EstimateCli, NegativeBootstrapIsRefusedByName) {
+  const fs::path out = scratch("bad_bootstrap");
+  const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
+                       " --params physics.air_drag_coefficient --bootstrap -5 --days 1 --output " +
+                       out.string());
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--bootstrap"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+}
+
 TEST(EstimateCli, NotEstimableParameterIsRefusedByName) {
   const fs::path out = scratch("not_estimable");
   const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
@@ -112,9 +122,15 @@ TEST(TwinCli, ShortTwinWritesTwinJson) {
   EXPECT_NEAR(p["estimate"].get<double>(), 0.0012, 0.03 * 0.0012);
   EXPECT_GT(p["std_error"].get<double>(), 0.0);
   for (const char* key : {"cost_initial", "cost_final", "iterations", "converged",
-                          "singular_values", "correlation", "nudging"}) {
+                          "singular_values", "correlation", "nudging", "uncertainty"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  EXPECT_GT(p["std_error_clustered"].get<double>(), 0.0);
+  EXPECT_GT(p["bootstrap_std_error"].get<double>(), 0.0);
+  EXPECT_EQ(j["uncertainty"]["bootstrap_replicates"].get<int>() +
+                j["uncertainty"]["bootstrap_failed"].get<int>(),
+            2000);
+  EXPECT_TRUE(j["uncertainty"]["warnings"].is_array());
   EXPECT_FALSE(fs::exists(out / "twin.json.tmp"));
 }
 
@@ -240,8 +256,14 @@ TEST(TwinCli, NoiseEnsembleSpreadMatchesTheStandardError) {
   const double ratio = p["ensemble_std_over_std_error"].get<double>();
   EXPECT_GT(ratio, 1.0 / 3.0);
   EXPECT_LT(ratio, 3.0);
+  // The errors clustered by buoy measure the same sampling error here (same bounds).
+  const double clustered_ratio = p["ensemble_std_over_std_error_clustered"].get<double>();
+  EXPECT_GT(clustered_ratio, 1.0 / 3.0);
+  EXPECT_LT(clustered_ratio, 3.0);
+  EXPECT_GT(p["std_error_clustered"].get<double>(), 0.0);
   std::cout << "ensemble: mean " << p["ensemble_mean"] << " sd " << p["ensemble_std"] << " formal "
-            << p["std_error"] << " ratio " << ratio << "\n";
+            << p["std_error"] << " ratio " << ratio << ", clustered "
+            << p["ensemble_mean_std_error_clustered"] << " ratio " << clustered_ratio << "\n";
 }
 
 }  // namespace

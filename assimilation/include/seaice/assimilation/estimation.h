@@ -51,7 +51,11 @@
 // unidentifiable combinations of the z_j) are reported, and no standard errors (unless the prior
 // makes the full problem regular, when ceres::Covariance still gives the prior-dominated ones).
 // Otherwise ceres::Covariance (dense SVD) gives the covariance of z; standard errors in key units
-// by the delta method (value * sd(z) in log space) and the correlation matrix.
+// by the delta method (value * sd(z) in log space) and the correlation matrix. Beside them, the
+// errors that do not assume independent residuals, with each trajectory one cluster
+// (clustered_uncertainty.h): the sandwich covariance and a one-step bootstrap over trajectories,
+// and the reasons, if any, why the error bars should not be trusted (uncertainty_warnings).
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -86,11 +90,15 @@ struct EstimationSettings {
   double max_start_gap = 6.0 * 3600.0;    // s, longest gap between fixes that brackets t_w
   double model_error = 0.0;               // m/s, q (0: none)
   bool use_prior = false;                 // add the prior residuals
-  double finite_difference_fraction = 0.05;    // of prior_sd: the central-difference step in z
-  int max_iterations = 15;                     // Levenberg-Marquardt iterations
-  double function_tolerance = 1e-4;            // relative cost change that ends the solve
-  double parameter_tolerance = 1e-4;           // relative step in z that ends the solve
-  double rank_tolerance = 1e-6;                // singular value / largest below this: deficient
+  double finite_difference_fraction = 0.05;  // of prior_sd: the central-difference step in z
+  int max_iterations = 15;                   // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-4;          // relative cost change that ends the solve
+  double parameter_tolerance = 1e-4;         // relative step in z that ends the solve
+  double rank_tolerance = 1e-6;              // singular value / largest below this: deficient
+  // The one-step bootstrap over trajectories (clustered_uncertainty.h): replicates (0: none) and
+  // the seed of their resampling.
+  int bootstrap_replicates = 2000;
+  std::uint64_t bootstrap_seed = 20240101;
   int threads = 1;                             // members run at once per rank
   ObservationOperatorSettings point_operator;  // the passive points' SPH interpolation
   bool IsValid(std::string* error) const;
@@ -150,19 +158,26 @@ class DisplacementProblem {
 
 struct ParameterEstimate {
   std::string key;
-  double initial = 0.0;             // key units
-  double estimate = 0.0;            // key units
-  double std_error = 0.0;           // key units; NaN when not identifiable
-  double std_error_scaled = 0.0;    // times sqrt(chi^2 / (m - n)) (at least 1); NaN likewise
+  double initial = 0.0;           // key units
+  double estimate = 0.0;          // key units
+  double std_error = 0.0;         // key units; NaN when not identifiable
+  double std_error_scaled = 0.0;  // times sqrt(chi^2 / (m - n)) (at least 1); NaN likewise
+  // Clustered by trajectory (clustered_uncertainty.h): the sandwich standard error, and the
+  // one-step bootstrap's standard deviation and 2.5 / 97.5 percentiles (key units). NaN when not
+  // computed (rank-deficient without a prior, fewer than 2 trajectories, no replicates).
+  double std_error_clustered = 0.0;
+  double bootstrap_std_error = 0.0;
+  double bootstrap_lower = 0.0, bootstrap_upper = 0.0;
   double lower = 0.0, upper = 0.0;  // estimation bounds
 };
 
 // The estimated current correction (EstimationSettings::current_correction).
 struct CurrentCorrectionEstimate {
   CurrentCorrectionGrid grid;
-  std::vector<double> estimate;          // m/s, 2K coefficients (a then b), from zero
-  std::vector<double> std_error;         // m/s; NaN when not computed
-  std::vector<double> std_error_scaled;  // times sqrt(chi^2 / (m - n)) (at least 1)
+  std::vector<double> estimate;             // m/s, 2K coefficients (a then b), from zero
+  std::vector<double> std_error;            // m/s; NaN when not computed
+  std::vector<double> std_error_scaled;     // times sqrt(chi^2 / (m - n)) (at least 1)
+  std::vector<double> std_error_clustered;  // m/s, clustered by trajectory; NaN when not computed
 };
 
 struct EstimationResult {
@@ -188,6 +203,13 @@ struct EstimationResult {
   // length n (controls' order).
   std::vector<std::vector<double>> null_space;
   std::vector<std::vector<double>> correlation;  // n x n; empty when not computed
+  int clusters = 0;                              // trajectories behind the clustered errors
+  int bootstrap_replicates = 0;                  // replicates kept
+  int bootstrap_failed = 0;                      // replicates with a singular Hessian
+  // Why the error bars may not be trusted, one sentence each (empty: no reason found): not
+  // converged, rank-deficient, an estimate at its bound, clustered errors well above the formal
+  // ones, few trajectories, failed bootstrap replicates.
+  std::vector<std::string> uncertainty_warnings;
   double wall_seconds = 0.0;
 };
 

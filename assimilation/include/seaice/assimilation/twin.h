@@ -71,6 +71,14 @@ struct TwinResult {
   // (n - 1), the main estimate included (ensemble + 1 realisations).
   std::vector<std::vector<double>> ensemble_estimates;
   std::vector<double> ensemble_mean, ensemble_std;
+  // Per member its standard errors clustered by buoy (clustered_uncertainty.h), and per parameter
+  // their root-mean-square over the members: what the ensemble's sd is compared with.
+  std::vector<std::vector<double>> ensemble_clustered_std_errors;
+  std::vector<double> ensemble_mean_clustered_std_error;
+  // With a current correction: each member's field mean over its points' start positions (the
+  // main estimate first) and their sample sd per component (m/s).
+  std::vector<Eigen::Vector2d> ensemble_current_means;
+  Eigen::Vector2d ensemble_current_mean_std{0.0, 0.0};
   double ensemble_wall_seconds = 0.0;
   // The nudging twin (settings.nudging_output set): daily-velocity RMS at the withheld synthetic
   // buoys of the start model, free and nudged toward the used half.
