@@ -39,6 +39,7 @@ struct EstimationArgs {
   int threads = 1;
   bool prior = false;
   int bootstrap = 2000;
+  double finite_difference_fraction = 0.05;
 };
 
 void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
@@ -61,6 +62,9 @@ void addEstimationOptions(CLI::App* cmd, EstimationArgs& a) {
   cmd->add_option("--bootstrap", a.bootstrap,
                   "one-step bootstrap replicates over trajectories (default 2000; 0: none)")
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--finite-difference-fraction", a.finite_difference_fraction,
+                  "central-difference step as a fraction of the prior sd (default 0.05; (0, 1])")
+      ->check(CLI::Range(1e-6, 1.0));
 }
 
 EstimationSettings estimationSettings(const EstimationArgs& a) {
@@ -73,6 +77,7 @@ EstimationSettings estimationSettings(const EstimationArgs& a) {
   s.use_prior = a.prior;
   s.threads = a.threads;
   s.bootstrap_replicates = a.bootstrap;
+  s.finite_difference_fraction = a.finite_difference_fraction;
   return s;
 }
 

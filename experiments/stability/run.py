@@ -35,9 +35,12 @@ import plotting  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-SEAICE = os.path.join(ROOT, "build", "bin", "seaice")
+SEAICE = os.environ.get("SEAICE", os.path.join(ROOT, "build", "bin", "seaice"))
 SCENE = os.path.join(HERE, "box.toml")
 EXPLICIT = ['numerics.stress_solver="explicit"']
+# The explicit solver's cases get 15 minutes: since the walls became a contact (session 5) it takes
+# 2-4x more substeps, and P* x100 took 223 s at load 8 before that.
+EXPLICIT_LIMIT = 900
 
 
 def case(group, name, sets, days=4.0, limit=300):
@@ -55,12 +58,13 @@ def cases():
                                                             f"numerics.neighbour_update_days={max(days, 1.0)}"]))
     for stepper in ("rkf45", "rkck", "rk8pd", "rk4", "rk2"):
         out.append(case("explicit integrator", stepper,
-                        EXPLICIT + [f'numerics.integrator="{stepper}"'], days=1.0))
+                        EXPLICIT + [f'numerics.integrator="{stepper}"'], days=1.0,
+                        limit=EXPLICIT_LIMIT))
     for factor in (10, 100, 400):  # 400: e_x = 10 km, the largest the schema accepts
         out.append(case("explicit tolerance (rkf45)", f"x{factor}",
                         EXPLICIT + [f"numerics.position_tolerance_m={25 * factor}",
                                     f"numerics.velocity_tolerance_m_per_s={1e-4 * factor}"],
-                        days=1.0))
+                        days=1.0, limit=EXPLICIT_LIMIT))
     extremes = [
         ("thin ice 1 cm", ["initial.thickness_m=0.01"]),
         ("thick ice 20 m", ["initial.thickness_m=20"]),
@@ -80,7 +84,8 @@ def cases():
     for name, sets in extremes:
         days = 10.0 if "10 days" in name else 4.0
         out.append(case("extreme, 1 day (mEVP)", name, sets, days=1.0))
-        out.append(case("extreme, 1 day (explicit)", name, EXPLICIT + sets, days=1.0, limit=240))
+        out.append(case("extreme, 1 day (explicit)", name, EXPLICIT + sets, days=1.0,
+                        limit=EXPLICIT_LIMIT))
         out.append(case(f"extreme, {days:g} days (mEVP)", name, sets, days=days))
     return out
 
