@@ -67,6 +67,11 @@ def main():
     parser.add_argument("--threads", default="2")
     parser.add_argument("--figure", required=True)
     parser.add_argument("--output", required=True)
+    parser.add_argument("--reference", default="",
+                        help="cells.nc of a reference run made elsewhere (the main study's "
+                             "reference for a supplementary sweep); default: member 0")
+    parser.add_argument("--reference-spacing-km", default="100",
+                        help="the initial spacing of --reference's lattice")
     args = parser.parse_args()
     with open(os.path.join(args.out, "sweep.csv")) as f:
         rows = list(csv.DictReader(f))
@@ -78,10 +83,15 @@ def main():
                                          "cells.nc"))
         return matches[0] if matches else None
 
-    reference_row = rows[0]
-    reference = {d: positions_at(cells_nc(reference_row), d) for d in check_days}
-    initial_ids = set(positions_at(cells_nc(reference_row), 0.0))
-    spacing_ref = reference_row["numerics.initial_spacing_km"] or "100"
+    if args.reference:
+        reference_row, reference_path = None, args.reference
+        spacing_ref = args.reference_spacing_km
+    else:
+        reference_row = rows[0]
+        reference_path = cells_nc(reference_row)
+        spacing_ref = reference_row["numerics.initial_spacing_km"] or "100"
+    reference = {d: positions_at(reference_path, d) for d in check_days}
+    initial_ids = set(positions_at(reference_path, 0.0))
     table = []
     for row in rows:
         entry = {"label": label(row, keys), "status": row["status"],
