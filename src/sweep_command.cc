@@ -16,7 +16,7 @@ namespace seaice::cli {
 
 void addSweepCommand(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string scene, members, exclude;
+    std::string scene, members, exclude, split;
     std::vector<std::string> vary, sets;
     SweepOptions options;
   };
@@ -35,6 +35,8 @@ void addSweepCommand(CLI::App& app, int& exit_code) {
                   "validate every member against these buoys (as seaice validate --buoys)");
   cmd->add_option("--exclude-buoys", args->exclude,
                   "buoys left out of the validation: a file of ids or a comma-separated list");
+  cmd->add_option("--split", args->split,
+                  "validate on part K of a deterministic N-way split of the buoy ids only (K/N)");
   cmd->add_option("--threads", args->options.threads, "members at once on each rank")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--model-threads", args->options.model_threads,
@@ -52,7 +54,8 @@ void addSweepCommand(CLI::App& app, int& exit_code) {
       }
       std::vector<SweepAxis> axes;
       for (const auto& text : args->vary) axes.push_back(parseSweepAxis(text));
-      if (!args->exclude.empty()) args->options.exclude_buoys = parseBuoyList(args->exclude);
+      if (!args->exclude.empty()) args->options.selection.exclude = parseBuoyList(args->exclude);
+      if (!args->split.empty()) parseSplit(args->split, args->options.selection);
       base = loadScene(args->scene, args->sets);
       members = sweepMembers(axes, args->members, &columns);
     } catch (const SceneError& e) {

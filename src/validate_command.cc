@@ -1,8 +1,11 @@
-// `seaice validate --run RUNDIR --buoys PATH --output DIR [--exclude-buoys LIST] [--from DATE --to
-// DATE] [--model-velocity displacement|instantaneous]`
-#include <sstream>
+// `seaice validate --run RUNDIR --buoys PATH --output DIR [--exclude-buoys FILE|LIST] [--split K/N]
+// [--from DATE --to DATE] [--model-velocity displacement|instantaneous]`
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
 
 #include "commands.h"
+#include "seaice/observations/buoy_selection.h"
 #include "seaice/observations/validate.h"
 
 namespace seaice::cli {
@@ -10,6 +13,7 @@ namespace seaice::cli {
 void addValidateCommand(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<ValidateOptions>();
   auto exclude = std::make_shared<std::string>();
+  auto split = std::make_shared<std::string>();
   auto* cmd =
       app.add_subcommand("validate", "compare model runs with buoy drift (paper section 3)");
   cmd->add_option("--run", options->runs, "run directory (repeat to compare runs side by side)")
@@ -17,7 +21,10 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--buoys", options->buoys, "IABP CSV folder or file, or CF trajectory .nc")
       ->required();
   cmd->add_option("--output,-o", options->output, "output directory")->required();
-  cmd->add_option("--exclude-buoys", *exclude, "comma-separated buoy ids to leave out");
+  cmd->add_option("--exclude-buoys", *exclude,
+                  "buoys left out: a file of ids or a comma-separated list");
+  cmd->add_option("--split", *split,
+                  "score only part K of a deterministic N-way split of the buoy ids (K/N)");
   cmd->add_option("--from", options->from, "first day (YYYY-MM-DD, inclusive)");
   cmd->add_option("--to", options->to, "last day (YYYY-MM-DD, inclusive)");
   cmd->add_option("--free-drift-run", options->free_drift_run,
@@ -30,12 +37,15 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
                   "model velocity compared with the buoys' daily displacement: displacement "
                   "(cells.nc u_mean/v_mean, default) or instantaneous (u/v)")
       ->check(CLI::IsMember({"displacement", "instantaneous"}));
-  cmd->callback([options, exclude, velocity, &exit_code] {
+  cmd->callback([options, exclude, split, velocity, &exit_code] {
     options->model_velocity = modelVelocityKindFromString(*velocity);
-    std::stringstream ss(*exclude);
-    std::string id;
-    while (std::getline(ss, id, ',')) {
-      if (!id.empty()) options->exclude_buoys.push_back(id);
+    try {
+      if (!exclude->empty()) options->selection.exclude = parseBuoyList(*exclude);
+      if (!split->empty()) parseSplit(*split, options->selection);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      exit_code = 2;
+      return;
     }
     exit_code = runValidation(*options);
   });

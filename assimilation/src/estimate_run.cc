@@ -44,7 +44,7 @@ nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
   v.runs = runs;
   v.buoys = options.buoys;
   v.output = (fs::path(options.output) / ("validation-" + name)).string();
-  v.exclude_buoys = exclude;
+  v.selection.exclude = exclude;
   v.from = formatIsoDate(unixTime(scene.info.start_date, 0.0));
   // validate's `to` is the last whole buoy-day (00 to 24 UTC) inside [0, D].
   v.to = formatIsoDate(unixTime(scene.info.start_date, options.settings.duration - 86400.0));

@@ -1,4 +1,5 @@
 #include "seaice/assimilation/sweep.h"
+#include "seaice/model/io/text.h"
 
 #include <spdlog/spdlog.h>
 
@@ -24,13 +25,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) return "";
-  const auto last = text.find_last_not_of(" \t\r\n");
-  return text.substr(first, last - first + 1);
-}
-
 // Splits one CSV line into trimmed fields; a double-quoted field may hold commas and "" for a
 // quote. Returns false for an unclosed quote.
 bool splitCsvLine(const std::string& line, std::vector<std::string>& fields) {
@@ -49,12 +43,12 @@ bool splitCsvLine(const std::string& line, std::vector<std::string>& fields) {
       } else {
         field += c;
       }
-    } else if (c == '"' && trim(field).empty()) {
+    } else if (c == '"' && trimWhitespace(field).empty()) {
       quoted = true;
       was_quoted = true;
       field.clear();
     } else if (c == ',') {
-      fields.push_back(was_quoted ? field : trim(field));
+      fields.push_back(was_quoted ? field : trimWhitespace(field));
       field.clear();
       was_quoted = false;
     } else {
@@ -62,7 +56,7 @@ bool splitCsvLine(const std::string& line, std::vector<std::string>& fields) {
     }
   }
   if (quoted) return false;
-  fields.push_back(was_quoted ? field : trim(field));
+  fields.push_back(was_quoted ? field : trimWhitespace(field));
   return true;
 }
 
@@ -170,7 +164,7 @@ SweepRow runMember(const Scene& scene, const fs::path& dir, const SweepOptions& 
     validate.runs = {dir.string()};
     validate.buoys = options.validate_buoys;
     validate.output = (dir / "validation").string();
-    validate.exclude_buoys = options.exclude_buoys;
+    validate.selection = options.selection;
     validate.climatology_directory = "";  // the members are compared with each other
     validate.figures = false;
     validate.projection = scene.domain.projection;
@@ -198,7 +192,7 @@ SweepAxis parseSweepAxis(const std::string& text) {
     throw std::invalid_argument("--vary '" + text + "': expected KEY=V1,V2,...");
   }
   SweepAxis axis;
-  axis.key = trim(text.substr(0, equals));
+  axis.key = trimWhitespace(text.substr(0, equals));
   if (axis.key.empty()) throw std::invalid_argument("--vary '" + text + "': the key is empty");
   std::vector<std::string> fields;
   if (!splitCsvLine(text.substr(equals + 1), fields)) {
@@ -222,7 +216,7 @@ std::vector<SweepMember> readMembersFile(const std::string& path, std::vector<st
   std::vector<std::string> fields;
   for (int number = 1; std::getline(in, line); ++number) {
     const std::string where = "members file " + path + ":" + std::to_string(number);
-    const std::string content = trim(line);
+    const std::string content = trimWhitespace(line);
     if (content.empty() || content[0] == '#') continue;
     if (!splitCsvLine(line, fields)) throw std::runtime_error(where + ": unclosed quote");
     if (header.empty()) {
@@ -336,9 +330,11 @@ bool SweepOptions::IsValid(std::string* error) const {
   if (!validate_buoys.empty() && !fs::exists(validate_buoys)) {
     return fail("sweep: --validate-buoys " + validate_buoys + " not found");
   }
-  if (validate_buoys.empty() && !exclude_buoys.empty()) {
-    return fail("sweep: --exclude-buoys needs --validate-buoys");
+  if (validate_buoys.empty() && (!selection.exclude.empty() || selection.split_parts > 0)) {
+    return fail("sweep: --exclude-buoys and --split need --validate-buoys");
   }
+  std::string inner;
+  if (!selection.IsValid(&inner)) return fail("sweep: " + inner);
   return true;
 }
 

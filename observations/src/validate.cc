@@ -49,6 +49,7 @@ bool ValidateOptions::IsValid(std::string* error) const {
     return fail(std::string("validate: --from/--to: ") + e.what());
   }
   std::string inner;
+  if (!selection.IsValid(&inner)) return fail("validate: " + inner);
   if (!model_operator.IsValid(&inner) || !qc.IsValid(&inner) || !fixed_times.IsValid(&inner) ||
       !skill.IsValid(&inner) || !csv_mapping.IsValid(&inner)) {
     return fail("validate: " + inner);
@@ -206,11 +207,11 @@ void runValidationOrThrow(const ValidateOptions& options) {
     std::vector<ReadIssue> issues;
     std::vector<Trajectory> buoys =
         readTrajectorySource(options.buoys, options.csv_mapping, &issues);
-    const std::set<std::string> excluded(options.exclude_buoys.begin(),
-                                         options.exclude_buoys.end());
+    // Excluded by request, or outside the split part: left out before the QC, named in
+    // metrics.json (qc.excluded_by_request).
     std::vector<std::string> excluded_found;
     std::erase_if(buoys, [&](const Trajectory& t) {
-      if (!excluded.count(t.id)) return false;
+      if (options.selection.uses(t.id)) return false;
       excluded_found.push_back(t.id);
       return true;
     });

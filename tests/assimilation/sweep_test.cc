@@ -168,7 +168,7 @@ TEST(SweepOptions, IsValid) {
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("--threads"), std::string::npos);
   options.threads = 1;
-  options.exclude_buoys = {"1"};
+  options.selection.exclude = {"1"};
   EXPECT_FALSE(options.IsValid(&error));
   options.validate_buoys = "/nonexistent/buoys";
   EXPECT_FALSE(options.IsValid(&error));

@@ -2,6 +2,7 @@
 // message naming the key, a non-zero exit and no summary.json.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -133,6 +134,47 @@ TEST(RunCli, SyntaxErrorNamesTheLine) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("line 3"), std::string::npos) << r.output;
   fs::remove_all(dir);
+}
+
+// --split K/N scores complementary halves: the buoy-days of 1/2 and 2/2 add up to the unsplit
+// run's, and each half names the other's buoys as excluded by request (qc.json).
+TEST(ValidateCli, SplitHalvesAreComplementary) {
+  const fs::path out = scratch("validate_split");
+  const std::string arctic =
+      std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/arctic-2024.toml";
+  const std::string buoys = std::string(SEAICE_SOURCE_DIR) + "/data/iabp-2024-6h";
+  ASSERT_EQ(run("run " + arctic + " --days 2 -q --output " + (out / "run").string()).exit_code, 0);
+  auto read = [&](const std::string& name, const char* file) {
+    std::ifstream in(out / name / file);
+    return nlohmann::json::parse(in);
+  };
+  auto validate = [&](const std::string& name, const std::string& extra) {
+    const Result r = run("validate --run " + (out / "run").string() + " --buoys " + buoys +
+                         " --output " + (out / name).string() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read(name, "metrics.json");
+  };
+  const auto all = validate("all", "");
+  const auto first = validate("first", " --split 1/2");
+  const auto second = validate("second", " --split 2/2");
+  auto count = [](const nlohmann::json& j) { return j["model"]["n_observations"].get<int>(); };
+  EXPECT_GT(count(first), 0);
+  EXPECT_GT(count(second), 0);
+  EXPECT_EQ(count(first) + count(second), count(all));
+  const auto excluded_first =
+      read("first", "qc.json")["excluded_by_request"].get<std::vector<std::string>>();
+  const auto excluded_second =
+      read("second", "qc.json")["excluded_by_request"].get<std::vector<std::string>>();
+  EXPECT_FALSE(excluded_first.empty());
+  for (const auto& id : excluded_first) {
+    EXPECT_EQ(std::count(excluded_second.begin(), excluded_second.end(), id), 0) << id;
+  }
+  const Result bad = run("validate --run " + (out / "run").string() + " --buoys " + buoys +
+                         " --output " + (out / "bad").string() + " --split 3/2");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--split '3/2'"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(out / "bad" / "metrics.json"));
+  fs::remove_all(out);
 }
 
 TEST(ValidateCli, UnknownModelVelocityIsRefusedByName) {

@@ -176,19 +176,22 @@ TEST_P(SweepCliRefuses, BeforeAnythingRuns) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, SweepCliRefuses,
-    testing::Values(BadSweep{"no_equals", "--vary physics.air_drag_coefficient",
-                             "--vary 'physics.air_drag_coefficient': expected KEY=V1,V2,..."},
-                    BadSweep{"empty_value", "--vary physics.air_drag_coefficient=0.001,",
-                             "empty value for physics.air_drag_coefficient"},
-                    BadSweep{"unknown_key", "--vary physics.no_such_key=1,2",
-                             "physics.no_such_key"},
-                    BadSweep{"out_of_range", "--vary physics.air_drag_coefficient=0.001,5",
-                             "physics.air_drag_coefficient"},
-                    BadSweep{"twice", "--vary numerics.neighbours=10 --vary numerics.neighbours=30",
-                             "numerics.neighbours: the key is varied twice"},
-                    BadSweep{"nothing_varied", "", "give --vary KEY=V1,V2,... or --members FILE"},
-                    BadSweep{"missing_members_file", "--members /nonexistent/members.csv",
-                             "/nonexistent/members.csv"}),
+    testing::Values(
+        BadSweep{"no_equals", "--vary physics.air_drag_coefficient",
+                 "--vary 'physics.air_drag_coefficient': expected KEY=V1,V2,..."},
+        BadSweep{"empty_value", "--vary physics.air_drag_coefficient=0.001,",
+                 "empty value for physics.air_drag_coefficient"},
+        BadSweep{"unknown_key", "--vary physics.no_such_key=1,2", "physics.no_such_key"},
+        BadSweep{"out_of_range", "--vary physics.air_drag_coefficient=0.001,5",
+                 "physics.air_drag_coefficient"},
+        BadSweep{"twice", "--vary numerics.neighbours=10 --vary numerics.neighbours=30",
+                 "numerics.neighbours: the key is varied twice"},
+        BadSweep{"nothing_varied", "", "give --vary KEY=V1,V2,... or --members FILE"},
+        BadSweep{"missing_members_file", "--members /nonexistent/members.csv",
+                 "/nonexistent/members.csv"},
+        BadSweep{"split_without_buoys", "--vary numerics.neighbours=10 --split 1/2",
+                 "--exclude-buoys and --split need --validate-buoys"},
+        BadSweep{"bad_split", "--vary numerics.neighbours=10 --split 0/2", "--split '0/2'"}),
     [](const testing::TestParamInfo<BadSweep>& info) { return info.param.name; });
 
 }  // namespace

@@ -86,7 +86,7 @@ class ValidateTest : public ::testing::Test {
     o.runs = {(root_ / "run").string()};
     o.buoys = (root_ / "buoys.nc").string();
     o.output = (root_ / "out").string();
-    o.exclude_buoys = {"EXCLUDED"};
+    o.selection.exclude = {"EXCLUDED"};
     o.from = "2024-03-02";
     o.to = "2024-03-08";
     o.figures = false;

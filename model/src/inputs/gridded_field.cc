@@ -1,4 +1,5 @@
 #include "seaice/model/inputs/gridded_field.h"
+#include "seaice/model/io/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -22,13 +23,6 @@ std::string lower(std::string text) {
   return text;
 }
 
-std::string trim(const std::string& text) {
-  const size_t begin = text.find_first_not_of(" \t");
-  if (begin == std::string::npos) return "";
-  const size_t end = text.find_last_not_of(" \t");
-  return text.substr(begin, end - begin + 1);
-}
-
 struct UnitConversion {
   double factor = 1.0;
   double offset = 0.0;  // SI = factor * file + offset
@@ -36,7 +30,7 @@ struct UnitConversion {
 
 // Conversion from a file's units to the wanted SI units; nullopt when unknown.
 std::optional<UnitConversion> unitConversion(const std::string& file_units, const std::string& si) {
-  std::string u = lower(trim(file_units));
+  std::string u = lower(trimWhitespace(file_units));
   static const std::map<std::string, std::map<std::string, UnitConversion>> table = {
       {"m/s",
        {{"m/s", {1, 0}},
@@ -158,7 +152,7 @@ double parseUtcTime(const std::string& text) {
   int year = 0, month = 0, day = 0, hour = 0, minute = 0;
   double second = 0.0;
   char separator = 0;
-  const std::string t = trim(text);
+  const std::string t = trimWhitespace(text);
   int used = 0;
   const int fields = std::sscanf(t.c_str(), "%d-%d-%d%n", &year, &month, &day, &used);
   if (fields < 3) throw std::invalid_argument("cannot parse date-time '" + text + "'");
@@ -168,7 +162,7 @@ double parseUtcTime(const std::string& text) {
     if (separator != ' ' && separator != 'T') {
       throw std::invalid_argument("cannot parse date-time '" + text + "'");
     }
-    rest = trim(rest.substr(1));
+    rest = trimWhitespace(rest.substr(1));
     int consumed = 0;
     if (!rest.empty() && std::isdigit(static_cast<unsigned char>(rest[0]))) {
       const int n = std::sscanf(rest.c_str(), "%d:%d:%lf%n", &hour, &minute, &second, &consumed);
@@ -179,7 +173,7 @@ double parseUtcTime(const std::string& text) {
           if (std::sscanf(rest.c_str(), "%d%n", &hour, &consumed) < 1) consumed = 0;
         }
       }
-      rest = trim(rest.substr(static_cast<size_t>(consumed)));
+      rest = trimWhitespace(rest.substr(static_cast<size_t>(consumed)));
     }
     if (!(rest.empty() || rest == "Z" || rest == "UTC" || rest == "utc" || rest == "+00:00" ||
           rest == "0")) {
@@ -353,7 +347,7 @@ class GriddedField {
     if (since == std::string::npos)
       fail(variable,
            "time axis '" + name + "' units '" + units + "' are not '<unit> since <date>'");
-    const std::string unit = lower(trim(units.substr(0, since)));
+    const std::string unit = lower(trimWhitespace(units.substr(0, since)));
     double seconds = 0.0;  // s per file unit
     if (unit == "second" || unit == "seconds" || unit == "sec" || unit == "secs" || unit == "s") {
       seconds = 1.0;
@@ -367,7 +361,8 @@ class GriddedField {
       fail(variable,
            "time axis '" + name + "': unknown time unit '" + unit + "' in '" + units + "'");
     }
-    const std::string calendar = lower(trim(coordinate.text("calendar").value_or("standard")));
+    const std::string calendar =
+        lower(trimWhitespace(coordinate.text("calendar").value_or("standard")));
     if (calendar != "standard" && calendar != "gregorian" && calendar != "proleptic_gregorian") {
       fail(variable, "time axis '" + name + "': unsupported calendar '" + calendar +
                          "' (standard, gregorian or proleptic_gregorian)");
@@ -411,7 +406,7 @@ class GriddedField {
       y_ = readAxis(file, name, dim_names[y_dim]);
       if (grid_projection_ || same_plane_) {
         const std::string units =
-            lower(trim(file.variable(dim_names[x_dim])->text("units").value_or("m")));
+            lower(trimWhitespace(file.variable(dim_names[x_dim])->text("units").value_or("m")));
         if (units == "km" || units == "kilometers" || units == "kilometres") {
           length_unit_ = 1000.0;
         } else if (units != "m" && units != "meter" && units != "meters" && units != "metre" &&

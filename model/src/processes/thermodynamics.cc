@@ -1,4 +1,5 @@
 #include "seaice/model/processes/thermodynamics.h"
+#include "seaice/model/io/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -30,18 +31,11 @@ constexpr std::array<double, GrowthTable::kMonths> midMonthTimes() {
 }
 constexpr std::array<double, GrowthTable::kMonths> kMidMonthTimes = midMonthTimes();
 
-std::string trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) return "";
-  const auto last = text.find_last_not_of(" \t\r\n");
-  return text.substr(first, last - first + 1);
-}
-
 std::vector<std::string> splitCells(const std::string& line) {
   std::vector<std::string> cells;
   std::stringstream stream(line);
   std::string cell;
-  while (std::getline(stream, cell, ',')) cells.push_back(trim(cell));
+  while (std::getline(stream, cell, ',')) cells.push_back(trimWhitespace(cell));
   // getline drops a trailing empty cell ("1,2,"): keep it so the column count is honest.
   if (!line.empty() && line.back() == ',') cells.push_back("");
   return cells;
@@ -129,7 +123,7 @@ GrowthTable GrowthTable::fromFile(const std::string& path) {
   int line_number = 0;
   while (std::getline(input, raw)) {
     ++line_number;
-    const std::string line = trim(raw);
+    const std::string line = trimWhitespace(raw);
     if (line.empty() || line.front() == '#') continue;
     const std::vector<std::string> cells = splitCells(line);
     if (!have_header) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "seaice/model/scene/scene.h"
+#include "seaice/observations/buoy_selection.h"
 
 namespace seaice {
 
@@ -70,10 +71,10 @@ struct SweepOptions {
   double days = -1.0;  // run length (day); < 0: the scene's duration
   // Buoys to validate every member against (as `seaice validate --buoys`); "" = no validation.
   std::string validate_buoys;
-  std::vector<std::string> exclude_buoys;  // buoy ids left out of the validation
-  int threads = 1;                         // members at once on each rank (std::threads)
-  int model_threads = 1;                   // OpenMP threads inside each member's model
-  bool use_mpi = true;                     // distribute members over ranks when launched by mpirun
+  BuoySelection selection;  // the buoys the validation scores (--exclude-buoys, --split)
+  int threads = 1;          // members at once on each rank (std::threads)
+  int model_threads = 1;    // OpenMP threads inside each member's model
+  bool use_mpi = true;      // distribute members over ranks when launched by mpirun
   bool IsValid(std::string* error) const;
 };
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "seaice/model/inputs/motion_climatology.h"
+#include "seaice/observations/buoy_selection.h"
 #include "seaice/observations/model_run.h"
 #include "seaice/observations/positions.h"
 #include "seaice/observations/qc.h"
@@ -27,10 +28,11 @@ struct ValidateOptions {
   std::vector<std::string> runs;  // run directories (RUNDIR/cells.nc); the first is `model`
   std::string buoys;              // directory of IABP CSV, a CSV, or a trajectory .nc
   std::string output;             // output directory (created)
-  std::vector<std::string> exclude_buoys;  // buoy ids left out
-  std::string from;                        // first day, "YYYY-MM-DD"; empty = open
-  std::string to;                          // last day (inclusive), "YYYY-MM-DD"; empty = open
-  std::string free_drift_run;              // empty = no free-drift baseline (null in metrics)
+  // The buoys scored: those `selection` uses (buoy_selection.h: --exclude-buoys, --split K/N).
+  BuoySelection selection;
+  std::string from;            // first day, "YYYY-MM-DD"; empty = open
+  std::string to;              // last day (inclusive), "YYYY-MM-DD"; empty = open
+  std::string free_drift_run;  // empty = no free-drift baseline (null in metrics)
   // NSIDC-0116 monthly climatology directory; empty or absent = no climatology baseline (null).
   std::string climatology_directory = MotionClimatology::defaultDirectory();
   std::string projection = "EPSG:3413";  // the runs' plane
