@@ -3,6 +3,7 @@
 // m/s, the errors clustered by trajectory with the warnings on the error bars, and estimate.json's
 // core (estimationJson).
 #include <ceres/ceres.h>
+#include <gsl/gsl_statistics_double.h>
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
@@ -113,15 +114,6 @@ std::vector<std::string> uncertaintyWarnings(const EstimationResult& result, std
   return warnings;
 }
 
-// The q-quantile of sorted values (linear between order statistics).
-double quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return kNaN;
-  const double at = q * static_cast<double>(sorted.size() - 1);
-  const std::size_t below = static_cast<std::size_t>(std::floor(at));
-  const std::size_t above = std::min(sorted.size() - 1, below + 1);
-  return sorted[below] + (at - static_cast<double>(below)) * (sorted[above] - sorted[below]);
-}
-
 }  // namespace
 
 void estimateUncertainty(ceres::Problem& ceres_problem,
@@ -210,15 +202,14 @@ void estimateUncertainty(ceres::Problem& ceres_problem,
           parameters[j].fromEstimationSpace(z[j] + step[static_cast<Eigen::Index>(j)]));
     }
     std::sort(values.begin(), values.end());
-    e.bootstrap_lower = quantile(values, 0.025);
-    e.bootstrap_upper = quantile(values, 0.975);
-    e.bootstrap_std_error = kNaN;
+    e.bootstrap_lower = e.bootstrap_upper = e.bootstrap_std_error = kNaN;
     if (values.size() >= 2) {
-      double mean = 0.0, sum2 = 0.0;
-      for (const double v : values) mean += v;
-      mean /= static_cast<double>(values.size());
-      for (const double v : values) sum2 += (v - mean) * (v - mean);
-      e.bootstrap_std_error = std::sqrt(sum2 / static_cast<double>(values.size() - 1));
+      // GSL's quantiles interpolate linearly between order statistics; its sd divides by n - 1.
+      e.bootstrap_lower =
+          gsl_stats_quantile_from_sorted_data(values.data(), 1, values.size(), 0.025);
+      e.bootstrap_upper =
+          gsl_stats_quantile_from_sorted_data(values.data(), 1, values.size(), 0.975);
+      e.bootstrap_std_error = gsl_stats_sd(values.data(), 1, values.size());
     }
     e.lower = parameters[j].lower;
     e.upper = parameters[j].upper;
