@@ -15,9 +15,11 @@
 namespace seaice {
 namespace {
 
-double passedOverFreeDriftFlux(double wind_speed /* m/s */) {
+double passedOverFreeDriftFlux(double wind_speed /* m/s */,
+                               const std::string& stress_divergence = "centred") {
   const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml",
-                                {"forcing.wind.u_m_per_s=" + std::to_string(wind_speed)});
+                                {"forcing.wind.u_m_per_s=" + std::to_string(wind_speed),
+                                 "numerics.stress_divergence=" + stress_divergence});
   Model model(scene);
   while (model.time() < scene.info.duration - 1.0) model.step();
   const auto& p = scene.physics;
@@ -39,15 +41,21 @@ double passedOverFreeDriftFlux(double wind_speed /* m/s */) {
   passed -= model.budget().left_domain;  // ice that went on through the open east side
   const double ratio = passed / flux;
   std::printf(
-      "channel-arch U = %.1f m/s: %d cells past the gap (mean speed / free drift %.3f), "
+      "channel-arch U = %.1f m/s, %s: %d cells past the gap (mean speed / free drift %.3f), "
       "passed volume / free-drift gap flux = %.3f\n",
-      wind_speed, n, n > 0 ? speed / n / free_drift : 0.0, ratio);
+      wind_speed, stress_divergence.c_str(), n, n > 0 ? speed / n / free_drift : 0.0, ratio);
   return ratio;
 }
 
 TEST(ChannelArch, HoldsForWeakWind) { EXPECT_LT(passedOverFreeDriftFlux(2.0), 0.05); }
 
 TEST(ChannelArch, BreaksForStrongWind) { EXPECT_GT(passedOverFreeDriftFlux(20.0), 0.3); }
+
+// The energy-consistent stress force (numerics.stress_divergence) holds and breaks the same way.
+TEST(ChannelArch, EnergyConsistentHoldsForWeakWindAndBreaksForStrong) {
+  EXPECT_LT(passedOverFreeDriftFlux(2.0, "energy-consistent"), 0.05);
+  EXPECT_GT(passedOverFreeDriftFlux(20.0, "energy-consistent"), 0.3);
+}
 
 }  // namespace
 }  // namespace seaice

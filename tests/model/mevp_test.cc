@@ -11,23 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "hunke_box.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/scene.h"
 
 namespace seaice {
 namespace {
-
-double meanSpeed(const IceCells& c) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < c.size(); ++i) sum += std::hypot(c.u[i], c.v[i]);
-  return c.size() > 0 ? sum / static_cast<double>(c.size()) : 0.0;
-}
-
-Model runDays(const Scene& scene, double days) {
-  Model model(scene);
-  while (model.time() < days * 86400.0 - 1.0) model.step();
-  return model;
-}
+using namespace hunke_box;
 
 // Steady free drift of 1 cm ice under a 20 m/s wind: the water-drag time scale rho h / (rho_w C_w
 // |u|) is about 10 s, yet the implicit update is stable at one-hour steps and its steady state is
@@ -92,38 +82,11 @@ TEST(Mevp, ThinIceFreeDriftIsStableAtHourStepsAndBalanced) {
   EXPECT_LT(worst_acceleration, 1e-7);
 }
 
-// The coarse Hunke box: more subcycles bring the outer step closer to the backward-Euler VP
-// solution (the residual falls), and the solution agrees with the explicit reference.
-Scene coarseHunkeBox(const std::vector<std::string>& extra) {
-  std::vector<std::string> settings = {"numerics.initial_spacing_km=64",
-                                       "numerics.coast_spacing_km=32", "numerics.sph_length_km=96",
-                                       "numerics.smoothing_length_km=64"};
-  settings.insert(settings.end(), extra.begin(), extra.end());
-  return loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/hunke2001-box.toml", settings);
-}
-
 TEST(Mevp, ResidualFallsWithSubcyclesAndMatchesExplicitReference) {
-  const Model few = runDays(coarseHunkeBox({"numerics.mevp_subcycles=20"}), 2.0);
-  const Model many = runDays(coarseHunkeBox({"numerics.mevp_subcycles=400"}), 2.0);
-  const Model reference = runDays(
-      coarseHunkeBox({"numerics.stress_solver=explicit", "numerics.velocity_tolerance_m_per_s=1e-5",
-                      "numerics.position_tolerance_m=5"}),
-      2.0);
-  auto mean_residual = [](const Model& m) {
-    return m.counters().mevp_residual_sum / static_cast<double>(m.counters().substeps_accepted);
-  };
-  const double r_few = mean_residual(few), r_many = mean_residual(many);
-  const double s_many = meanSpeed(many.cells()), s_ref = meanSpeed(reference.cells());
-  std::printf(
-      "mean residual %.3e (20 subcycles) -> %.3e (400); mean speed %.4f mEVP, %.4f explicit\n",
-      r_few, r_many, s_many, s_ref);
-  EXPECT_LT(r_many, 0.5 * r_few);
-  EXPECT_LT(r_many, 0.05);
-  EXPECT_NEAR(s_many / s_ref, 1.0, 0.10);
+  checkConvergenceAgainstExplicit("");
 }
 
-TEST(Mevp, ResultsDoNotDependOnTheThreadCount) {
-  const Scene scene = coarseHunkeBox({});
+void checkThreadIndependence(const Scene& scene) {
   omp_set_num_threads(1);
   const Model one = runDays(scene, 1.0);
   omp_set_num_threads(2);
@@ -135,11 +98,20 @@ TEST(Mevp, ResultsDoNotDependOnTheThreadCount) {
   }
 }
 
+TEST(Mevp, ResultsDoNotDependOnTheThreadCount) { checkThreadIndependence(coarseHunkeBox({})); }
+
+// The energy-consistent force gathers each cell's force from its neighbours' stress points in a
+// fixed order, so it too is bit-identical on 1 and 2 threads.
+TEST(Mevp, EnergyConsistentResultsDoNotDependOnTheThreadCount) {
+  checkThreadIndependence(coarseHunkeBox({"numerics.stress_divergence=energy-consistent"}));
+}
+
 }  // namespace
 }  // namespace seaice
 
 namespace seaice {
 namespace {
+using namespace hunke_box;
 
 // The stress-point operator of the default (corrected) gradient reproduces the gradient of a
 // linear velocity field exactly at every stress point of a jittered lattice, the moment matrix

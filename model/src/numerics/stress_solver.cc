@@ -70,6 +70,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   div_x_.resize(n);
   div_y_.resize(n);
 
+  const bool consistent = equation.energyConsistentStress();
   // The stresses sigma_VP(u) and their divergence for the current iterate u_, v_ (N/m^2); with
   // `relax`, the stored stresses are relaxed toward them by 1/alpha instead of replaced.
   auto cell_stress_divergence = [&](std::size_t i, bool relax) {
@@ -117,6 +118,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     } else {
       for (int p = 0; p < 4; ++p) s[p] = stress_[4 * i + p] = target[p];
     }
+    if (consistent) return;  // the force gathers the neighbours' stresses: stressForces
     const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
     div_x_[i] = div.x();
     div_y_[i] = div.y();
@@ -126,6 +128,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
       cell_stress_divergence(static_cast<std::size_t>(ii), relax);
     }
+    if (consistent) equation.stressForces(operator_, stress_, div_x_, div_y_);
   };
 
   for (int outer = 0; outer < outer_steps; ++outer) {
@@ -181,11 +184,14 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     // One parallel loop per subcycle: a cell's new stresses need its neighbours' velocities of the
     // previous subcycle only (u_), and its new velocity only its own stresses, so the two updates
     // run cell by cell into u_next_, which then becomes u_.
+    // With the energy-consistent force a cell's force needs its neighbours' new stresses: the
+    // stresses of every cell first, then the velocities.
     for (int cycle = 0; cycle < options_.subcycles; ++cycle) {
+      if (with_stress && consistent) stress_divergence(true);
 #pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
-        if (with_stress) cell_stress_divergence(i, true);
+        if (with_stress && !consistent) cell_stress_divergence(i, true);
         const double m = mass[i];                                    // kg/m^2
         const double beta = relaxation_[2 * i + 1];                  // 1
         const double c = equation.waterDragFactor(i, u_[i], v_[i]);  // kg/(m^2 s)

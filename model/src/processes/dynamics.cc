@@ -30,6 +30,7 @@ MomentumEquation::MomentumEquation(const Scene& scene, const Rheology& rheology,
       initial_spacing_(scene.numerics.initial_spacing),
       wall_contact_fraction_(scene.numerics.wall_contact_fraction),
       adaptive_length_(scene.numerics.adaptive_sph_length),
+      energy_consistent_(scene.numerics.stress_divergence == "energy-consistent"),
       rheology_(rheology),
       wind_(wind),
       current_(current) {}
@@ -72,6 +73,7 @@ void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
       }
     }
   }
+  if (energy_consistent_) buildIncomingLists();
   wall_seen_.clear();
   wind_cached_ = current_cached_ = false;
   wind_u_.assign(ice_count_, 0.0);
@@ -439,6 +441,25 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   // The relaxation at this stage's time and state (velocity_relaxation.h): a tendency r (u* - u).
   const bool relax = relaxation_ != nullptr;
   if (relax) evaluateRelaxation(t, y, relax_rate_, relax_u_, relax_v_);
+  if (with_stress && energy_consistent_) {
+    // Every cell's stresses first: the force on a cell gathers its neighbours' stress points.
+    buildStressPointOperator(y, evaluate_operator_);
+    evaluate_stress_.resize(4 * ice_count_);
+    const StressPointOperator& op = evaluate_operator_;
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[i]);
+      Eigen::Matrix2d grad[4];
+      stressPointGradients(i, op.bx.data() + base, op.by.data() + base, grad);
+      for (int p = 0; p < 4; ++p) {
+        evaluate_stress_[4 * i + p] = rheology_.stress(grad[p], op.strength[4 * i + p], nullptr);
+      }
+    }
+    stress_fx_.resize(ice_count_);
+    stress_fy_.resize(ice_count_);
+    stressForces(op, evaluate_stress_, stress_fx_, stress_fy_);
+  }
 
 #pragma omp parallel num_threads(resolvedThreadCount(threads_))
   {
@@ -453,7 +474,9 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
                               waterStress(current, velocity, compactness) +
                               coastalForce(i);  // N/m^2
 
-      if (with_stress) {
+      if (with_stress && energy_consistent_) {
+        force += Eigen::Vector2d(stress_fx_[i], stress_fy_[i]);
+      } else if (with_stress) {
         // Stress at the four points (+d, 0), (-d, 0), (0, +d), (0, -d) (paper: "Stress
         // gradients"), d a quarter of the cell's local initial spacing.
         const double d = stressOffset(i);

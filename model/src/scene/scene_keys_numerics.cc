@@ -85,6 +85,14 @@ std::vector<KeySpec> numericsKeys() {
        {"linear", "shepard"},
        "",
        "h and A at stress points: linearly corrected weights, or Shepard (paper)"},
+      {"numerics.stress_divergence",
+       SEAICE_FIELD(numerics.stress_divergence),
+       0,
+       0,
+       {"centred", "energy-consistent"},
+       "",
+       "force of the stresses: centred differences at the four stress points (paper), or the "
+       "pressure so and the viscous part as the adjoint of the strain rates (dissipative)"},
       {"numerics.stress_solver", SEAICE_FIELD(numerics.stress_solver), 0, 0, stressSolverNames(),
        "",
        "modified EVP (Kimmritz et al. 2015) with implicit drag and Coriolis, or the explicit "

@@ -106,6 +106,20 @@ class MomentumEquation {
   void buildStressPointOperator(const double* y, StressPointOperator& op);
   // The stress divergence (N/m^2) of cell i from the stresses at its four stress points.
   static Eigen::Vector2d stressDivergence(const StressTensor s[4], double offset);
+
+  // --- The force of the stresses (numerics.stress_divergence; stress_divergence.cc) ---
+  // "centred" (the paper): centred differences of the stresses at each cell's four points.
+  // "energy-consistent": the pressure part -P/2 I so, and the viscous rest sigma + P/2 I as the
+  // negative adjoint of the strain-rate operator G (the force on cell k is -(1/a_k) sum over the
+  // stress points p of A_p sigma_p : dG_p/du_k, A_p a quarter of the owner's area). Its viscous
+  // power, -sum A_p sigma_p : G_p, is never positive, so no velocity mode can grow from it; the
+  // centred form's linearisation has modes growing at up to 0.2 x zeta_max / (m dx^2) on a
+  // disordered lattice (viscous_modes_test.cc, docs/scenes.md).
+  bool energyConsistentStress() const { return energy_consistent_; }
+  // Forces (N/m^2) on every ice cell from the stresses (4 per cell, in stress-point order) with
+  // op's weights, strengths and offsets.
+  void stressForces(const StressPointOperator& op, std::span<const StressTensor> stress,
+                    std::span<double> fx, std::span<double> fy) const;
   const NeighbourLists& neighbourLists() const { return *neighbours_; }
   const Rheology& rheology() const { return rheology_; }
   const PhysicsParameters& physics() const { return physics_; }
@@ -144,6 +158,9 @@ class MomentumEquation {
 
  private:
   void loadPositions(const double* y);
+  // For each ice cell k, the (cell i, position of k in i's list) pairs whose stress points k's
+  // velocity enters, in increasing i: the gather of stressForces (fixed order, any thread count).
+  void buildIncomingLists();
   void packParticles();
   void sampleForcing(double t);
   Eigen::Vector2d coastalForce(std::size_t i) const;  // N/m^2
@@ -189,8 +206,13 @@ class MomentumEquation {
   const double initial_spacing_;         // m
   const double wall_contact_fraction_;   // 1, of the local spacing (0: no contact)
   const bool adaptive_length_;
-  std::vector<Kernel> cell_kernels_;  // per cell, with adaptive lengths only
-  std::vector<double> cell_offsets_;  // m, per cell, when local spacings are set
+  const bool energy_consistent_;  // numerics.stress_divergence = "energy-consistent"
+  std::vector<std::int32_t> incoming_offsets_, incoming_cell_, incoming_slot_;
+  StressPointOperator evaluate_operator_;      // evaluate()'s, energy-consistent only
+  std::vector<StressTensor> evaluate_stress_;  // N/m, at the stress points
+  std::vector<double> stress_fx_, stress_fy_;  // N/m^2
+  std::vector<Kernel> cell_kernels_;           // per cell, with adaptive lengths only
+  std::vector<double> cell_offsets_;           // m, per cell, when local spacings are set
   const Rheology& rheology_;
   const VectorField& wind_;
   const VectorField& current_;

@@ -75,6 +75,7 @@ struct NumericsParameters {
       1.5;  // of the local spacing: Voronoi cells clipped to it (0: off)
   std::string stress_point_interpolation = "linear";  // "linear" | "shepard" (paper)
   std::string stress_solver = "mevp";                 // "mevp" | "explicit" (paper)
+  std::string stress_divergence = "centred";          // "centred" (paper) | "energy-consistent"
   double mevp_outer_step = 7200.0;                    // s, longest outer step
   int mevp_subcycles = 120;                           // 1
   double mevp_alpha = 1.0;                            // 1, smallest alpha

@@ -1,0 +1,105 @@
+// The force of the stresses at the stress points on the ice cells (dynamics.h,
+// numerics.stress_divergence): centred differences (the paper), or the energy-consistent form.
+//
+// Why the second form: the strain rate at stress point p of cell i is
+//   G_p = sum_j (u_j - u_i) (x) b_pj
+// over i's list. In the viscous regime the stress is linear in G, so the velocities obey
+// m du/dt = J u. The paper's centred differences of the stresses about each cell make J
+// non-symmetric. On a disordered set of cells, J has modes that grow at up to 0.2 zeta_max / (m
+// dx^2). At a cap of 1e4 s that is e-folding in half an hour, and water drag stops it only near 0.1
+// m/s: the ridging-1d rest motion (docs/scenes.md, open problems).
+//
+// Taking the viscous force as the negative adjoint of G, weighted by each point's share of its
+// cell's area (A_p = a_i / 4), makes J = -M^-1 sum_p A_p G_p^T C_p G_p. That operator is
+// symmetric in the mass-weighted product and never positive: the discrete viscous power is
+// -sum_p A_p sigma_p : G_p <= 0 for any eta, zeta >= 0, plastic regime included. The pressure
+// -P/2 I keeps the centred differences, which are exact for a linear P (ridging-1d's balance).
+#include <algorithm>
+
+#include "seaice/model/engine/threads.h"
+#include "seaice/model/processes/dynamics.h"
+
+namespace seaice {
+
+void MomentumEquation::buildIncomingLists() {
+  const NeighbourLists& lists = *neighbours_;
+  const std::size_t n = ice_count_;
+  incoming_offsets_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const std::int32_t k : lists.of(i)) {
+      if (static_cast<std::size_t>(k) < n) ++incoming_offsets_[static_cast<std::size_t>(k) + 1];
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) incoming_offsets_[k + 1] += incoming_offsets_[k];
+  incoming_cell_.resize(static_cast<std::size_t>(incoming_offsets_[n]));
+  incoming_slot_.resize(incoming_cell_.size());
+  std::vector<std::int32_t> fill(incoming_offsets_.begin(), incoming_offsets_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto list = lists.of(i);
+    for (std::size_t j = 0; j < list.size(); ++j) {
+      const auto k = static_cast<std::size_t>(list[j]);
+      if (k >= n) continue;  // coastal cells do not move
+      const auto at = static_cast<std::size_t>(fill[k]++);
+      incoming_cell_[at] = static_cast<std::int32_t>(i);
+      incoming_slot_[at] = static_cast<std::int32_t>(j);
+    }
+  }
+}
+
+void MomentumEquation::stressForces(const StressPointOperator& op,
+                                    std::span<const StressTensor> stress, std::span<double> fx,
+                                    std::span<double> fy) const {
+  const NeighbourLists& lists = *neighbours_;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
+  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    if (!energy_consistent_) {
+      const Eigen::Vector2d div = stressDivergence(&stress[4 * k], op.offset[k]);
+      fx[k] = div.x();
+      fy[k] = div.y();
+      continue;
+    }
+    // Pressure: centred differences of -P/2 I between the points (+d, 0), (-d, 0), (0, +d),
+    // (0, -d).
+    const double* strength = &op.strength[4 * k];  // N/m
+    const double quarter_d = 0.25 / op.offset[k];  // 1/m
+    double force_x = -(strength[0] - strength[1]) * quarter_d;
+    double force_y = -(strength[2] - strength[3]) * quarter_d;
+    // Viscous part: sum over every stress point whose strain rate k's velocity enters of
+    // A_p (sigma_p + P_p/2 I) . dG_p/du_k (N/m), with dG_p/du_k = b_pk for k in the list of the
+    // point's cell i, minus sum_j b_pj when i = k (the difference form's own velocity).
+    double power_x = 0.0, power_y = 0.0;  // N/m
+    auto add = [&](const StressTensor& s, double p_half, double weight, double bx, double by) {
+      const double xx = s.xx + p_half, yy = s.yy + p_half;
+      power_x += weight * (xx * bx + s.xy * by);
+      power_y += weight * (s.xy * bx + yy * by);
+    };
+    {
+      const std::size_t len = lists.of(k).size();
+      const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[k]);
+      for (int p = 0; p < 4; ++p) {
+        double sum_x = 0.0, sum_y = 0.0;  // 1/m
+        for (std::size_t j = 0; j < len; ++j) {
+          sum_x += op.bx[base + p * len + j];
+          sum_y += op.by[base + p * len + j];
+        }
+        add(stress[4 * k + p], 0.5 * strength[p], -0.25 * parea_[k], sum_x, sum_y);
+      }
+    }
+    for (std::int32_t e = incoming_offsets_[k]; e < incoming_offsets_[k + 1]; ++e) {
+      const auto i = static_cast<std::size_t>(incoming_cell_[static_cast<std::size_t>(e)]);
+      const auto j = static_cast<std::size_t>(incoming_slot_[static_cast<std::size_t>(e)]);
+      const std::size_t len = lists.of(i).size();
+      const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[i]);
+      for (int p = 0; p < 4; ++p) {
+        add(stress[4 * i + p], 0.5 * op.strength[4 * i + p], 0.25 * parea_[i],
+            op.bx[base + p * len + j], op.by[base + p * len + j]);
+      }
+    }
+    fx[k] = force_x - power_x / parea_[k];
+    fy[k] = force_y - power_y / parea_[k];
+  }
+}
+
+}  // namespace seaice
