@@ -93,6 +93,23 @@ TEST(Ridging1D, AnalyticProfileIsAtRestInTheInterior) {
               checked);
 }
 
+// At rest the viscous part of the stress vanishes, so the energy-consistent force of the stresses
+// (numerics.stress_divergence) is the centred pressure difference alone: the same forces on every
+// cell, edges included, to round-off.
+TEST(Ridging1D, EnergyConsistentFormGivesTheSameForcesAtRest) {
+  const Scene centred = loadScene(kScene, {"numerics.stress_divergence=centred"});
+  const Scene consistent = loadScene(kScene, {"numerics.stress_divergence=energy-consistent"});
+  const double tau = airStress(centred);
+  const double slope = 2.0 * tau / centred.physics.ice_strength_pstar;
+  const Lattice a = restingProfile(centred, slope, -200.0e3, 40, 20);
+  const Lattice b = restingProfile(consistent, slope, -200.0e3, 40, 20);
+  ASSERT_EQ(a.force_x.size(), b.force_x.size());
+  for (std::size_t k = 0; k < a.force_x.size(); ++k) {
+    EXPECT_NEAR(a.force_x[k], b.force_x[k], 1e-9 * tau) << k;
+    EXPECT_NEAR(a.force_y[k], b.force_y[k], 1e-9 * tau) << k;
+  }
+}
+
 // Mean net force / tau_a over the interior of the analytic profile: 1 - (model pressure force /
 // tau_a), zero when the pressure gradient is exact.
 double meanInteriorImbalance(const Scene& scene) {
