@@ -423,6 +423,7 @@ void MomentumEquation::buildStressPointOperator(const double* y, StressPointOper
     for (int p = 0; p < 4; ++p) op.strength[4 * i + p] = rheology_.strength(h_at[p], a_at[p]);
     op.offset[i] = d;
   }
+  if (energy_consistent_) buildGatherWeights(op);
 }
 
 void MomentumEquation::evaluate(double t, const double* y, double* dydt) {

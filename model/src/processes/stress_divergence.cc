@@ -46,10 +46,45 @@ void MomentumEquation::buildIncomingLists() {
   }
 }
 
+void MomentumEquation::buildGatherWeights(StressPointOperator& op) const {
+  const NeighbourLists& lists = *neighbours_;
+  const std::size_t n = ice_count_;
+  op.own_x.resize(4 * n);
+  op.own_y.resize(4 * n);
+  op.gather_x.resize(4 * incoming_cell_.size());
+  op.gather_y.resize(4 * incoming_cell_.size());
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
+  for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    const std::size_t len = lists.of(k).size();
+    const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[k]);
+    for (int p = 0; p < 4; ++p) {
+      double sum_x = 0.0, sum_y = 0.0;  // 1/m
+      for (std::size_t j = 0; j < len; ++j) {
+        sum_x += op.bx[base + p * len + j];
+        sum_y += op.by[base + p * len + j];
+      }
+      op.own_x[4 * k + p] = -0.25 * parea_[k] * sum_x;
+      op.own_y[4 * k + p] = -0.25 * parea_[k] * sum_y;
+    }
+    for (std::int32_t e = incoming_offsets_[k]; e < incoming_offsets_[k + 1]; ++e) {
+      const auto at = static_cast<std::size_t>(e);
+      const auto i = static_cast<std::size_t>(incoming_cell_[at]);
+      const auto j = static_cast<std::size_t>(incoming_slot_[at]);
+      const std::size_t len_i = lists.of(i).size();
+      const std::size_t base_i = 4 * static_cast<std::size_t>(op.offsets[i]);
+      for (int p = 0; p < 4; ++p) {
+        op.gather_x[4 * at + p] = 0.25 * parea_[i] * op.bx[base_i + p * len_i + j];
+        op.gather_y[4 * at + p] = 0.25 * parea_[i] * op.by[base_i + p * len_i + j];
+      }
+    }
+  }
+}
+
 void MomentumEquation::stressForces(const StressPointOperator& op,
                                     std::span<const StressTensor> stress, std::span<double> fx,
                                     std::span<double> fy) const {
-  const NeighbourLists& lists = *neighbours_;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
 #pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
@@ -70,31 +105,20 @@ void MomentumEquation::stressForces(const StressPointOperator& op,
     // A_p (sigma_p + P_p/2 I) . dG_p/du_k (N/m), with dG_p/du_k = b_pk for k in the list of the
     // point's cell i, minus sum_j b_pj when i = k (the difference form's own velocity).
     double power_x = 0.0, power_y = 0.0;  // N/m
-    auto add = [&](const StressTensor& s, double p_half, double weight, double bx, double by) {
+    auto add = [&](const StressTensor& s, double p_half, double wx, double wy) {
       const double xx = s.xx + p_half, yy = s.yy + p_half;
-      power_x += weight * (xx * bx + s.xy * by);
-      power_y += weight * (s.xy * bx + yy * by);
+      power_x += xx * wx + s.xy * wy;
+      power_y += s.xy * wx + yy * wy;
     };
-    {
-      const std::size_t len = lists.of(k).size();
-      const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[k]);
-      for (int p = 0; p < 4; ++p) {
-        double sum_x = 0.0, sum_y = 0.0;  // 1/m
-        for (std::size_t j = 0; j < len; ++j) {
-          sum_x += op.bx[base + p * len + j];
-          sum_y += op.by[base + p * len + j];
-        }
-        add(stress[4 * k + p], 0.5 * strength[p], -0.25 * parea_[k], sum_x, sum_y);
-      }
+    for (int p = 0; p < 4; ++p) {
+      add(stress[4 * k + p], 0.5 * strength[p], op.own_x[4 * k + p], op.own_y[4 * k + p]);
     }
     for (std::int32_t e = incoming_offsets_[k]; e < incoming_offsets_[k + 1]; ++e) {
-      const auto i = static_cast<std::size_t>(incoming_cell_[static_cast<std::size_t>(e)]);
-      const auto j = static_cast<std::size_t>(incoming_slot_[static_cast<std::size_t>(e)]);
-      const std::size_t len = lists.of(i).size();
-      const std::size_t base = 4 * static_cast<std::size_t>(op.offsets[i]);
+      const auto at = static_cast<std::size_t>(e);
+      const auto i = static_cast<std::size_t>(incoming_cell_[at]);
       for (int p = 0; p < 4; ++p) {
-        add(stress[4 * i + p], 0.5 * op.strength[4 * i + p], 0.25 * parea_[i],
-            op.bx[base + p * len + j], op.by[base + p * len + j]);
+        add(stress[4 * i + p], 0.5 * op.strength[4 * i + p], op.gather_x[4 * at + p],
+            op.gather_y[4 * at + p]);
       }
     }
     fx[k] = force_x - power_x / parea_[k];

@@ -55,6 +55,11 @@ struct StressPointOperator {
   std::vector<double> bx, by;         // 1/m: weight [4 * offsets[i] + p * len_i + j]
   std::vector<double> strength;       // N/m, P at the 4 stress points of each cell
   std::vector<double> offset;         // m, each cell's stress-point offset d
+  // The energy-consistent form only (stress_divergence.cc), the weights of its gather in the order
+  // it reads them: per cell k and point p, -(a_k/4) sum_j b_pj (its own velocity's share of the
+  // difference form); per entry e of k's incoming list and point p, (a_i/4) b_pk (m).
+  std::vector<double> own_x, own_y;
+  std::vector<double> gather_x, gather_y;
 };
 
 class MomentumEquation {
@@ -161,6 +166,8 @@ class MomentumEquation {
   // For each ice cell k, the (cell i, position of k in i's list) pairs whose stress points k's
   // velocity enters, in increasing i: the gather of stressForces (fixed order, any thread count).
   void buildIncomingLists();
+  // The gather weights of op (own_x, ..., gather_y) from its kernel-gradient weights.
+  void buildGatherWeights(StressPointOperator& op) const;
   void packParticles();
   void sampleForcing(double t);
   Eigen::Vector2d coastalForce(std::size_t i) const;  // N/m^2
