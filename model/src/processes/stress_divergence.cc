@@ -5,9 +5,10 @@
 //   G_p = sum_j (u_j - u_i) (x) b_pj
 // over i's list. In the viscous regime the stress is linear in G, so the velocities obey
 // m du/dt = J u. The paper's centred differences of the stresses about each cell make J
-// non-symmetric. On a disordered set of cells, J has modes that grow at up to 0.2 zeta_max / (m
-// dx^2). At a cap of 1e4 s that is e-folding in half an hour, and water drag stops it only near 0.1
-// m/s: the ridging-1d rest motion (docs/scenes.md, open problems).
+// non-symmetric. On a set of cells displaced by up to 0.2 spacings, J has modes that grow at
+// 0.13-0.18 zeta_max / (m dx^2) (0.37 with 20 neighbours). At a cap of 1e4 s that is an e-folding
+// time of about 40 min, and water drag stops it only near 0.1 m/s: the ridging-1d rest motion
+// (docs/scenes.md, open problems).
 //
 // Taking the viscous force as the negative adjoint of G, weighted by each point's share of its
 // cell's area (A_p = a_i / 4), makes J = -M^-1 sum_p A_p G_p^T C_p G_p. That operator is

@@ -118,7 +118,7 @@ class MomentumEquation {
   // negative adjoint of the strain-rate operator G (the force on cell k is -(1/a_k) sum over the
   // stress points p of A_p sigma_p : dG_p/du_k, A_p a quarter of the owner's area). Its viscous
   // power, -sum A_p sigma_p : G_p, is never positive, so no velocity mode can grow from it; the
-  // centred form's linearisation has modes growing at up to 0.2 x zeta_max / (m dx^2) on a
+  // centred form's linearisation has modes growing at 0.13-0.37 x zeta_max / (m dx^2) on a
   // disordered lattice (viscous_modes_test.cc, docs/scenes.md).
   bool energyConsistentStress() const { return energy_consistent_; }
   // Forces (N/m^2) on every ice cell from the stresses (4 per cell, in stress-point order) with
