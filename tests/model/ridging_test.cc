@@ -11,6 +11,7 @@
 
 #include "seaice/model/inputs/forcing.h"
 #include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/numerics/voronoi.h"
 #include "seaice/model/processes/dynamics.h"
 #include "seaice/model/processes/rheology.h"
 #include "seaice/model/scene/scene.h"
@@ -33,14 +34,17 @@ struct Lattice {
   std::vector<double> force_x, force_y;  // N/m^2
 };
 
+// With open_water_faces, the cells' Voronoi faces on open water (reach discs of the scene's
+// fraction of the spacing) are handed to the equation, as the model does for
+// numerics.free_edge_pressure; the areas stay dx^2.
 Lattice restingProfile(const Scene& scene, double slope /* 1 */, double x_edge /* m */, int nx,
-                       int ny) {
+                       int ny, double h_offset = 0.0 /* m */, bool open_water_faces = false) {
   Lattice out;
   const double dx = scene.numerics.initial_spacing;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double x = (i + 0.5) * dx, y = (j + 0.5) * dx;
-      const double h = slope * (x - x_edge);
+      const double h = h_offset + slope * (x - x_edge);
       out.cells.push_back(i + nx * j, x, y, 0.0, 0.0, dx * dx, h * dx * dx, dx * dx, 0.0, 0);
     }
   }
@@ -55,6 +59,14 @@ Lattice restingProfile(const Scene& scene, double slope /* 1 */, double x_edge /
   const std::vector<double> coriolis(out.cells.size(), 0.0);
   equation.setCells(out.cells, coast, lists, coriolis);
   const std::size_t n = out.cells.size();
+  if (open_water_faces) {
+    std::vector<Point2> positions, faces;
+    for (std::size_t k = 0; k < n; ++k) positions.emplace_back(out.cells.x[k], out.cells.y[k]);
+    const std::vector<double> reach(n, scene.numerics.voronoi_reach_fraction * dx);
+    const Polygon far = Polygon::rectangle(-1.0e7, -1.0e7, 1.0e7, 1.0e7);
+    voronoiCellAreas(positions, far, nullptr, reach, &faces);
+    equation.setOpenWaterFaces(faces);
+  }
   std::vector<double> y(4 * n), dydt(4 * n);
   for (std::size_t k = 0; k < n; ++k) {
     y[4 * k] = out.cells.x[k];
@@ -107,6 +119,42 @@ TEST(Ridging1D, EnergyConsistentFormGivesTheSameForcesAtRest) {
   for (std::size_t k = 0; k < a.force_x.size(); ++k) {
     EXPECT_NEAR(a.force_x[k], b.force_x[k], 1e-9 * tau) << k;
     EXPECT_NEAR(a.force_y[k], b.force_y[k], 1e-9 * tau) << k;
+  }
+}
+
+// The free-edge condition (numerics.free_edge_pressure): a uniform slab at rest without wind,
+// h = 1 m, P = P* h. The stress-point differences see no gradient anywhere (the linear
+// interpolation reproduces a constant), so without the condition no cell feels a force, edges
+// included: the edge is not felt. With it, a cell of the west column (not a corner) has the open
+// face (-dx, 0) exactly (its Voronoi cell's other sides are the bisector x + dx/2 and two
+// horizontal sides that cancel), so it is pushed west by P/2 dx / dx^2 = P* h / (2 dx); interior
+// cells feel nothing, and the forces on the whole slab sum to zero (its boundary is closed).
+TEST(Ridging1D, FreeEdgeOfASlabIsPushedOutwardByHalfItsStrengthPerSpacing) {
+  for (const char* form : {"centred", "energy-consistent"}) {
+    const std::vector<std::string> calm = {"forcing.wind.u_m_per_s=0",
+                                           std::string("numerics.stress_divergence=") + form,
+                                           "numerics.free_edge_pressure=true"};
+    const Scene scene = loadScene(kScene, calm);
+    const int nx = 12, ny = 12;
+    const double dx = scene.numerics.initial_spacing;                         // m
+    const double push = scene.physics.ice_strength_pstar * 1.0 / (2.0 * dx);  // N/m^2
+    const Lattice without = restingProfile(scene, 0.0, 0.0, nx, ny, 1.0, false);
+    const Lattice with = restingProfile(scene, 0.0, 0.0, nx, ny, 1.0, true);
+    double total_x = 0.0, total_y = 0.0;  // N/m^2 x m^2 / dx^2
+    for (std::size_t k = 0; k < with.cells.size(); ++k) {
+      EXPECT_LT(std::hypot(without.force_x[k], without.force_y[k]), 1e-9 * push) << form << k;
+      total_x += with.force_x[k];
+      total_y += with.force_y[k];
+      const int i = static_cast<int>(k) % nx, j = static_cast<int>(k) / nx;
+      if (j == 0 || j == ny - 1) continue;  // corners and the other edges' columns
+      if (i == 0) {
+        EXPECT_NEAR(with.force_x[k], -push, 1e-6 * push) << form << " west edge, row " << j;
+        EXPECT_NEAR(with.force_y[k], 0.0, 1e-6 * push) << form << " west edge, row " << j;
+      } else if (i > 0 && i < nx - 1) {
+        EXPECT_LT(std::hypot(with.force_x[k], with.force_y[k]), 1e-9 * push) << form << k;
+      }
+    }
+    EXPECT_LT(std::hypot(total_x, total_y), 1e-6 * push) << form;
   }
 }
 

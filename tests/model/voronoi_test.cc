@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -147,6 +148,53 @@ TEST(VoronoiTest, OneAndTwoGeneratorsAndCollinearSets) {
   for (int i = 0; i < 5; ++i) line.emplace_back((2 * i + 1) * 1.0e4, 5.0e4);
   for (double a : voronoiCellAreas(line, unit)) EXPECT_NEAR(a, 0.2 * total, 1e-9 * total);
   EXPECT_TRUE(voronoiCellAreas(std::vector<Point2>{}, unit).empty());
+}
+
+// The open-water faces (numerics.free_edge_pressure) against the circle they approximate: the
+// reach disc is a regular 32-gon inscribed in it, whose inscribed circle is cos(pi/32) = 0.9952 of
+// the radius, so a chord differs by at most 0.5% from the circle's.
+TEST(VoronoiTest, OpenWaterFacesOfALoneCellAPairAndACellAtACoast) {
+  const Polygon big = Polygon::rectangle(-5.0e5, -5.0e5, 5.0e5, 5.0e5);  // m
+  const double reach = 3.0e4;                                              // m
+  std::vector<Point2> faces;
+  // Alone in its disc: the sides of a closed polygon sum to zero (no net push).
+  const std::vector<Point2> one = {Point2(1.0e4, -2.0e4)};
+  const std::vector<double> r1 = {reach};
+  const std::vector<double> a1 = voronoiCellAreas(one, big, nullptr, r1, &faces);
+  ASSERT_EQ(faces.size(), 1u);
+  EXPECT_LT(faces[0].norm(), 1e-9 * reach);
+  EXPECT_NEAR(a1[0], 16.0 * reach * reach * std::sin(2.0 * std::numbers::pi / 32.0),
+              1e-9 * reach * reach);
+  // A pair 20 km apart: each one's open face is its whole disc boundary but the shared chord,
+  // so it points away from the other with the chord's length, 2 sqrt(R^2 - (D/2)^2) = 56.6 km.
+  const double half = 1.0e4;  // m
+  const std::vector<Point2> two = {Point2(-half, 0.0), Point2(half, 0.0)};
+  const std::vector<double> r2 = {reach, reach};
+  const std::vector<double> a2 = voronoiCellAreas(two, big, nullptr, r2, &faces);
+  const double chord = 2.0 * std::sqrt(reach * reach - half * half);  // m
+  ASSERT_EQ(faces.size(), 2u);
+  EXPECT_NEAR(faces[0].x(), -chord, 0.005 * chord);
+  EXPECT_NEAR(faces[1].x(), chord, 0.005 * chord);
+  EXPECT_NEAR(faces[0].y(), 0.0, 1e-9 * reach);
+  EXPECT_NEAR(faces[1].y(), 0.0, 1e-9 * reach);
+  // Asking for the faces does not change the areas.
+  const std::vector<double> plain = voronoiCellAreas(two, big, nullptr, r2);
+  EXPECT_EQ(a2, plain);
+  // Without a reach there is no disc and so no open face.
+  voronoiCellAreas(two, big, nullptr, {}, &faces);
+  ASSERT_EQ(faces.size(), 2u);
+  EXPECT_EQ(faces[0], Point2::Zero());
+  // Land east of x = 0 (1 km pixels): a cell 5 km west of the coast has its open face on the
+  // disc's western arc only, which for the circle is (-2 R sin(theta0), 0) with
+  // cos(theta0) = 5 / 30; the 32-gon's sides are whole or not, so the tolerance is one side.
+  const LandCover land([](const Point2& p) { return p.x() > 0.0; },
+                       Eigen::AlignedBox2d(Point2(-1.0e5, -1.0e5), Point2(1.0e5, 1.0e5)), 1.0e3);
+  const std::vector<Point2> coast_cell = {Point2(-5.0e3, 0.0)};
+  voronoiCellAreas(coast_cell, big, &land, r1, &faces);
+  const double theta0 = std::acos(5.0 / 30.0);
+  const double side = 2.0 * reach * std::sin(std::numbers::pi / 32.0);  // m, 5.9 km
+  EXPECT_NEAR(faces[0].x(), -2.0 * reach * std::sin(theta0), side);
+  EXPECT_NEAR(faces[0].y(), 0.0, 1e-9 * reach);
 }
 
 TEST(VoronoiTest, CoincidentGeneratorsShareTheirCell) {

@@ -185,6 +185,11 @@ void Model::integrateFullStep() {
   const double t_end = time_ + scene_.numerics.full_step;
   equation_->setCells(cells_, coast_, neighbours_, coriolis_->atCells(cells_));
   if (!scene_.refinements.empty()) equation_->setLocalSpacing(localSpacings());
+  if (scene_.numerics.free_edge_pressure && n > 0) {
+    // The faces of the positions the step starts from (the areas are the state's, kept).
+    tessellate(cells_.x, cells_.y);
+    equation_->setOpenWaterFaces(open_water_faces_);
+  }
   std::vector<double> y(4 * n);
   for (std::size_t i = 0; i < n; ++i) {
     y[4 * i] = cells_.x[i];
@@ -221,6 +226,7 @@ void Model::integrateFullStep() {
       }
       resetAreasFromVoronoi();
       smoothFields(SmoothedFields::kCompactness);
+      if (scene_.numerics.free_edge_pressure) equation_->setOpenWaterFaces(open_water_faces_);
       last_tessellation = t_substep;
     } else {
       equation_->divergence(state, div);
@@ -290,11 +296,18 @@ void Model::applyBoundaries() {
   }
 }
 
-void Model::resetAreasFromVoronoi() { resetAreasFromVoronoi(cells_.x, cells_.y); }
-
-void Model::resetAreasFromVoronoi(std::span<const double> xs, std::span<const double> ys) {
+void Model::resetAreasFromVoronoi() {
   const std::size_t n = cells_.size();
   if (n == 0) return;
+  const std::vector<double> areas = tessellate(cells_.x, cells_.y);
+  for (std::size_t i = 0; i < n; ++i) {
+    cells_.area[i] = areas[i];
+    cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
+  }
+}
+
+std::vector<double> Model::tessellate(std::span<const double> xs, std::span<const double> ys) {
+  const std::size_t n = xs.size();
   // The paper tessellates the ice and coastal cells together; by default the ice cells alone are
   // tessellated and each cell loses the land inside it instead (land_cover.h says why).
   const bool with_coast = scene_.numerics.voronoi_coastal_cells;
@@ -317,15 +330,18 @@ void Model::resetAreasFromVoronoi(std::span<const double> xs, std::span<const do
       reach[k] = scene_.numerics.voronoi_reach_fraction * scene_.numerics.coast_spacing;
     }
   }
-  const std::vector<double> areas = voronoiCellAreas(
-      generators, shore_->tessellationDomain(), with_coast ? nullptr : shore_->landCover(), reach);
+  const bool faces = scene_.numerics.free_edge_pressure;
+  std::vector<double> areas = voronoiCellAreas(generators, shore_->tessellationDomain(),
+                                               with_coast ? nullptr : shore_->landCover(), reach,
+                                               faces ? &open_water_faces_ : nullptr);
+  areas.resize(n);  // the coastal generators' areas are not used
+  if (faces) open_water_faces_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     // A cell's area never drops to zero (a degenerate Voronoi cell on the domain edge): keep a
     // floor of 1% of the nominal cell area so that h = V / a stays finite.
-    const double floor = 0.01 * spacing[i] * spacing[i];
-    cells_.area[i] = std::max(areas[i], floor);
-    cells_.ice_area[i] = std::min(cells_.ice_area[i], cells_.area[i]);
+    areas[i] = std::max(areas[i], 0.01 * spacing[i] * spacing[i]);
   }
+  return areas;
 }
 
 // Smoothing of velocity, thickness and compactness (smoothing.h); the renormalisation leaves the

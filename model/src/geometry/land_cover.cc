@@ -138,6 +138,17 @@ double LandCover::totalLandArea() const {
   return sum * resolution_ * resolution_;
 }
 
+double LandCover::landFractionAt(const Point2& p) const {
+  if (land_pixels_ == 0) return 0.0;
+  const double column = std::floor((p.x() - bounds_.min().x()) / resolution_);
+  const double row = std::floor((p.y() - bounds_.min().y()) / resolution_);
+  if (!(column >= 0.0 && row >= 0.0 && column < static_cast<double>(columns_) &&
+        row < static_cast<double>(rows_))) {
+    return 0.0;
+  }
+  return fraction(static_cast<long>(column), static_cast<long>(row));
+}
+
 double LandCover::landAreaIn(const std::vector<Point2>& convex_polygon) const {
   if (land_pixels_ == 0 || convex_polygon.size() < 3) return 0.0;
   Eigen::AlignedBox2d box;

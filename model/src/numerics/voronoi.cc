@@ -47,6 +47,7 @@ constexpr std::uint32_t kSentinel = 0xffffffffu;
 constexpr int kSentinelCount = 8;
 constexpr double kSentinelDistanceFactor = 100.0;
 constexpr int kReachPolygonSides = 32;
+constexpr int kSideSamples = 8;  // land samples along a side of the reach polygon
 
 double cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -88,7 +89,8 @@ void clipConvex(std::vector<Point2>& subject, const std::vector<Point2>& clip,
 }  // namespace
 
 std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const Polygon& domain,
-                                     const LandCover* land, std::span<const double> reach) {
+                                     const LandCover* land, std::span<const double> reach,
+                                     std::vector<Point2>* open_water_faces) {
   if (!domain.isConvex()) {
     throw std::invalid_argument("voronoiCellAreas: the domain polygon (" +
                                 std::to_string(domain.vertices.size()) +
@@ -113,6 +115,7 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
     }
   }
   std::vector<double> areas(n, 0.0);  // m^2
+  if (open_water_faces != nullptr) open_water_faces->assign(n, Point2::Zero());
   if (n == 0) return areas;
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(generators[i].x()) || !std::isfinite(generators[i].y())) {
@@ -194,6 +197,8 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
 
   // 3-4. Cell polygon of each real site from the circumcentres of its incident faces, clipped.
   std::vector<double> site_area(sites, 0.0);  // m^2
+  const bool faces = open_water_faces != nullptr && !reach.empty();
+  std::vector<Point2> site_face(faces ? sites : 0, Point2::Zero());  // m
   std::vector<Point2> cell, scratch, disc;
   for (auto v = triangulation.finite_vertices_begin(); v != triangulation.finite_vertices_end();
        ++v) {
@@ -221,6 +226,31 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
                             centre_of_site.y() + reach[first] * disc_sin[k]);
         }
         clipConvex(cell, disc, scratch);
+        if (faces) {
+          // The sides on the disc: their midpoints lie between the 32-gon's inscribed circle and
+          // its vertices; a Voronoi side cut by the disc lies inside that band only where it is a
+          // sliver of at most reach (1 - cos(pi / 32)) = 0.005 reach from the circle.
+          const double band = disc_inner * reach[first];  // m
+          Point2 face = Point2::Zero();
+          for (std::size_t e = 0; e < cell.size(); ++e) {
+            const Point2& p = cell[e];
+            const Point2& q = cell[(e + 1) % cell.size()];
+            const Point2 middle = 0.5 * (p + q);
+            if ((middle - centre_of_site).norm() < band) continue;
+            double water = 1.0;  // fraction of the side over water
+            if (land != nullptr) {
+              // A side over land is a coast, not an ice edge; one that crosses the coastline
+              // counts with its water part (8 samples along it).
+              double land_part = 0.0;
+              for (int k = 0; k < kSideSamples; ++k) {
+                land_part += land->landFractionAt(p + ((k + 0.5) / kSideSamples) * (q - p));
+              }
+              water = 1.0 - land_part / kSideSamples;
+            }
+            face += water * Point2(q.y() - p.y(), p.x() - q.x());  // outward normal x length
+          }
+          site_face[site] = face;
+        }
       }
     }
     double area = polygonArea(cell);  // m^2
@@ -232,7 +262,10 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
     const std::uint32_t begin = site_first[s];
     const std::uint32_t end = site_first[s + 1];
     const double share = site_area[s] / static_cast<double>(end - begin);
-    for (std::uint32_t r = begin; r < end; ++r) areas[order[r]] = share;
+    for (std::uint32_t r = begin; r < end; ++r) {
+      areas[order[r]] = share;
+      if (faces) (*open_water_faces)[order[r]] = site_face[s] / static_cast<double>(end - begin);
+    }
   }
   return areas;
 }

@@ -39,6 +39,8 @@ void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
                                 const NeighbourLists& neighbours,
                                 std::span<const double> coriolis) {
   ice_count_ = cells.size();
+  open_face_x_.clear();  // the faces belong to the previous particle set
+  open_face_y_.clear();
   const std::size_t total = ice_count_ + coast.size();
   px_.resize(total);
   py_.resize(total);
@@ -385,6 +387,35 @@ Eigen::Vector2d MomentumEquation::coastalForce(std::size_t i) const {
   return {magnitude * (x - px_[nearest]) / r, magnitude * (y - py_[nearest]) / r};
 }
 
+void MomentumEquation::setOpenWaterFaces(std::span<const Point2> faces) {
+  open_face_x_.clear();
+  open_face_y_.clear();
+  if (faces.empty()) return;
+  if (faces.size() != ice_count_) {
+    throw std::invalid_argument(
+        "MomentumEquation::setOpenWaterFaces: " + std::to_string(faces.size()) + " faces for " +
+        std::to_string(ice_count_) + " ice cells");
+  }
+  open_face_x_.resize(ice_count_);
+  open_face_y_.resize(ice_count_);
+  for (std::size_t i = 0; i < ice_count_; ++i) {
+    open_face_x_[i] = faces[i].x();
+    open_face_y_[i] = faces[i].y();
+  }
+}
+
+// The finite-volume view of the pressure force on a cell, -(1/a) sum over its faces of pi n l
+// with pi = P/2: the stress-point differences take pi on every face from the ice around it, and
+// so, at an ice edge, from ice that is not there (the interpolation extrapolates or clamps). On
+// the open-water face pi is 0 (Hibler 1979: P -> 0 at the edge), which adds +pi_i S / a.
+Eigen::Vector2d MomentumEquation::freeEdgeForce(std::size_t i) const {
+  if (open_face_x_.empty() || !rheology_.active()) return Eigen::Vector2d::Zero();
+  const double sx = open_face_x_[i], sy = open_face_y_[i];  // m
+  if (sx == 0.0 && sy == 0.0) return Eigen::Vector2d::Zero();
+  const double half_strength = 0.5 * rheology_.strength(ph_[i], pa_[i]);  // N/m
+  return {half_strength * sx / parea_[i], half_strength * sy / parea_[i]};
+}
+
 void MomentumEquation::velocityIndependentForces(double t, const double* y, std::span<double> fx,
                                                  std::span<double> fy) {
   loadPositions(y);
@@ -394,7 +425,8 @@ void MomentumEquation::velocityIndependentForces(double t, const double* y, std:
 #pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
-    Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastalForce(i);
+    Eigen::Vector2d force =
+        airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastalForce(i) + freeEdgeForce(i);
     // -m g grad H = m f k x U_w
     if (tilt) force += mass_[i] * coriolis_[i] * perp({current_u_[i], current_v_[i]});
     fx[i] = force.x();
@@ -405,6 +437,10 @@ void MomentumEquation::velocityIndependentForces(double t, const double* y, std:
 void MomentumEquation::buildStressPointOperator(const double* y, StressPointOperator& op) {
   loadPositions(y);
   packParticles();
+  fillStressPointOperator(op);
+}
+
+void MomentumEquation::fillStressPointOperator(StressPointOperator& op) {
   const NeighbourLists& lists = *neighbours_;
   op.offsets.assign(lists.offsets.begin(), lists.offsets.end());
   const std::size_t total = 4 * static_cast<std::size_t>(lists.offsets[ice_count_]);
@@ -436,15 +472,20 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   const bool tilt = physics_.sea_surface_tilt == "geostrophic";
   // Pack the particles for the neighbour loops: one cache line per neighbour load.
   packParticles();
+  // The centred form builds each cell's stress-point weights in a per-thread buffer; the
+  // energy-consistent one needs every cell's at once (the operator below).
+  const bool centred_stress = with_stress && !energy_consistent_;
   std::size_t longest = 0;
-  for (std::size_t i = 0; i < ice_count_; ++i)
-    longest = std::max(longest, neighbours_->of(i).size());
+  if (centred_stress) {
+    for (std::size_t i = 0; i < ice_count_; ++i)
+      longest = std::max(longest, neighbours_->of(i).size());
+  }
   // The relaxation at this stage's time and state (velocity_relaxation.h): a tendency r (u* - u).
   const bool relax = relaxation_ != nullptr;
   if (relax) evaluateRelaxation(t, y, relax_rate_, relax_u_, relax_v_);
   if (with_stress && energy_consistent_) {
     // Every cell's stresses first: the force on a cell gathers its neighbours' stress points.
-    buildStressPointOperator(y, evaluate_operator_);
+    fillStressPointOperator(evaluate_operator_);
     evaluate_stress_.resize(4 * ice_count_);
     const StressPointOperator& op = evaluate_operator_;
 #pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
@@ -464,7 +505,7 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
 
 #pragma omp parallel num_threads(resolvedThreadCount(threads_))
   {
-    std::vector<double> bx(4 * longest), by(4 * longest);  // this thread's stress-point weights
+    std::vector<double> bx(4 * longest), by(4 * longest);  // this thread's weights (centred)
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
@@ -472,12 +513,12 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
       const Eigen::Vector2d current(current_u_[i], current_v_[i]);
       const double compactness = pa_[i];
       Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, compactness) +
-                              waterStress(current, velocity, compactness) +
-                              coastalForce(i);  // N/m^2
+                              waterStress(current, velocity, compactness) + coastalForce(i) +
+                              freeEdgeForce(i);  // N/m^2
 
       if (with_stress && energy_consistent_) {
         force += Eigen::Vector2d(stress_fx_[i], stress_fy_[i]);
-      } else if (with_stress) {
+      } else if (centred_stress) {
         // Stress at the four points (+d, 0), (-d, 0), (0, +d), (0, -d) (paper: "Stress
         // gradients"), d a quarter of the cell's local initial spacing.
         const double d = stressOffset(i);

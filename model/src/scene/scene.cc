@@ -365,6 +365,11 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
         << "numerics.stress_solver = \"explicit\"";
     throw SceneError(msg.str());
   }
+  if (n.free_edge_pressure && !(n.voronoi_reach_fraction > 0.0)) {
+    throw SceneError(where +
+                     "numerics.free_edge_pressure = true needs numerics.voronoi_reach_fraction "
+                     "> 0: the open-water face of a cell is where its reach disc clips it");
+  }
   s.initial.ice_region = Polygon::rectangle(
       r.num("initial.ice_x_min_km") * 1.0e3, r.num("initial.ice_y_min_km") * 1.0e3,
       r.num("initial.ice_x_max_km") * 1.0e3, r.num("initial.ice_y_max_km") * 1.0e3);

@@ -69,6 +69,15 @@ std::vector<KeySpec> numericsKeys() {
        "coastal cells are Voronoi generators (paper: the water between an ice cell and the coast "
        "is split with the coastal cells, which squeezes cells pushed into bays); off: the ice "
        "cells alone are tessellated and the land is removed from their cells"},
+      {"numerics.free_edge_pressure",
+       SEAICE_FIELD(numerics.free_edge_pressure),
+       0,
+       0,
+       {},
+       "",
+       "the face of a cell's Voronoi cell on open water (on its reach disc) carries no pressure: "
+       "the cell is pushed outward by P/2 times that face (the free-edge condition P -> 0; needs "
+       "numerics.voronoi_reach_fraction > 0)"},
       {"numerics.voronoi_reach_fraction",
        SEAICE_FIELD(numerics.voronoi_reach_fraction),
        0.0,

@@ -116,7 +116,7 @@ class Model {
   const CoastCells& coast() const { return coast_; }
   const VolumeBudget& budget() const { return budget_; }
   const RunCounters& counters() const { return counters_; }
-  double iceVolume() const;                                // m^3
+  double iceVolume() const;  // m^3
   // Wind (m/s, model-plane) at each cell at the current time, for output.
   void windAtCells(std::vector<double>& u, std::vector<double>& v) const;
   // Longitude and latitude (deg) of each cell; only for map-projected scenes.
@@ -143,7 +143,9 @@ class Model {
   void integrateFullStep();
   void applyBoundaries();
   void resetAreasFromVoronoi();
-  void resetAreasFromVoronoi(std::span<const double> x, std::span<const double> y);  // m
+  // The Voronoi areas of the cells at (x, y) (m^2, at least 1% of the nominal), and, with
+  // numerics.free_edge_pressure, their open-water faces into open_water_faces_.
+  std::vector<double> tessellate(std::span<const double> x, std::span<const double> y);  // m
   void smoothFields(SmoothedFields fields);
   void applyThermodynamics();
   void manageCells();
@@ -172,6 +174,9 @@ class Model {
 
   double time_ = 0.0;  // s
   IceCells cells_;
+  // Each cell's Voronoi face on open water at the last tessellation (numerics.free_edge_pressure;
+  // derived from the positions, so not part of the state: every full step starts with its own).
+  std::vector<Point2> open_water_faces_;  // m
   CoastCells coast_;
   NeighbourLists neighbours_;
   double neighbours_built_time_ = 0.0;  // s

@@ -36,6 +36,8 @@ class LandCover {
   // Land area (m^2) inside a convex polygon (either orientation). Land outside `bounds` is not
   // counted.
   double landAreaIn(const std::vector<Point2>& convex_polygon) const;
+  // Land fraction of the pixel that holds p (0 outside `bounds`).
+  double landFractionAt(const Point2& p) const;
 
  private:
   double fraction(long column, long row) const {

@@ -20,10 +20,15 @@ namespace seaice {
 //   at most the domain's area.
 // - With `land`, each area is that of the cell's water: the land inside the clipped cell
 //   (LandCover::landAreaIn) is removed.
+// - With `open_water_faces` (and `reach`), each generator's entry is set to the sum over the sides
+//   of its clipped cell that lie on its reach disc, and not on land, of outward normal x length
+//   (m): the cell's face on open water, where the ice has an edge. A cell wholly inside its disc,
+//   or alone in it, has none (the sides of a closed polygon sum to zero).
 // Throws std::invalid_argument if the domain is not convex or has no area, or `reach` is not
 // empty and not one positive radius per generator.
 std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const Polygon& domain,
                                      const LandCover* land = nullptr,
-                                     std::span<const double> reach = {});
+                                     std::span<const double> reach = {},
+                                     std::vector<Point2>* open_water_faces = nullptr);
 
 }  // namespace seaice

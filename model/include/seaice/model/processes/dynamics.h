@@ -77,6 +77,9 @@ class MomentumEquation {
   void setLocalSpacing(std::span<const double> spacing);
   // Refreshes area, thickness, compactness and mass of the ice cells (after an accepted substep).
   void updateMaterial(const IceCells& cells);
+  // Each ice cell's Voronoi face on open water (outward normal x length, m; voronoi.h), for
+  // numerics.free_edge_pressure; empty: none. Call after setCells and after every tessellation.
+  void setOpenWaterFaces(std::span<const Point2> faces);
 
   // OpenMP threads of evaluate() and divergence(); 0: OpenMP's default. Results do not depend on
   // it.
@@ -169,8 +172,13 @@ class MomentumEquation {
   // The gather weights of op (own_x, ..., gather_y) from its kernel-gradient weights.
   void buildGatherWeights(StressPointOperator& op) const;
   void packParticles();
+  // buildStressPointOperator for the positions already loaded and packed.
+  void fillStressPointOperator(StressPointOperator& op);
   void sampleForcing(double t);
   Eigen::Vector2d coastalForce(std::size_t i) const;  // N/m^2
+  // The free-edge condition (numerics.free_edge_pressure): the pressure P/2 of cell i has no
+  // counterpart across its open-water face S, so the cell is pushed outward by P/2 S / a (N/m^2).
+  Eigen::Vector2d freeEdgeForce(std::size_t i) const;
   double stressOffset(std::size_t i) const {
     return cell_offsets_.empty() ? stress_offset_ : cell_offsets_[i];
   }
@@ -237,6 +245,7 @@ class MomentumEquation {
   std::vector<char> wall_seen_;            // per ice cell, from updateWallContacts
   std::vector<double> wall_nx_, wall_ny_;  // 1, the wall's normal into the land
   std::vector<double> wall_gap_;           // m, distance to the wall minus the contact distance
+  std::vector<double> open_face_x_, open_face_y_;  // m, per ice cell; empty: no free-edge force
   long long evaluations_ = 0;
   int threads_ = 0;
   const VelocityRelaxation* relaxation_ = nullptr;

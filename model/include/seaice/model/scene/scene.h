@@ -73,6 +73,7 @@ struct NumericsParameters {
   bool voronoi_coastal_cells = false;  // paper: coastal cells bound the ice cells' Voronoi areas
   double voronoi_reach_fraction =
       1.5;  // of the local spacing: Voronoi cells clipped to it (0: off)
+  bool free_edge_pressure = false;  // the open-water face of a cell pushes it outward by P/2
   std::string stress_point_interpolation = "linear";  // "linear" | "shepard" (paper)
   std::string stress_solver = "mevp";                 // "mevp" | "explicit" (paper)
   std::string stress_divergence = "centred";          // "centred" (paper) | "energy-consistent"
