@@ -16,10 +16,13 @@ namespace seaice {
 namespace {
 
 double passedOverFreeDriftFlux(double wind_speed /* m/s */,
-                               const std::string& stress_divergence = "centred") {
-  const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml",
-                                {"forcing.wind.u_m_per_s=" + std::to_string(wind_speed),
-                                 "numerics.stress_divergence=" + stress_divergence});
+                               const std::string& stress_divergence = "centred",
+                               bool free_edge_pressure = false) {
+  const Scene scene = loadScene(
+      SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml",
+      {"forcing.wind.u_m_per_s=" + std::to_string(wind_speed),
+       "numerics.stress_divergence=" + stress_divergence,
+       std::string("numerics.free_edge_pressure=") + (free_edge_pressure ? "true" : "false")});
   Model model(scene);
   while (model.time() < scene.info.duration - 1.0) model.step();
   const auto& p = scene.physics;
@@ -41,9 +44,10 @@ double passedOverFreeDriftFlux(double wind_speed /* m/s */,
   passed -= model.budget().left_domain;  // ice that went on through the open east side
   const double ratio = passed / flux;
   std::printf(
-      "channel-arch U = %.1f m/s, %s: %d cells past the gap (mean speed / free drift %.3f), "
+      "channel-arch U = %.1f m/s, %s%s: %d cells past the gap (mean speed / free drift %.3f), "
       "passed volume / free-drift gap flux = %.3f\n",
-      wind_speed, stress_divergence.c_str(), n, n > 0 ? speed / n / free_drift : 0.0, ratio);
+      wind_speed, stress_divergence.c_str(), free_edge_pressure ? ", free edge" : "", n,
+      n > 0 ? speed / n / free_drift : 0.0, ratio);
   return ratio;
 }
 
@@ -55,6 +59,13 @@ TEST(ChannelArch, BreaksForStrongWind) { EXPECT_GT(passedOverFreeDriftFlux(20.0)
 TEST(ChannelArch, EnergyConsistentHoldsForWeakWindAndBreaksForStrong) {
   EXPECT_LT(passedOverFreeDriftFlux(2.0, "energy-consistent"), 0.05);
   EXPECT_GT(passedOverFreeDriftFlux(20.0, "energy-consistent"), 0.3);
+}
+
+// And with the free-edge condition (numerics.free_edge_pressure), as ridging-1d runs: the pack's
+// upwind edge and the ice streaming out of the gap are free edges.
+TEST(ChannelArch, EnergyConsistentWithFreeEdgeHoldsForWeakWindAndBreaksForStrong) {
+  EXPECT_LT(passedOverFreeDriftFlux(2.0, "energy-consistent", true), 0.05);
+  EXPECT_GT(passedOverFreeDriftFlux(20.0, "energy-consistent", true), 0.3);
 }
 
 }  // namespace

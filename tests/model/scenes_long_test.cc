@@ -2,6 +2,11 @@
 // (2001) box for 10 days and the Mehlmann et al. (2021) cyclone for 2 days at full resolution.
 // Results: docs/scenes.md.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "scene_checks.h"
@@ -11,14 +16,18 @@ namespace {
 
 const std::string kScenes = SEAICE_SOURCE_DIR "/experiments/scenes/";
 
-// ridging-1d: the steady state is the analytic h(x) = (2 tau_a / P*) (x - x_edge). The ice keeps a
-// jitter of a few cm/s (docs/scenes.md, open problems), so the profile is averaged over the daily
-// states of the last 20 of the 50 days, in the band 2 L from the side walls, from 2 L beyond the
-// front to 2 L from the coast. The edge is fitted (least squares, slope fixed at the analytic
-// value): the side-wall strips and the coastal pile-up do not follow the 1-D profile and would bias
-// an edge derived from the total volume. Checks: the pooled least-squares slope within 5% of
-// 2 tau_a / P*, and the mean h in each of 5 bins along x within 5% of the analytic line.
-TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfile) {
+// ridging-1d: the steady state is the analytic h(x) = (2 tau_a / P*) (x - x_edge), with x_edge
+// fixed by the ice volume. The scene uses the energy-consistent stress force and the free-edge
+// condition (docs/scenes.md): without the first the ice never comes to rest (growing viscous modes,
+// RMS displacement speed 0.074 m/s over days 30-50), without the second the edge is not felt and
+// the pack creeps into the wall as a block. Checks, on the daily states of the last 20 of the 50
+// days, in the band 2 L from the side walls, from 2 L beyond the front to 2 L from the coast:
+// - the pooled least-squares slope within 5% of 2 tau_a / P*;
+// - the mean h in each of 5 bins along x within 5% of the analytic line, its edge from the volume
+//   (not fitted: the centred form's pack lies 5-13% above it, with a cliff at 176 km);
+// - the edge fitted at the analytic slope within 10 km of the volume's;
+// - the RMS of the cells' daily displacement speed below 0.03 m/s: ice at rest is at rest.
+TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfileAndAtRest) {
   const Scene scene = loadScene(kScenes + "ridging-1d.toml");
   const auto& d = scene.domain;
   const double tau =
@@ -30,21 +39,34 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfile) {
   const double volume_edge = d.x_max - std::sqrt(2.0 * model.iceVolume() / (width * slope));  // m
   const double x_lo = volume_edge + 2.0 * margin, x_hi = d.x_max - margin;                    // m
   const double average_from = scene.info.duration - 20.0 * 86400.0;                           // s
-  std::vector<double> xs, hs;  // m, m: pooled interior samples
+  std::vector<double> xs, hs;                                  // m, m: pooled interior samples
+  std::map<std::int64_t, std::pair<double, double>> previous;  // id -> position a day earlier, m
+  double moved_squared = 0.0;                                  // (m/s)^2, summed
+  std::size_t moved_count = 0;
   double next_sample = average_from;
   while (model.time() < scene.info.duration - 1.0) {
     model.step();
     if (model.time() < next_sample - 1.0) continue;
     next_sample += 86400.0;
     const auto& c = model.cells();
+    std::map<std::int64_t, std::pair<double, double>> now;
     for (std::size_t i = 0; i < c.size(); ++i) {
+      now[c.id[i]] = {c.x[i], c.y[i]};
+      const auto before = previous.find(c.id[i]);
+      if (before != previous.end()) {
+        const double dx = c.x[i] - before->second.first, dy = c.y[i] - before->second.second;
+        moved_squared += (dx * dx + dy * dy) / (86400.0 * 86400.0);
+        ++moved_count;
+      }
       if (c.y[i] < d.y_min + margin || c.y[i] > d.y_max - margin) continue;
       if (c.x[i] < x_lo || c.x[i] > x_hi) continue;
       xs.push_back(c.x[i]);
       hs.push_back(c.thickness(i));
     }
+    previous.swap(now);
   }
   ASSERT_GT(xs.size(), 200u);
+  ASSERT_GT(moved_count, 1000u);
   const double n = xs.size();
   double sx = 0, sh = 0, sxx = 0, sxh = 0, edge = 0;
   for (std::size_t k = 0; k < xs.size(); ++k) {
@@ -55,11 +77,14 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfile) {
     edge += (xs[k] - hs[k] / slope) / n;
   }
   const double fitted_slope = (n * sxh - sx * sh) / (n * sxx - sx * sx);
+  const double rms_moved = std::sqrt(moved_squared / moved_count);  // m/s
   std::printf(
       "ridging-1d: fitted edge %.1f km (volume-derived %.1f km), %zu samples, pooled "
-      "slope / analytic %.4f\n",
-      edge * 1e-3, volume_edge * 1e-3, xs.size(), fitted_slope / slope);
+      "slope / analytic %.4f, RMS daily displacement speed %.4f m/s\n",
+      edge * 1e-3, volume_edge * 1e-3, xs.size(), fitted_slope / slope, rms_moved);
   EXPECT_NEAR(fitted_slope / slope, 1.0, 0.05);
+  EXPECT_NEAR(edge, volume_edge, 10.0e3);
+  EXPECT_LT(rms_moved, 0.03);
   const int bins = 5;
   for (int b = 0; b < bins; ++b) {
     const double lo = x_lo + b * (x_hi - x_lo) / bins, hi = lo + (x_hi - x_lo) / bins;
@@ -74,7 +99,7 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfile) {
     ASSERT_GT(count, 10) << "bin " << b;
     mx /= count;
     mh /= count;
-    const double expected = slope * (mx - edge);
+    const double expected = slope * (mx - volume_edge);
     std::printf("  x %.0f-%.0f km: mean h %.4f m, analytic %.4f m (%+.2f%%)\n", lo * 1e-3,
                 hi * 1e-3, mh, expected, 100.0 * (mh / expected - 1.0));
     EXPECT_NEAR(mh / expected, 1.0, 0.05) << "bin " << b;

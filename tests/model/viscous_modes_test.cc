@@ -113,16 +113,19 @@ double growthOverScale(const Patch& patch) {
   return lambda.real().maxCoeff() / patch.viscous_scale;
 }
 
-// The paper's centred differences (ridging-1d: eq. 5 gradient, 40 neighbours, L = 1.5 dx): modes
-// grow at 2.5% of zeta_max / (m dx^2) on the perfect lattice and 13% on one displaced by up to
-// 0.2 dx, in proportion to the viscosity cap. At the scene's cap (1e4 s) that is an e-folding time
-// of 40 min, which water drag balances near 0.1 m/s: the ridging-1d rest motion. This records the
-// defect the energy-consistent form removes.
+// The paper's centred differences (eq. 5 gradient, 40 neighbours, L = 1.5 dx, ridging-1d's cells):
+// modes grow at 2.5% of zeta_max / (m dx^2) on the perfect lattice and 13% on one displaced by up
+// to 0.2 dx, in proportion to the viscosity cap. At the scene's cap (1e4 s) that is an e-folding
+// time of 40 min, which water drag balances near 0.1 m/s: the ridging-1d rest motion. This records
+// the defect the energy-consistent form removes.
 TEST(ViscousModes, CentredDifferencesHaveGrowingModesProportionalToTheViscosity) {
-  const double perfect = growthOverScale(viscousPatch({"numerics.stress_divergence=centred"}, 0.0));
-  const Patch low = viscousPatch({"numerics.stress_divergence=centred"}, 0.2);
-  const Patch high =
-      viscousPatch({"numerics.stress_divergence=centred", "physics.viscosity_cap_s=1e6"}, 0.2);
+  const std::vector<std::string> centred = {"numerics.stress_divergence=centred",
+                                            "numerics.gradient=standard", "numerics.neighbours=40"};
+  std::vector<std::string> stiff = centred;
+  stiff.push_back("physics.viscosity_cap_s=1e6");
+  const double perfect = growthOverScale(viscousPatch(centred, 0.0));
+  const Patch low = viscousPatch(centred, 0.2);
+  const Patch high = viscousPatch(stiff, 0.2);
   const double disordered = growthOverScale(low), stiffer = growthOverScale(high);
   std::printf(
       "centred: growth / scale %.4f (perfect lattice), %.4f (disorder 0.2), %.4f (cap x100)\n",
@@ -138,7 +141,8 @@ TEST(ViscousModes, CentredDifferencesHaveGrowingModesProportionalToTheViscosity)
 // is symmetric in the mass-weighted product, (a_k m_k) J_kl = (a_l m_l) J_lk.
 TEST(ViscousModes, EnergyConsistentFormIsDissipativeAndSymmetric) {
   const std::vector<std::vector<std::string>> settings = {
-      {"numerics.stress_divergence=energy-consistent"},
+      {"numerics.stress_divergence=energy-consistent", "numerics.gradient=standard",
+       "numerics.neighbours=40"},
       {"numerics.stress_divergence=energy-consistent", "numerics.gradient=corrected",
        "numerics.neighbours=20"}};
   for (const auto& setting : settings) {
