@@ -6,8 +6,6 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/scene.h"
 
@@ -34,9 +32,15 @@ inline Scene coarseHunkeBox(const std::vector<std::string>& extra) {
   return loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/hunke2001-box.toml", settings);
 }
 
-// The residual falls with the subcycles and the converged mEVP matches the explicit reference, for
-// either force of the stresses (numerics.stress_divergence; "" keeps the default).
-inline void checkConvergenceAgainstExplicit(const std::string& divergence) {
+// mEVP with 20 and 400 subcycles and the explicit reference, 2 days of the coarse box, for either
+// force of the stresses (numerics.stress_divergence; "" keeps the default). The tests check that
+// the residual falls with the subcycles and that the converged mEVP matches the reference.
+struct Convergence {
+  double residual_few = 0.0, residual_many = 0.0;  // 1, mean relative VP residual
+  double speed_many = 0.0, speed_reference = 0.0;  // m/s, mean ice speed on day 2
+};
+
+inline Convergence convergenceAgainstExplicit(const std::string& divergence) {
   const std::vector<std::string> form =
       divergence.empty() ? std::vector<std::string>{}
                          : std::vector<std::string>{"numerics.stress_divergence=" + divergence};
@@ -53,14 +57,16 @@ inline void checkConvergenceAgainstExplicit(const std::string& divergence) {
   auto mean_residual = [](const Model& m) {
     return m.counters().mevp_residual_sum / static_cast<double>(m.counters().substeps_accepted);
   };
-  const double r_few = mean_residual(few), r_many = mean_residual(many);
-  const double s_many = meanSpeed(many.cells()), s_ref = meanSpeed(reference.cells());
+  Convergence out;
+  out.residual_few = mean_residual(few);
+  out.residual_many = mean_residual(many);
+  out.speed_many = meanSpeed(many.cells());
+  out.speed_reference = meanSpeed(reference.cells());
   std::printf(
       "%s: mean residual %.3e (20 subcycles) -> %.3e (400); mean speed %.4f mEVP, %.4f explicit\n",
-      divergence.empty() ? "default" : divergence.c_str(), r_few, r_many, s_many, s_ref);
-  EXPECT_LT(r_many, 0.5 * r_few);
-  EXPECT_LT(r_many, 0.05);
-  EXPECT_NEAR(s_many / s_ref, 1.0, 0.10);
+      divergence.empty() ? "default" : divergence.c_str(), out.residual_few, out.residual_many,
+      out.speed_many, out.speed_reference);
+  return out;
 }
 
 }  // namespace seaice::hunke_box

@@ -82,8 +82,13 @@ TEST(Mevp, ThinIceFreeDriftIsStableAtHourStepsAndBalanced) {
   EXPECT_LT(worst_acceleration, 1e-7);
 }
 
+// The residual falls with the subcycles, and with 400 the mean speed is within 10% of the explicit
+// solver's at a tenth of the paper's velocity tolerance.
 TEST(Mevp, ResidualFallsWithSubcyclesAndMatchesExplicitReference) {
-  checkConvergenceAgainstExplicit("");
+  const Convergence c = convergenceAgainstExplicit("");
+  EXPECT_LT(c.residual_many, 0.5 * c.residual_few);
+  EXPECT_LT(c.residual_many, 0.05);
+  EXPECT_NEAR(c.speed_many / c.speed_reference, 1.0, 0.10);
 }
 
 void checkThreadIndependence(const Scene& scene) {
