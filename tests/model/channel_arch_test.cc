@@ -6,8 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/scene.h"
@@ -66,6 +70,51 @@ TEST(ChannelArch, EnergyConsistentHoldsForWeakWindAndBreaksForStrong) {
 TEST(ChannelArch, EnergyConsistentWithFreeEdgeHoldsForWeakWindAndBreaksForStrong) {
   EXPECT_LT(passedOverFreeDriftFlux(2.0, "energy-consistent", true), 0.05);
   EXPECT_GT(passedOverFreeDriftFlux(20.0, "energy-consistent", true), 0.3);
+}
+
+// RMS daily displacement speed (m/s) of all cells over days 5-10 at U = 2 m/s, where the arch
+// holds and the ice should be at rest.
+double restMotion(const std::vector<std::string>& settings) {
+  std::vector<std::string> all = {"forcing.wind.u_m_per_s=2", "scene.duration_days=10"};
+  all.insert(all.end(), settings.begin(), settings.end());
+  const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml", all);
+  Model model(scene);
+  std::map<std::int64_t, std::pair<double, double>> previous;  // id -> position a day earlier, m
+  double moved_squared = 0.0;                                  // (m/s)^2, summed
+  int count = 0;
+  double next_sample = 5.0 * 86400.0;  // s
+  while (model.time() < scene.info.duration - 1.0) {
+    model.step();
+    if (model.time() < next_sample - 1.0) continue;
+    next_sample += 86400.0;
+    const auto& c = model.cells();
+    std::map<std::int64_t, std::pair<double, double>> now;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      now[c.id[i]] = {c.x[i], c.y[i]};
+      const auto before = previous.find(c.id[i]);
+      if (before == previous.end()) continue;
+      const double dx = c.x[i] - before->second.first, dy = c.y[i] - before->second.second;
+      moved_squared += (dx * dx + dy * dy) / (86400.0 * 86400.0);
+      ++count;
+    }
+    previous.swap(now);
+  }
+  EXPECT_GT(count, 100);
+  return count > 0 ? std::sqrt(moved_squared / count) : 0.0;
+}
+
+// The held pack at rest (docs/scenes.md, open problems item 5): with the scene's energy-consistent
+// force and free edge the RMS daily displacement speed is 0.012 m/s (the upwind edge spreading
+// under its own pressure); with the paper's centred differences the pack creeps on at 0.059 m/s.
+TEST(ChannelArch, HeldPackIsAtRestWithTheEnergyConsistentForce) {
+  const double scene_settings = restMotion({});
+  const double centred =
+      restMotion({"numerics.stress_divergence=centred", "numerics.free_edge_pressure=false"});
+  std::printf(
+      "channel-arch at rest, days 5-10: RMS displacement %.4f m/s (scene), %.4f (centred)\n",
+      scene_settings, centred);
+  EXPECT_LT(scene_settings, 0.025);
+  EXPECT_GT(centred, 0.04);
 }
 
 }  // namespace
