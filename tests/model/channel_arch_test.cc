@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -115,6 +116,20 @@ TEST(ChannelArch, HeldPackIsAtRestWithTheEnergyConsistentForce) {
       scene_settings, centred);
   EXPECT_LT(scene_settings, 0.025);
   EXPECT_GT(centred, 0.04);
+}
+
+// The headlands are land: the free edge needs the land cover to tell them from open water, which
+// the paper's tessellation with coastal generators does not use, so that combination is refused.
+TEST(ChannelArch, FreeEdgeWithCoastalGeneratorsIsRefusedWhereThereIsLand) {
+  const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml",
+                                {"numerics.voronoi_coastal_cells=true"});
+  try {
+    Model model(scene);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("numerics.free_edge_pressure"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

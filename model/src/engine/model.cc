@@ -331,6 +331,14 @@ std::vector<double> Model::tessellate(std::span<const double> xs, std::span<cons
     }
   }
   const bool faces = scene_.numerics.free_edge_pressure;
+  if (faces && with_coast && shore_->landCover() != nullptr) {
+    // The land cover is what tells a coast from an ice edge; with coastal generators it is not
+    // used, and a reach-disc side over land would count as open water.
+    throw std::invalid_argument(
+        "numerics.free_edge_pressure = true with numerics.voronoi_coastal_cells = true in a "
+        "domain with land is not supported: the open-water faces need the land cover, which that "
+        "tessellation does not use; set one of them to false");
+  }
   std::vector<double> areas = voronoiCellAreas(generators, shore_->tessellationDomain(),
                                                with_coast ? nullptr : shore_->landCover(), reach,
                                                faces ? &open_water_faces_ : nullptr);
