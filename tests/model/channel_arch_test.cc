@@ -6,14 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <map>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
+#include "scene_checks.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/scene.h"
 
@@ -80,28 +78,16 @@ double restMotion(const std::vector<std::string>& settings) {
   all.insert(all.end(), settings.begin(), settings.end());
   const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml", all);
   Model model(scene);
-  std::map<std::int64_t, std::pair<double, double>> previous;  // id -> position a day earlier, m
-  double moved_squared = 0.0;                                  // (m/s)^2, summed
-  int count = 0;
+  test::DailyDisplacement moved;
   double next_sample = 5.0 * 86400.0;  // s
   while (model.time() < scene.info.duration - 1.0) {
     model.step();
     if (model.time() < next_sample - 1.0) continue;
     next_sample += 86400.0;
-    const auto& c = model.cells();
-    std::map<std::int64_t, std::pair<double, double>> now;
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      now[c.id[i]] = {c.x[i], c.y[i]};
-      const auto before = previous.find(c.id[i]);
-      if (before == previous.end()) continue;
-      const double dx = c.x[i] - before->second.first, dy = c.y[i] - before->second.second;
-      moved_squared += (dx * dx + dy * dy) / (86400.0 * 86400.0);
-      ++count;
-    }
-    previous.swap(now);
+    moved.sample(model.cells());
   }
-  EXPECT_GT(count, 100);
-  return count > 0 ? std::sqrt(moved_squared / count) : 0.0;
+  EXPECT_GT(moved.count(), 100u);
+  return moved.rms();
 }
 
 // The held pack at rest (docs/scenes.md, open problems item 5): with the scene's energy-consistent

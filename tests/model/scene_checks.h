@@ -5,13 +5,41 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
+#include <utility>
 
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/scene.h"
 
 namespace seaice::test {
+
+// Motion of ice that should be at rest: the RMS over cells and days of the displacement speed
+// between daily samples (a cell counts from its second sample on).
+class DailyDisplacement {
+ public:
+  void sample(const IceCells& c) {
+    std::map<std::int64_t, std::pair<double, double>> now;  // id -> position, m
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      now[c.id[i]] = {c.x[i], c.y[i]};
+      const auto before = previous_.find(c.id[i]);
+      if (before == previous_.end()) continue;
+      const double dx = c.x[i] - before->second.first, dy = c.y[i] - before->second.second;
+      squared_ += (dx * dx + dy * dy) / (86400.0 * 86400.0);
+      ++count_;
+    }
+    previous_.swap(now);
+  }
+  std::size_t count() const { return count_; }
+  double rms() const { return count_ > 0 ? std::sqrt(squared_ / count_) : 0.0; }  // m/s
+
+ private:
+  std::map<std::int64_t, std::pair<double, double>> previous_;  // id -> position a day earlier
+  double squared_ = 0.0;                                        // (m/s)^2, summed
+  std::size_t count_ = 0;
+};
 
 struct SceneRunStats {
   double max_speed = 0.0;               // m/s, final state

@@ -3,10 +3,7 @@
 // Results: docs/scenes.md.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <map>
-#include <utility>
 #include <vector>
 
 #include "scene_checks.h"
@@ -39,34 +36,24 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfileAndAtRest) {
   const double volume_edge = d.x_max - std::sqrt(2.0 * model.iceVolume() / (width * slope));  // m
   const double x_lo = volume_edge + 2.0 * margin, x_hi = d.x_max - margin;                    // m
   const double average_from = scene.info.duration - 20.0 * 86400.0;                           // s
-  std::vector<double> xs, hs;                                  // m, m: pooled interior samples
-  std::map<std::int64_t, std::pair<double, double>> previous;  // id -> position a day earlier, m
-  double moved_squared = 0.0;                                  // (m/s)^2, summed
-  std::size_t moved_count = 0;
+  std::vector<double> xs, hs;  // m, m: pooled interior samples
+  test::DailyDisplacement moved;
   double next_sample = average_from;
   while (model.time() < scene.info.duration - 1.0) {
     model.step();
     if (model.time() < next_sample - 1.0) continue;
     next_sample += 86400.0;
     const auto& c = model.cells();
-    std::map<std::int64_t, std::pair<double, double>> now;
+    moved.sample(c);
     for (std::size_t i = 0; i < c.size(); ++i) {
-      now[c.id[i]] = {c.x[i], c.y[i]};
-      const auto before = previous.find(c.id[i]);
-      if (before != previous.end()) {
-        const double dx = c.x[i] - before->second.first, dy = c.y[i] - before->second.second;
-        moved_squared += (dx * dx + dy * dy) / (86400.0 * 86400.0);
-        ++moved_count;
-      }
       if (c.y[i] < d.y_min + margin || c.y[i] > d.y_max - margin) continue;
       if (c.x[i] < x_lo || c.x[i] > x_hi) continue;
       xs.push_back(c.x[i]);
       hs.push_back(c.thickness(i));
     }
-    previous.swap(now);
   }
   ASSERT_GT(xs.size(), 200u);
-  ASSERT_GT(moved_count, 1000u);
+  ASSERT_GT(moved.count(), 1000u);
   const double n = xs.size();
   double sx = 0, sh = 0, sxx = 0, sxh = 0, edge = 0;
   for (std::size_t k = 0; k < xs.size(); ++k) {
@@ -77,7 +64,7 @@ TEST(Ridging1DLong, SteadyStateWithinFivePercentOfAnalyticProfileAndAtRest) {
     edge += (xs[k] - hs[k] / slope) / n;
   }
   const double fitted_slope = (n * sxh - sx * sh) / (n * sxx - sx * sx);
-  const double rms_moved = std::sqrt(moved_squared / moved_count);  // m/s
+  const double rms_moved = moved.rms();  // m/s
   std::printf(
       "ridging-1d: fitted edge %.1f km (volume-derived %.1f km), %zu samples, pooled "
       "slope / analytic %.4f, RMS daily displacement speed %.4f m/s\n",
