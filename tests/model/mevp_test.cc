@@ -111,6 +111,14 @@ TEST(Mevp, EnergyConsistentResultsDoNotDependOnTheThreadCount) {
   checkThreadIndependence(coarseHunkeBox({"numerics.stress_divergence=energy-consistent"}));
 }
 
+// The channel-arch pack has a free edge upwind from the start, and the scene sets the
+// energy-consistent force and the free edge (numerics.free_edge_pressure).
+TEST(Mevp, FreeEdgeResultsDoNotDependOnTheThreadCount) {
+  const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml");
+  ASSERT_TRUE(scene.numerics.free_edge_pressure);
+  checkThreadIndependence(scene);
+}
+
 }  // namespace
 }  // namespace seaice
 
