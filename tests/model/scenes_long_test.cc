@@ -16,7 +16,7 @@ const std::string kScenes = SEAICE_SOURCE_DIR "/experiments/scenes/";
 // ridging-1d: the steady state is the analytic h(x) = (2 tau_a / P*) (x - x_edge), with x_edge
 // fixed by the ice volume. The scene uses the energy-consistent stress force and the free-edge
 // condition (docs/scenes.md): without the first the ice never comes to rest (growing viscous modes,
-// RMS displacement speed 0.074 m/s over days 30-50), without the second the edge is not felt and
+// RMS displacement speed 0.076 m/s over days 31-50), without the second the edge is not felt and
 // the pack creeps into the wall as a block. Checks, on the daily states of the last 20 of the 50
 // days, in the band 2 L from the side walls, from 2 L beyond the front to 2 L from the coast:
 // - the pooled least-squares slope within 5% of 2 tau_a / P*;
