@@ -158,6 +158,19 @@ TEST(Ridging1D, FreeEdgeOfASlabIsPushedOutwardByHalfItsStrengthPerSpacing) {
   }
 }
 
+// The open faces are where the reach disc clips a cell, so the condition without a reach is
+// refused, naming both keys.
+TEST(Ridging1D, FreeEdgeWithoutAReachIsRefused) {
+  try {
+    loadScene(kScene, {"numerics.voronoi_reach_fraction=0"});
+    ADD_FAILURE() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("numerics.free_edge_pressure"), std::string::npos) << what;
+    EXPECT_NE(what.find("numerics.voronoi_reach_fraction"), std::string::npos) << what;
+  }
+}
+
 // Mean net force / tau_a over the interior of the analytic profile: 1 - (model pressure force /
 // tau_a), zero when the pressure gradient is exact.
 double meanInteriorImbalance(const Scene& scene) {
