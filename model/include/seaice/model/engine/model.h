@@ -146,6 +146,10 @@ class Model {
   // The Voronoi areas of the cells at (x, y) (m^2, at least 1% of the nominal), and, with
   // numerics.free_edge_pressure, their open-water faces into open_water_faces_.
   std::vector<double> tessellate(std::span<const double> x, std::span<const double> y);  // m
+  // open_water_faces_ for the current positions: kept if the last tessellation was of exactly
+  // these positions (the reset at the end of the previous full step, unless cells were managed or
+  // the state restored since), else tessellated again; then handed to the equation.
+  void refreshOpenWaterFaces();
   void smoothFields(SmoothedFields fields);
   void applyThermodynamics();
   void manageCells();
@@ -175,8 +179,9 @@ class Model {
   double time_ = 0.0;  // s
   IceCells cells_;
   // Each cell's Voronoi face on open water at the last tessellation (numerics.free_edge_pressure;
-  // derived from the positions, so not part of the state: every full step starts with its own).
-  std::vector<Point2> open_water_faces_;  // m
+  // derived from the positions, so not part of the state: every full step checks them).
+  std::vector<Point2> open_water_faces_;         // m
+  std::vector<double> faces_at_x_, faces_at_y_;  // m, the positions they were computed at
   CoastCells coast_;
   NeighbourLists neighbours_;
   double neighbours_built_time_ = 0.0;  // s
