@@ -11,7 +11,14 @@ time limit, or when the state is unphysical (which limit). Writes, into OUT (doc
 default): results.md (one row per case), results.csv, and single_cell_velocity.png (velocity of an
 interior and a wall-side cell, hourly, with and without smoothing).
 
-    /usr/bin/python3 experiments/stability/run.py [--output DIR] [--work DIR] [--only PREFIX]
+    /usr/bin/python3 experiments/stability/run.py [--output DIR] [--work DIR] [--only PREFIX ...]
+        [--base KEY=VALUE ...]
+
+--base adds settings to every case and to the figure's runs (the supplement with the
+energy-consistent force and the free edge, docs/stability.md, session 10:
+`--base numerics.stress_divergence=energy-consistent --base numerics.free_edge_pressure=true
+--only mEVP --only "extreme, 1 day (mEVP)" --only "extreme, 4" --only "extreme, 10"
+--output docs/stability/energy-consistent --work build/experiments/stability-ec`).
 """
 import argparse
 import csv
@@ -107,11 +114,11 @@ def physical(run_dir, thickest_initial):
     return True, "", max_speed, max_h
 
 
-def run_case(c, work):
+def run_case(c, work, base):
     run_dir = os.path.join(work, f"{c['group']}-{c['name']}".replace(" ", "_").replace("/", "_"))
     command = [SEAICE, "run", SCENE, "--output", run_dir, "--days", str(c["days"]),
                "--threads", "1", "--set", "output.interval_hours=6"]
-    for s in c["sets"]:
+    for s in base + c["sets"]:
         command += ["--set", s]
     start = time.time()
     row = {"group": c["group"], "case": c["name"], "days": c["days"], "status": "", "reason": "",
@@ -146,7 +153,7 @@ def run_case(c, work):
     return row
 
 
-def single_cell_figure(work, output):
+def single_cell_figure(work, output, base):
     """Velocity of an interior cell and a cell next to the south wall at every full step (cells.nc
     records at full steps, 12 h) over 10 days, with and without smoothing."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
@@ -155,6 +162,8 @@ def single_cell_figure(work, output):
         command = [SEAICE, "run", SCENE, "--output", run_dir, "--days", "10", "--threads", "1",
                    "--set", "output.interval_hours=12",
                    "--set", f"numerics.smoothing_length_km={smoothing}"]
+        for s in base:
+            command += ["--set", s]
         subprocess.run(command, check=True, capture_output=True,
                        env=dict(os.environ, OMP_WAIT_POLICY="passive"))
         with netCDF4.Dataset(os.path.join(run_dir, "cells.nc")) as d:
@@ -189,26 +198,29 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", default=os.path.join(ROOT, "docs", "stability"))
     parser.add_argument("--work", default=os.path.join(ROOT, "build", "experiments", "stability"))
-    parser.add_argument("--only", default="", help="run only the cases whose group starts so")
+    parser.add_argument("--only", action="append", default=[],
+                        help="run only the cases whose group starts so (repeatable)")
+    parser.add_argument("--base", action="append", default=[],
+                        help="KEY=VALUE added to every case (repeatable)")
     parser.add_argument("--figure-only", action="store_true", help="only the single-cell figure")
     args = parser.parse_args()
     os.makedirs(args.output, exist_ok=True)
     os.makedirs(args.work, exist_ok=True)
     if args.figure_only:
-        single_cell_figure(args.work, args.output)
+        single_cell_figure(args.work, args.output, args.base)
         return 0
     with open("/proc/loadavg") as f:
         load_before = " ".join(f.read().split()[:3])
     start = time.time()
     rows = []
     for c in cases():
-        if args.only and not c["group"].startswith(args.only):
+        if args.only and not any(c["group"].startswith(p) for p in args.only):
             continue
-        row = run_case(c, args.work)
+        row = run_case(c, args.work, args.base)
         print(f"{row['group']:28s} {row['case']:40s} {row['status']:10s} {row['reason']}",
               flush=True)
         rows.append(row)
-    single_cell_figure(args.work, args.output)
+    single_cell_figure(args.work, args.output, args.base)
     wall = time.time() - start
     keys = list(rows[0].keys())
     table = io.StringIO(newline="")
@@ -218,7 +230,8 @@ def main():
     plotting.write_text(os.path.join(args.output, "results.csv"), table.getvalue(), newline="")
     lines = [f"Made by experiments/stability/run.py on {time.strftime('%Y-%m-%d', time.gmtime())}: "
              f"{len(rows)} cases in {wall:.0f} s on {os.cpu_count()} cores, one thread per run, "
-             f"load average before {load_before}.", "",
+             f"load average before {load_before}"
+             + (f"; every case with {', '.join(args.base)}" if args.base else "") + ".", "",
              "| group | case | days | status | reason | wall (s) | substeps/day | RHS/day | "
              "max speed (m/s) | max h (m) | mEVP residual |",
              "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|"]
