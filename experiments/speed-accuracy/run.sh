@@ -8,7 +8,14 @@
 #   experiments/speed-accuracy/run.sh [DAYS]        (default 30; about 10 minutes on 2 cores)
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024, else
-# data/iabp-2024-6h), OUT (default runs/speed-accuracy), THREADS (members at once, default 2).
+# data/iabp-2024-6h), OUT (default runs/speed-accuracy), THREADS (members at once, default 2),
+# MEMBERS (default experiments/speed-accuracy/members.csv; its first row is the reference), REPORT
+# and FIGURE (default docs/speed-accuracy/results.md and docs/figures/speed_accuracy.png). The
+# integrators' supplement (docs/speed-accuracy.md, session 10) is
+#
+#   MEMBERS=experiments/speed-accuracy/members-integrators.csv OUT=runs/speed-accuracy-integrators \
+#   THREADS=3 REPORT=docs/speed-accuracy/integrators.md \
+#   FIGURE=docs/figures/speed_accuracy_integrators.png experiments/speed-accuracy/run.sh 30
 set -eu
 DAYS=${1:-30}
 SEAICE=${SEAICE:-build/bin/seaice}
@@ -16,15 +23,18 @@ BUOYS=${BUOYS:-../shared/data/iabp-2024}
 [ -d "$BUOYS" ] || BUOYS=data/iabp-2024-6h
 OUT=${OUT:-runs/speed-accuracy}
 THREADS=${THREADS:-2}
+MEMBERS=${MEMBERS:-experiments/speed-accuracy/members.csv}
+REPORT=${REPORT:-docs/speed-accuracy/results.md}
+FIGURE=${FIGURE:-docs/figures/speed_accuracy.png}
 export OMP_WAIT_POLICY=passive
 start=$(date +%s)
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 "$SEAICE" sweep experiments/scenes/arctic-2024.toml \
-  --members experiments/speed-accuracy/members.csv --days "$DAYS" \
+  --members "$MEMBERS" --days "$DAYS" \
   --validate-buoys "$BUOYS" --threads "$THREADS" --model-threads 1 --output "$OUT"
 end=$(date +%s)
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/speed-accuracy/analyse.py "$OUT" --days "$DAYS" \
   --wall-seconds $((end - start)) --load-before "$load_before" --load-after "$load_after" \
-  --threads "$THREADS" --figure docs/figures/speed_accuracy.png \
-  --output docs/speed-accuracy/results.md
+  --threads "$THREADS" --figure "$FIGURE" \
+  --output "$REPORT"
