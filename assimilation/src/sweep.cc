@@ -149,6 +149,7 @@ SweepRow runMember(const Scene& scene, const fs::path& dir, const SweepOptions& 
   run_options.days = options.days;
   run_options.threads = options.model_threads;
   run_options.quiet = true;
+  run_options.progress_file = (dir / "progress.txt").string();
   runSimulation(scene, run_options);
 
   SweepRow row;

@@ -230,6 +230,16 @@ TEST(RunSweep, ThreadsGiveTheSameRowsAndAFailedMemberIsReported) {
   EXPECT_TRUE(fs::exists(fs::path(serial[3].directory) / "summary.json"));
   EXPECT_FALSE(fs::exists(fs::path(serial[2].directory) / "summary.json"));
   EXPECT_EQ(fs::path(serial[3].directory).filename(), "3_1e-8_100000");
+  // A quiet member says how far it got in its progress file, written after each full step: to the
+  // end, or nothing for the member that failed in its first full step.
+  {
+    std::ifstream progress(fs::path(serial[3].directory) / "progress.txt");
+    std::string progress_line;
+    std::getline(progress, progress_line);
+    EXPECT_EQ(progress_line.rfind("2024-01-02T00:00:00  1.000 of 1.000 days", 0), 0u)
+        << progress_line;
+    EXPECT_FALSE(fs::exists(fs::path(serial[2].directory) / "progress.txt"));
+  }
   std::ifstream csv(fs::path(options.output) / "sweep.csv");
   std::string line;
   std::vector<std::string> lines;

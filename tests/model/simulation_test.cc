@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -68,6 +69,32 @@ TEST(Simulation, CallbacksFollowTheRunAndChangeNothing) {
   EXPECT_EQ(bytes(base / "plain" / "restart_2024-01-03T000000.nc"),
             bytes(base / "followed" / "restart_2024-01-03T000000.nc"));
   EXPECT_THROW(simulation.run(), std::logic_error);  // a simulation runs once
+  fs::remove_all(base);
+}
+
+TEST(Simulation, AProgressFileSaysHowFarTheRunIsAndEndsAtItsEnd) {
+  const fs::path base =
+      fs::temp_directory_path() / ("seaice_simulation_progress_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  SimulationOptions options;
+  options.quiet = true;  // the file is how a quiet run is followed
+  options.threads = 1;
+  options.output_dir = (base / "run").string();
+  options.progress_file = (base / "run" / "progress.txt").string();
+  std::vector<std::string> seen;  // the file as each full step left it
+  Simulation simulation(twoDays(), options);
+  simulation.onStep([&](const Model&) {
+    if (fs::exists(options.progress_file)) seen.push_back(bytes(options.progress_file));
+  });
+  simulation.run();
+  // The first full step writes it (at most every 10 s after that: this run takes well under).
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front().rfind("2024-01-01T12:00:00  0.500 of 2.000 days", 0), 0u) << seen.front();
+  const std::string last = bytes(options.progress_file);
+  EXPECT_EQ(last.rfind("2024-01-03T00:00:00  2.000 of 2.000 days  substeps ", 0), 0u) << last;
+  EXPECT_NE(last.find("left 0 s"), std::string::npos) << last;
+  EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << last;  // one line, whole
+  EXPECT_FALSE(fs::exists(base / "run" / "progress.txt.tmp"));
   fs::remove_all(base);
 }
 

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string_view>
+#include <utility>
 
 #include "seaice/model/engine/interval_velocity.h"
 #include "seaice/model/engine/model.h"
@@ -40,20 +42,44 @@ void appendRecord(TrajectoryWriter& writer, const Model& model, IntervalVelocity
   writer.append(model.time(), model.cells(), extras);
 }
 
-// Progress on a terminal at most once a second; otherwise one line at the start and one at the end.
+// Progress of a run: on a terminal a line rewritten at most once a second; into a log (stderr not
+// a terminal) a line at most once a minute, so that a long run in a batch job says how far it is
+// and short runs stay quiet; and, with a progress file, that file rewritten at most every 10 s.
 class Progress {
  public:
-  Progress(bool quiet, const std::string& start_date)
-      : enabled_(!quiet), tty_(isatty(fileno(stderr)) != 0), start_date_(start_date) {}
+  Progress(bool quiet, const std::string& start_date, double days, std::string file)
+      : enabled_(!quiet),
+        tty_(isatty(fileno(stderr)) != 0),
+        start_date_(start_date),
+        days_(days),
+        file_(std::move(file)) {}
   void update(const Model& model, double wall_seconds, double model_days_done, bool force) {
-    if (!enabled_ || !tty_) return;
-    if (!force && wall_seconds - last_ < 1.0) return;
-    last_ = wall_seconds;
     const double rate = wall_seconds > 0 ? model_days_done / (wall_seconds / 60.0) : 0.0;
-    std::fprintf(stderr, "\r%s  substeps %lld  cells %zu  %.2f model days/wall min   ",
-                 formatDateTime(start_date_, model.time()).c_str(),
-                 model.counters().substeps_accepted, model.cells().size(), rate);
-    std::fflush(stderr);
+    const double minutes_left = rate > 0 ? (days_ - model_days_done) / rate : 0.0;
+    const std::string date = formatDateTime(start_date_, model.time());
+    const long long substeps = model.counters().substeps_accepted;
+    if (enabled_ && tty_ && (force || wall_seconds - last_tty_ >= 1.0)) {
+      last_tty_ = wall_seconds;
+      std::fprintf(stderr, "\r%s  substeps %lld  cells %zu  %.2f model days/wall min   ",
+                   date.c_str(), substeps, model.cells().size(), rate);
+      std::fflush(stderr);
+    }
+    if (enabled_ && !tty_ && !force && wall_seconds - last_log_ >= 60.0) {
+      last_log_ = wall_seconds;
+      spdlog::info(
+          "{}: {:.2f} of {:.2f} days, {} substeps, {} cells, {:.2f} model days/wall min, "
+          "about {:.0f} min left",
+          date, model_days_done, days_, substeps, model.cells().size(), rate, minutes_left);
+    }
+    if (!file_.empty() && (force || wall_seconds - last_file_ >= 10.0)) {
+      last_file_ = wall_seconds;
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "%s  %.3f of %.3f days  substeps %lld  cells %zu  wall %.0f s  left %.0f s\n",
+                    date.c_str(), model_days_done, days_, substeps, model.cells().size(),
+                    wall_seconds, 60.0 * minutes_left);
+      writeFileAtomically(file_, std::string_view(line));
+    }
   }
   void finish() {
     if (enabled_ && tty_) std::fprintf(stderr, "\n");
@@ -62,7 +88,9 @@ class Progress {
  private:
   bool enabled_, tty_;
   std::string start_date_;
-  double last_ = -1.0;
+  double days_;
+  std::string file_;
+  double last_tty_ = -1.0, last_file_ = -1e9, last_log_ = 0.0;
 };
 
 }  // namespace
@@ -171,7 +199,7 @@ SimulationResult Simulation::run() {
   spdlog::info("{}: {} cells, {} coastal cells, from {} for {:.2f} days, output in {}",
                scene.info.name, model->cells().size(), model->coast().size(),
                formatDateTime(scene.info.start_date, start_time), days, dir.string());
-  Progress progress(options.quiet, scene.info.start_date);
+  Progress progress(options.quiet, scene.info.start_date, days, options.progress_file);
   const double eps = 1e-6 * step;
   while (model->time() < end_time - eps) {
     if (run_->on_substep) {
@@ -201,6 +229,9 @@ SimulationResult Simulation::run() {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     progress.update(*model, wall, (t - start_time) / 86400.0, false);
   }
+  progress.update(
+      *model, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count(),
+      (model->time() - start_time) / 86400.0, true);
   progress.finish();
   RestartState final_state = model->restartState();
   final_state.next_output_time = next_output;

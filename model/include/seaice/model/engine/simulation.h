@@ -18,6 +18,11 @@ struct SimulationOptions {
   std::string restart_file;  // continue from this restart file ("" = fresh start)
   int threads = 0;           // OpenMP threads (0 = OpenMP's default)
   bool quiet = false;        // no progress lines
+  // "" = none; else a one-line text file rewritten (whole, through its temporary) after a full
+  // step at most every 10 s of wall time and at the end: the model date, the days done of the
+  // run's, substeps, cells and the wall time left at the rate so far. How a quiet run (a sweep's
+  // member, `seaice sweep` sets DIR/members/NAME/progress.txt) is followed while it runs.
+  std::string progress_file;
   // Shared immutable inputs (nullptr: loaded for this run alone); the assimilation's runs share
   // them.
   std::shared_ptr<const ModelInputs> inputs;
