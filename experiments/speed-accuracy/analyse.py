@@ -79,8 +79,10 @@ def main():
     check_days = [d for d in (10.0, 30.0) if d <= args.days + 1e-9] or [args.days]
 
     def cells_nc(row):
-        matches = glob.glob(os.path.join(args.out, "members", f"{int(row['index']):02d}_*",
-                                         "cells.nc"))
+        # Member directories are numbered to the width of the largest index (docs/sweep.md).
+        matches = [p for p in glob.glob(os.path.join(args.out, "members", "*_*", "cells.nc"))
+                   if os.path.basename(os.path.dirname(p)).split("_")[0].isdigit() and
+                   int(os.path.basename(os.path.dirname(p)).split("_")[0]) == int(row["index"])]
         return matches[0] if matches else None
 
     if args.reference:
@@ -89,7 +91,7 @@ def main():
     else:
         reference_row = rows[0]
         reference_path = cells_nc(reference_row)
-        spacing_ref = reference_row["numerics.initial_spacing_km"] or "100"
+        spacing_ref = reference_row.get("numerics.initial_spacing_km") or "100"
     reference = {d: positions_at(reference_path, d) for d in check_days}
     initial_ids = set(positions_at(reference_path, 0.0))
     table = []
@@ -102,7 +104,7 @@ def main():
                  "speed_bias": number(row["speed_bias_fraction"]),
                  "r2": number(row["median_binned_r2"]),
                  "errors": {}, "reference": row is reference_row}
-        same_lattice = (row["numerics.initial_spacing_km"] or "100") == spacing_ref
+        same_lattice = (row.get("numerics.initial_spacing_km") or "100") == spacing_ref
         path = cells_nc(row)
         for d in check_days:
             if row["status"] == "ok" and same_lattice and path and row is not reference_row:
