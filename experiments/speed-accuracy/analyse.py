@@ -79,11 +79,13 @@ def main():
     check_days = [d for d in (10.0, 30.0) if d <= args.days + 1e-9] or [args.days]
 
     def cells_nc(row):
-        # Member directories are numbered to the width of the largest index (docs/sweep.md).
-        matches = [p for p in glob.glob(os.path.join(args.out, "members", "*_*", "cells.nc"))
-                   if os.path.basename(os.path.dirname(p)).split("_")[0].isdigit() and
-                   int(os.path.basename(os.path.dirname(p)).split("_")[0]) == int(row["index"])]
-        return matches[0] if matches else None
+        # Member directories are INDEX_NAME, the index padded to the width of the largest
+        # (docs/sweep.md), so match the index as a number.
+        for path in glob.glob(os.path.join(args.out, "members", "*_*", "cells.nc")):
+            prefix = os.path.basename(os.path.dirname(path)).split("_")[0]
+            if prefix.isdigit() and int(prefix) == int(row["index"]):
+                return path
+        return None
 
     if args.reference:
         reference_row, reference_path = None, args.reference
