@@ -91,6 +91,7 @@ RestartState randomState(std::size_t cells, std::size_t coast, std::uint64_t see
   s.counters.mevp_subcycles = static_cast<long long>(rng());
   s.counters.mevp_residual_max = real();
   s.counters.mevp_residual_sum = real();
+  s.counters.mevp_alpha_max = real();
   s.next_output_time = real();
   return s;
 }
@@ -214,6 +215,16 @@ TEST_F(RestartTest, MissingScalarIsRefusedNamingIt) {
   writeRestart(file_path, randomState(20, 5, 2));
   editFile(file_path, [](const netcdf::Group& root) { root.remove("budget_on_land"); });
   expectErrorNaming([&] { readRestart(file_path); }, {file_path, "budget_on_land"});
+}
+
+// Restart files written before the largest mEVP alpha was counted still read, with 0 for it.
+TEST_F(RestartTest, FileWithoutTheAlphaCounterReadsWithZero) {
+  const std::string file_path = path("restart.nc");
+  RestartState state = randomState(20, 5, 2);
+  writeRestart(file_path, state);
+  editFile(file_path, [](const netcdf::Group& root) { root.remove("counter_mevp_alpha_max"); });
+  state.counters.mevp_alpha_max = 0.0;
+  expectIdentical(readRestart(file_path), state);
 }
 
 TEST_F(RestartTest, WrongTypeIsRefusedNamingIt) {

@@ -1,12 +1,16 @@
 // Simulation (simulation.h): the run of a scene into a directory, and the callbacks through which
 // other programs follow it.
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -111,6 +115,57 @@ TEST(Simulation, ABadRestartFileFailsBeforeAnythingIsWritten) {
   EXPECT_ANY_THROW(Simulation(twoDays(), options));
   EXPECT_FALSE(fs::exists(base / "summary.json"));
   EXPECT_FALSE(fs::exists(base / "cells.nc"));
+  fs::remove_all(base);
+}
+
+// Strong ice at rest (the stability box with P* x100 and the energy-consistent force): its
+// adaptive alpha reaches 1 400, so 120 subcycles leave the mEVP iteration where it started.
+// The run says so, in the log and in summary.json; a scene that converges says nothing.
+TEST(Simulation, AnUnconvergedMevpRunEndsWithAWarningNamingTheSubcycles) {
+  const fs::path base =
+      fs::temp_directory_path() / ("seaice_simulation_mevp_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("captured", sink));
+  auto run = [&](const std::string& name, std::vector<std::string> sets) {
+    sets.push_back("scene.duration_days=1");
+    sets.push_back("numerics.stress_divergence=\"energy-consistent\"");
+    SimulationOptions options;
+    options.quiet = true;
+    options.threads = 1;
+    options.output_dir = (base / name).string();
+    runSimulation(
+        loadScene(std::string(SEAICE_SOURCE_DIR) + "/experiments/stability/box.toml", sets),
+        options);
+    std::ifstream in(base / name / "summary.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json strong = run("strong", {"physics.ice_strength_pstar=500000"});
+  const std::vector<std::string> strong_log = sink->last_formatted();
+  const nlohmann::json standard = run("standard", {});
+  const std::vector<std::string> standard_log = sink->last_formatted();
+  spdlog::set_default_logger(previous);
+
+  // Measured: residual 0.995, alpha 1 404 (zeta at the cap, 2 h outer steps).
+  EXPECT_GT(strong["mevp_residual_mean"].get<double>(), kMevpUnconvergedResidual);
+  EXPECT_GT(strong["mevp_alpha_max"].get<double>(), 5 * 120);
+  auto warnings = [](const std::vector<std::string>& log) {
+    std::vector<std::string> found;
+    for (const std::string& line : log) {
+      if (line.find("mEVP did not converge") != std::string::npos) found.push_back(line);
+    }
+    return found;
+  };
+  ASSERT_EQ(warnings(strong_log).size(), 1u);
+  const std::string warning = warnings(strong_log).front();
+  EXPECT_NE(warning.find("numerics.mevp_subcycles = 120"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("stability-box"), std::string::npos) << warning;
+
+  // The standard box converges to 0.046 in its first day, with alpha 155, a ninth of the above.
+  EXPECT_LT(standard["mevp_residual_mean"].get<double>(), 0.1);
+  EXPECT_LT(standard["mevp_alpha_max"].get<double>(), strong["mevp_alpha_max"].get<double>() / 3);
+  EXPECT_EQ(warnings(standard_log).size(), 1u);  // the strong run's only
   fs::remove_all(base);
 }
 

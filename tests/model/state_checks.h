@@ -64,6 +64,7 @@ inline void expectSameState(const ModelState& a, const ModelState& b) {
   EXPECT_EQ(a.counters.mevp_subcycles, b.counters.mevp_subcycles);
   expectSameBits(a.counters.mevp_residual_max, b.counters.mevp_residual_max, "mevp_residual_max");
   expectSameBits(a.counters.mevp_residual_sum, b.counters.mevp_residual_sum, "mevp_residual_sum");
+  expectSameBits(a.counters.mevp_alpha_max, b.counters.mevp_alpha_max, "mevp_alpha_max");
   ASSERT_EQ(a.gate_transports.size(), b.gate_transports.size());
   for (std::size_t g = 0; g < a.gate_transports.size(); ++g) {
     EXPECT_EQ(a.gate_transports[g].name, b.gate_transports[g].name);

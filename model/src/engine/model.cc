@@ -241,6 +241,7 @@ void Model::integrateFullStep() {
   counters_.mevp_subcycles += stats.subcycles;
   counters_.mevp_residual_max = std::max(counters_.mevp_residual_max, stats.residual_max);
   counters_.mevp_residual_sum += stats.residual_sum;
+  counters_.mevp_alpha_max = std::max(counters_.mevp_alpha_max, stats.alpha_max);
   counters_.rhs_evaluations += equation_->evaluations() - evaluations_before;
   for (std::size_t i = 0; i < n; ++i) {
     cells_.x[i] = y[4 * i];

@@ -283,12 +283,26 @@ SimulationResult Simulation::run() {
   j["stress_solver"] = scene.numerics.stress_solver;
   j["mevp_subcycles"] = c.mevp_subcycles - counters_start.mevp_subcycles;
   j["mevp_residual_max"] = c.mevp_residual_max;
+  j["mevp_alpha_max"] = c.mevp_alpha_max;
   {
     const long long outer = c.substeps_accepted - counters_start.substeps_accepted;
-    j["mevp_residual_mean"] =
+    const double residual_mean =
         scene.numerics.stress_solver == "mevp" && outer > 0
             ? (c.mevp_residual_sum - counters_start.mevp_residual_sum) / static_cast<double>(outer)
             : 0.0;
+    j["mevp_residual_mean"] = residual_mean;
+    // Where most of the forces stay unbalanced the velocities are not the VP solution, and a
+    // user reading only the output would not know. The usual cause is strong or thick ice at rest:
+    // where the whole pack sits at the viscosity cap the iteration needs 4-7 times its adaptive
+    // alpha in subcycles (docs/stability.md: 1 000 for alpha 155, 10 000 for alpha 1 400).
+    if (residual_mean > kMevpUnconvergedResidual) {
+      spdlog::warn(
+          "{}: mEVP did not converge: mean residual {:.3f} of the forces (summary.json "
+          "mevp_residual_mean); the largest alpha was {:.0f} against numerics.mevp_subcycles = {}. "
+          "Raise numerics.mevp_subcycles (where the pack sits at the viscosity cap it needs about "
+          "5 times alpha), or use numerics.stress_solver = \"explicit\"",
+          scene.info.name, residual_mean, c.mevp_alpha_max, scene.numerics.mevp_subcycles);
+    }
   }
   nlohmann::ordered_json gates = nlohmann::ordered_json::object();
   // This run's transports, like the counters above (the model's totals run from the scene start).

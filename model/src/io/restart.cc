@@ -1,7 +1,7 @@
 // Restart files (NetCDF-4). Layout, format_version 3 (version 2, without /gates, is still read):
 //   /            attributes: format_version, title, every scalar of RestartState (NC_DOUBLE or
 //                NC_INT64 attributes: IEEE doubles stored as they are, so the round trip is bit
-//                for bit), scene_toml (text)
+//                for bit; counter_mevp_alpha_max is optional when reading), scene_toml (text)
 //   /cells       dimension cell; variables id (int64), x, y, u, v, area, ice_volume, ice_area,
 //                snow_volume (double), tracer (int)
 //   /coast       dimension coast; variables x, y (double); attributes thickness, area, compactness
@@ -70,6 +70,9 @@ void visitScalars(S& s, F&& f) {
   f("counter_mevp_residual_max", s.counters.mevp_residual_max);
   f("counter_mevp_residual_sum", s.counters.mevp_residual_sum);
 }
+
+// A scalar added after format version 3 was fixed, so optional when reading (absent = 0).
+constexpr const char* kAlphaMaxName = "counter_mevp_alpha_max";
 
 template <class C, class F>
 void visitCellArrays(C& c, F&& f) {
@@ -159,6 +162,7 @@ void writeContents(const RestartFile& file, const RestartState& state) {
   root.putText("title", "seaice model restart file");
   root.putText("source", "seaice Lagrangian SPH model (Lindsay and Stern 2003)");
   visitScalars(state, [&](const char* name, const auto& value) { root.put(name, value); });
+  root.put(kAlphaMaxName, state.counters.mevp_alpha_max);
   root.putText("scene_toml", state.scene_toml);
 
   const netcdf::Group cells = root.defineGroup("cells");
@@ -249,6 +253,9 @@ RestartState readRestart(const std::string& path) {
 
   RestartState state;
   visitScalars(state, [&](const char* name, auto& value) { file.getAttribute(root, name, value); });
+  if (root.attribute(kAlphaMaxName)) {
+    file.getAttribute(root, kAlphaMaxName, state.counters.mevp_alpha_max);
+  }
   state.scene_toml = file.getText(root, "scene_toml");
 
   const netcdf::Group cells = file.findGroup("cells");

@@ -232,6 +232,10 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       ++stats.subcycles;
     }
 
+    if (with_stress) {
+      for (std::size_t i = 0; i < n; ++i)
+        stats.alpha_max = std::max(stats.alpha_max, relaxation_[2 * i]);
+    }
     // The convergence check: the residual of the backward-Euler VP equation at u^{n+1}, relative
     // to the size of the forces in the balance.
     if (with_stress) stress_divergence(false);

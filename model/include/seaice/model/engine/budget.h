@@ -31,6 +31,7 @@ struct RunCounters {
   long long mevp_subcycles = 0;    // mEVP pseudo-time subcycles (stress_solver.h)
   double mevp_residual_max = 0.0;  // 1, largest relative VP residual after an mEVP outer step
   double mevp_residual_sum = 0.0;  // 1, sum over the outer steps of that residual
+  double mevp_alpha_max = 0.0;     // 1, largest mEVP stress relaxation (StressSolverStats)
 };
 
 }  // namespace seaice

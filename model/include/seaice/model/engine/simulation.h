@@ -12,6 +12,11 @@
 
 namespace seaice {
 
+// Above this mean relative residual (summary.json mevp_residual_mean) an mEVP run ends with a
+// warning that its velocities are not the viscous-plastic solution. The centred form plateaus at
+// 0.14 in the Arctic and 0.28-0.34 on the stability box; strong ice at rest reaches 0.99.
+inline constexpr double kMevpUnconvergedResidual = 0.5;  // 1
+
 struct SimulationOptions {
   std::string output_dir;
   double days = -1.0;        // length of this run (day); < 0: the scene's duration
