@@ -136,8 +136,11 @@ Trajectory parseIabpCsv(std::istream& in, const std::string& source,
   const int c_ice = optionalColumn(columns, "iIceC");
   const int c_wind_e = optionalColumn(columns, "iWindE_0Layer");
   const int c_wind_n = optionalColumn(columns, "iWindN_0Layer");
-  const int needed =
-      std::max({c_id, c_year, c_doy, c_lat, c_lon, c_pos_doy, c_bp, c_ibp, c_wind_e, c_wind_n}) + 1;
+  // Every column a record is read from, the optional ones included: a shorter record is skipped
+  // and reported (fuzz_csv_reader found iIceC missing here, read past the end of a short record).
+  const int needed = std::max({c_id, c_year, c_doy, c_lat, c_lon, c_pos_doy, c_bp, c_ibp, c_ice,
+                               c_wind_e, c_wind_n}) +
+                     1;
 
   Trajectory trajectory;
   int line_number = 1;

@@ -63,6 +63,27 @@ TEST(IabpReader, ParsesColumnsUnitsAndTime) {
   EXPECT_EQ(t.source_line[1], 3);
 }
 
+// A record that stops before the header's last column is skipped and reported, whichever column
+// that is. With iIceC last, the reader used to read past the end of the record (found by
+// fuzz_csv_reader, session 11).
+TEST(IabpReader, ARecordShorterThanTheHeaderIsSkippedAndReported) {
+  std::istringstream in(
+      "BuoyID,Year,DOY,Lat,Lon,BP,iIceC\n"
+      "900001,2024,1.0,85.0,10.0,1013.0,0.98\n"
+      "900001,2024,1.5,85.1,10.0,1013.0\n"
+      "900001,2024,2.0,85.2,10.0,1013.0,0.97\n");
+  std::vector<ReadIssue> issues;
+  const Trajectory t = parseIabpCsv(in, "short.csv", &issues);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t.ice_concentration[0], 0.98);
+  EXPECT_DOUBLE_EQ(t.ice_concentration[1], 0.97);
+  EXPECT_EQ(t.source_line[1], 4);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].line, 3);
+  EXPECT_NE(issues[0].message.find("expected at least 7 fields, found 6"), std::string::npos)
+      << issues[0].message;
+}
+
 TEST(IabpReader, MissingColumnThrowsNamingFileAndColumn) {
   std::istringstream in("BuoyID,Year,DOY,Lat\n1,2024,1.0,80\n");
   try {
