@@ -56,8 +56,8 @@ struct StressSolverStats {
   double residual_max = 0.0;  // largest relative VP residual after an outer step (mevp)
   double residual_sum = 0.0;  // sum of the relative VP residuals of the outer steps (mevp)
   // The largest stress relaxation alpha of an outer step's last subcycle (mevp; 1): the adaptive
-  // one where the ice is stiff. The iteration's slowest modes decay like (1 - 1/alpha) per
-  // subcycle, so subcycles well below alpha leave it unconverged (docs/stability.md).
+  // one where the ice is stiff. A pack at the viscosity cap needs about 5 alpha subcycles to
+  // converge (docs/stability.md), so this says how many a run needed.
   double alpha_max = 0.0;
 };
 
