@@ -101,7 +101,7 @@ json readJson(const fs::path& path) {
 
 // The payload of a member: the columns that do not depend on where it ran, as doubles (counts
 // below 2^53 are exact).
-constexpr std::size_t kPayloadSize = 14;
+constexpr std::size_t kPayloadSize = 16;
 
 std::vector<double> payloadOf(const SweepRow& row) {
   return {row.model_days,
@@ -109,6 +109,8 @@ std::vector<double> payloadOf(const SweepRow& row) {
           static_cast<double>(row.substeps_rejected),
           static_cast<double>(row.rhs_evaluations),
           static_cast<double>(row.cells_end),
+          row.mevp_residual_mean,
+          row.mevp_alpha_max,
           row.validated ? 1.0 : 0.0,
           static_cast<double>(row.n_observations),
           row.speed_bias_fraction,
@@ -130,15 +132,17 @@ void fillFromPayload(const std::vector<double>& p, SweepRow& row) {
   row.substeps_rejected = static_cast<long long>(p[2]);
   row.rhs_evaluations = static_cast<long long>(p[3]);
   row.cells_end = static_cast<long long>(p[4]);
-  row.validated = p[5] != 0.0;
-  row.n_observations = static_cast<long long>(p[6]);
-  row.speed_bias_fraction = p[7];
-  row.angle_bias_deg = p[8];
-  row.angle_bias_speed_weighted_deg = p[9];
-  row.angle_bias_vector_deg = p[10];
-  row.rms_vector_difference = p[11];
-  row.vector_correlation = p[12];
-  row.median_binned_r2 = p[13];
+  row.mevp_residual_mean = p[5];
+  row.mevp_alpha_max = p[6];
+  row.validated = p[7] != 0.0;
+  row.n_observations = static_cast<long long>(p[8]);
+  row.speed_bias_fraction = p[9];
+  row.angle_bias_deg = p[10];
+  row.angle_bias_speed_weighted_deg = p[11];
+  row.angle_bias_vector_deg = p[12];
+  row.rms_vector_difference = p[13];
+  row.vector_correlation = p[14];
+  row.median_binned_r2 = p[15];
 }
 
 // One member: run, read its summary, validate. Throws on any failure (the runner reports it).
@@ -159,6 +163,8 @@ SweepRow runMember(const Scene& scene, const fs::path& dir, const SweepOptions& 
   row.substeps_rejected = summary.at("substeps_rejected").get<long long>();
   row.rhs_evaluations = summary.at("rhs_evaluations").get<long long>();
   row.cells_end = summary.at("cells_end").get<long long>();
+  row.mevp_residual_mean = summary.at("mevp_residual_mean").get<double>();
+  row.mevp_alpha_max = summary.at("mevp_alpha_max").get<double>();
 
   if (!options.validate_buoys.empty()) {
     ValidateOptions validate;
@@ -415,7 +421,8 @@ std::string sweepCsv(const std::vector<std::string>& columns, const std::vector<
   csv << "index,name";
   for (const auto& key : columns) csv << ',' << csvField(key);
   csv << ",status,wall_seconds,model_days,substeps_accepted,substeps_rejected,"
-         "rhs_evaluations,cells_end,n_observations,speed_bias_fraction,angle_bias_deg,"
+         "rhs_evaluations,cells_end,mevp_residual_mean,mevp_alpha_max,n_observations,"
+         "speed_bias_fraction,angle_bias_deg,"
          "angle_bias_speed_weighted_deg,angle_bias_vector_deg,rms_vector_difference_m_per_s,"
          "vector_correlation,median_binned_r2\n";
   for (const auto& row : rows) {
@@ -429,7 +436,8 @@ std::string sweepCsv(const std::vector<std::string>& columns, const std::vector<
     csv << ',' << csvField(row.ok ? "ok" : row.error) << ',' << fixed3(row.wall_seconds);
     if (row.ok) {
       csv << ',' << number17(row.model_days) << ',' << row.substeps_accepted << ','
-          << row.substeps_rejected << ',' << row.rhs_evaluations << ',' << row.cells_end << ',';
+          << row.substeps_rejected << ',' << row.rhs_evaluations << ',' << row.cells_end << ','
+          << number17(row.mevp_residual_mean) << ',' << number17(row.mevp_alpha_max) << ',';
       if (row.validated) csv << row.n_observations;
       for (const double v :
            {row.speed_bias_fraction, row.angle_bias_deg, row.angle_bias_speed_weighted_deg,
@@ -438,7 +446,7 @@ std::string sweepCsv(const std::vector<std::string>& columns, const std::vector<
         csv << ',' << number17(v);
       }
     } else {
-      csv << ",,,,,,,,,,,,,";
+      csv << ",,,,,,,,,,,,,,,";
     }
     csv << '\n';
   }

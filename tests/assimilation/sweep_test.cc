@@ -139,6 +139,8 @@ TEST(SweepCsv, QuotesErrorsAndWritesNaNAsEmpty) {
   ok.substeps_accepted = 24;
   ok.rhs_evaluations = 0;
   ok.cells_end = 400;
+  ok.mevp_residual_mean = 0.25;
+  ok.mevp_alpha_max = 1403.5;
   ok.validated = true;
   ok.n_observations = 19;
   ok.speed_bias_fraction = 0.1;
@@ -150,11 +152,13 @@ TEST(SweepCsv, QuotesErrorsAndWritesNaNAsEmpty) {
   const std::string csv = sweepCsv({"a.x", "b.y"}, {ok, failed});
   const std::string expected =
       "index,name,a.x,b.y,status,wall_seconds,model_days,substeps_accepted,substeps_rejected,"
-      "rhs_evaluations,cells_end,n_observations,speed_bias_fraction,angle_bias_deg,"
+      "rhs_evaluations,cells_end,mevp_residual_mean,mevp_alpha_max,n_observations,"
+      "speed_bias_fraction,angle_bias_deg,"
       "angle_bias_speed_weighted_deg,angle_bias_vector_deg,rms_vector_difference_m_per_s,"
       "vector_correlation,median_binned_r2\n"
-      "0,x-1,1,,ok,1.235,2,24,0,0,400,19,0.10000000000000001,,,,0.046896581283382963,,\n"
-      "1,y-p_q,,\"p,q\",\"needed \"\"more\"\", then failed\",0.000,,,,,,,,,,,,,\n";
+      "0,x-1,1,,ok,1.235,2,24,0,0,400,0.25,1403.5,19,0.10000000000000001,,,,0.046896581283382963,,"
+      "\n"
+      "1,y-p_q,,\"p,q\",\"needed \"\"more\"\", then failed\",0.000,,,,,,,,,,,,,,,\n";
   EXPECT_EQ(csv, expected);
 }
 

@@ -122,13 +122,18 @@ TEST_F(SweepIdentity, SerialThreadsAndTwoRanksGiveTheSameSweep) {
     EXPECT_EQ(reference[i].find(",,,"), std::string::npos) << reference[i];  // no empty statistics
   }
   // A larger drag coefficient drives the ice faster: the speed bias grows with C_g.
-  auto speedBias = [&](std::size_t row) {
+  auto fieldsOf = [&](std::size_t row) {
     std::vector<std::string> fields;
     std::stringstream ss(reference[row]);
     std::string field;
     while (std::getline(ss, field, ',')) fields.push_back(field);
-    return std::stod(fields[11]);  // speed_bias_fraction
+    return fields;
   };
+  const std::vector<std::string> header = fieldsOf(0);
+  const auto column = static_cast<std::size_t>(
+      std::find(header.begin(), header.end(), "speed_bias_fraction") - header.begin());
+  ASSERT_LT(column, header.size());
+  auto speedBias = [&](std::size_t row) { return std::stod(fieldsOf(row).at(column)); };
   EXPECT_LT(speedBias(1), speedBias(2));
   EXPECT_LT(speedBias(2), speedBias(3));
 }

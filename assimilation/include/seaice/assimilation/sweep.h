@@ -92,6 +92,10 @@ struct SweepRow {
   double model_days = 0.0;
   long long substeps_accepted = 0, substeps_rejected = 0, rhs_evaluations = 0;
   long long cells_end = 0;
+  // The mEVP convergence check (0 for the explicit solver): a member above 0.5 is not the VP
+  // solution (simulation.h kMevpUnconvergedResidual), and alpha says how many subcycles it needed.
+  double mevp_residual_mean = 0.0;  // 1
+  double mevp_alpha_max = 0.0;      // 1
   // From the validation's metrics.json "model" block (NaN without validation or when undefined).
   bool validated = false;
   long long n_observations = 0;
