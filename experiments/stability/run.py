@@ -17,7 +17,7 @@ interior and a wall-side cell, hourly, with and without smoothing).
 --base adds settings to every case and to the figure's runs (the supplement with the
 energy-consistent force and the free edge, docs/stability.md, session 10:
 `--base numerics.stress_divergence=energy-consistent --base numerics.free_edge_pressure=true
---only mEVP --only "extreme, 1 day (mEVP)" --only "extreme, 4" --only "extreme, 10"
+--only mEVP --only "full step" --only "extreme, 1 day (mEVP)" --only "extreme, 4" --only "extreme, 10"
 --output docs/stability/energy-consistent --work build/experiments/stability-ec`).
 """
 import argparse
@@ -123,7 +123,8 @@ def run_case(c, work, base):
     start = time.time()
     row = {"group": c["group"], "case": c["name"], "days": c["days"], "status": "", "reason": "",
            "wall_s": math.nan, "substeps_per_day": math.nan, "rhs_per_day": math.nan,
-           "max_speed": math.nan, "max_thickness": math.nan, "mevp_residual_mean": math.nan}
+           "max_speed": math.nan, "max_thickness": math.nan, "mevp_residual_mean": math.nan,
+           "mevp_alpha_max": math.nan}
     env = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=c["limit"], env=env)
@@ -143,6 +144,9 @@ def run_case(c, work, base):
     row["substeps_per_day"] = summary["substeps_accepted"] / summary["model_days"]
     row["rhs_per_day"] = summary["rhs_evaluations"] / summary["model_days"]
     row["mevp_residual_mean"] = summary.get("mevp_residual_mean", math.nan)
+    # The largest mEVP alpha: a pack at the viscosity cap needs about 5 alpha subcycles
+    # (docs/stability.md, session 11). 0 for the explicit solver.
+    row["mevp_alpha_max"] = summary.get("mevp_alpha_max", math.nan)
     thickest = 2.0
     for s in c["sets"]:
         if s.startswith("initial.thickness_m="):
@@ -233,14 +237,14 @@ def main():
              f"load average before {load_before}"
              + (f"; every case with {', '.join(args.base)}" if args.base else "") + ".", "",
              "| group | case | days | status | reason | wall (s) | substeps/day | RHS/day | "
-             "max speed (m/s) | max h (m) | mEVP residual |",
-             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|"]
+             "max speed (m/s) | max h (m) | mEVP residual | mEVP largest alpha |",
+             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['group']} | {r['case']} | {r['days']:g} | {r['status']} | "
                      f"{r['reason'].replace('|', '/')} | {fmt(r['wall_s'], 1)} | "
                      f"{fmt(r['substeps_per_day'], 0)} | {fmt(r['rhs_per_day'], 0)} | "
                      f"{fmt(r['max_speed'], 3)} | {fmt(r['max_thickness'], 2)} | "
-                     f"{fmt(r['mevp_residual_mean'], 3)} |")
+                     f"{fmt(r['mevp_residual_mean'], 3)} | {fmt(r['mevp_alpha_max'], 0)} |")
     plotting.write_text(os.path.join(args.output, "results.md"), "\n".join(lines) + "\n")
     print(f"results in {args.output}")
 
