@@ -223,8 +223,10 @@ TEST_F(RestartTest, FileWithoutTheAlphaCounterReadsWithZero) {
   RestartState state = randomState(20, 5, 2);
   writeRestart(file_path, state);
   editFile(file_path, [](const netcdf::Group& root) { root.remove("counter_mevp_alpha_max"); });
+  const RestartState read = readRestart(file_path);
+  EXPECT_EQ(read.counters.mevp_alpha_max, 0.0);
   state.counters.mevp_alpha_max = 0.0;
-  expectIdentical(readRestart(file_path), state);
+  expectIdentical(read, state);  // and everything else as written
 }
 
 TEST_F(RestartTest, WrongTypeIsRefusedNamingIt) {

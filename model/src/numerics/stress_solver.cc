@@ -232,13 +232,13 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       ++stats.subcycles;
     }
 
+    // The convergence check: the residual of the backward-Euler VP equation at u^{n+1}, relative
+    // to the size of the forces in the balance, and the largest alpha the subcycles ended with.
     if (with_stress) {
       for (std::size_t i = 0; i < n; ++i)
         stats.alpha_max = std::max(stats.alpha_max, relaxation_[2 * i]);
+      stress_divergence(false);
     }
-    // The convergence check: the residual of the backward-Euler VP equation at u^{n+1}, relative
-    // to the size of the forces in the balance.
-    if (with_stress) stress_divergence(false);
     double residual2 = 0.0, scale2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double m = mass[i];
