@@ -151,7 +151,7 @@ def main():
         n0, n1 = round(side0 / 100) ** 2, round(side1 / 100) ** 2  # cells at 100 km
         per_cell = (kb1 - kb0) / (n1 - n0)
         lines += ["", "## Memory", "",
-                  f"Peak resident memory of `seaice run` (0.1 day, 1 thread): {kb0 / 1024:.0f} MiB "
+                  f"Peak resident memory of `seaice run` (one 0.5-day full step, 1 thread): {kb0 / 1024:.0f} MiB "
                   f"at {n0} cells, {kb1 / 1024:.0f} MiB at {n1} cells: "
                   f"**{per_cell:.1f} KiB per cell** beyond the program's base (cell state, "
                   "neighbour lists, Voronoi, mEVP buffers, output buffers)."]

@@ -37,10 +37,11 @@ $MPIEXEC -np 2 --oversubscribe "$SEAICE" sweep "$SCENE" $MEMBERS --threads 1 --o
 echo "members_serial $(echo "$t1 - $t0" | bc)" >> "$OUT/timings.txt"
 echo "members_threads $(echo "$t2 - $t1" | bc)" >> "$OUT/timings.txt"
 echo "members_mpi $(echo "$t3 - $t2" | bc)" >> "$OUT/timings.txt"
-# 3. Peak memory of a run at 1 024 and at 30 276 cells (box sides in km) (a tenth of a day: set-up and a step).
+# 3. Peak memory of a run at 1 024 and at 30 276 cells (box sides in km): set-up and one full step
+# (0.5 day; a shorter run is refused: the model advances a full step at a time).
 for side in $MEMORY_SIDES; do
   /usr/bin/time -f "rss_kb_$side %M" -a -o "$OUT/timings.txt" "$SEAICE" run "$SCENE" -q \
-    --threads 1 --days 0.1 --set domain.x_max_km=$side --set domain.y_max_km=$side \
+    --threads 1 --days 0.5 --set domain.x_max_km=$side --set domain.y_max_km=$side \
     --output "$OUT/memory-$side" > /dev/null 2>&1
 done
 # 4. CPU time of one run per size on 1 thread (steadier than wall time on a shared machine).

@@ -113,8 +113,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "physics.water_drag_coefficient"},
         BadInput{"unknown_choice", "--set numerics.integrator=euler", "numerics.integrator"},
         BadInput{"bad_date", "--set scene.start_date=2024-13-01", "scene.start_date"},
-        BadInput{"missing_restart", "--restart /nonexistent/restart.nc",
-                 "/nonexistent/restart.nc"}),
+        BadInput{"missing_restart", "--restart /nonexistent/restart.nc", "/nonexistent/restart.nc"},
+        BadInput{"days_off_the_full_step_grid", "--days 0.3", "numerics.full_step_days"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RunCli, MissingSceneFileIsNamed) {

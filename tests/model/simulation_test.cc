@@ -118,6 +118,46 @@ TEST(Simulation, ABadRestartFileFailsBeforeAnythingIsWritten) {
   fs::remove_all(base);
 }
 
+// The model advances in whole full steps (free-drift.toml: 0.5 day). A run of 0.25 days used to be
+// run to 0.5 days without a word; now it is refused, naming the full step, before the output
+// directory is made. Whole multiples (and the scene's own 2 days) still run, to the day asked.
+TEST(Simulation, ARunLengthOffTheFullStepGridIsRefusedBeforeAnythingIsWritten) {
+  const fs::path base =
+      fs::temp_directory_path() / ("seaice_simulation_grid_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  SimulationOptions options;
+  options.quiet = true;
+  options.threads = 1;
+  options.output_dir = (base / "quarter").string();
+  options.days = 0.25;
+  try {
+    Simulation simulation(twoDays(), options);
+    ADD_FAILURE() << "a 0.25-day run with 0.5-day full steps was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("numerics.full_step_days = 0.5"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("--days"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(base / "quarter"));
+
+  // The scene's own duration is checked the same way, naming its key.
+  try {
+    options.days = -1.0;
+    Simulation simulation(
+        loadScene(std::string(SEAICE_SOURCE_DIR) + "/experiments/scenes/free-drift.toml",
+                  {"scene.duration_days=1.3"}),
+        options);
+    ADD_FAILURE() << "a 1.3-day scene with 0.5-day full steps was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.duration_days"), std::string::npos) << e.what();
+  }
+
+  options.days = 1.0;
+  options.output_dir = (base / "one").string();
+  EXPECT_DOUBLE_EQ(runSimulation(twoDays(), options).model_days, 1.0);
+  fs::remove_all(base);
+}
+
 // Strong ice at rest (the stability box with P* x100 and the energy-consistent force): its
 // adaptive alpha reaches 1 400, so 120 subcycles leave the mEVP iteration where it started.
 // The run says so, in the log and in summary.json; a scene that converges says nothing.

@@ -50,7 +50,8 @@ class Simulation {
   using RestartCallback = std::function<void(const Model&, const std::string& path)>;
 
   // Creates the output directory, removes a stale summary.json, and builds the model: fresh, or
-  // from options.restart_file. Throws std::runtime_error (or SceneError) naming what failed.
+  // from options.restart_file. Throws std::runtime_error (or SceneError) naming what failed, and
+  // SceneError for a run length that is no whole number of full steps (numerics.full_step_days).
   Simulation(const Scene& scene, SimulationOptions options);
   ~Simulation();
   Simulation(const Simulation&) = delete;
