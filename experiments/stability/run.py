@@ -67,6 +67,12 @@ def cases():
         out.append(case("explicit integrator", stepper,
                         EXPLICIT + [f'numerics.integrator="{stepper}"'], days=1.0,
                         limit=EXPLICIT_LIMIT))
+    # The same without the walls: what the wall contact costs each stepper (session 12: rk8pd's
+    # error estimate rejects the substeps that cross a contact switch).
+    for stepper in ("rkf45", "rkck", "rk8pd", "rk4", "rk2"):
+        out.append(case("explicit integrator, open box", stepper,
+                        EXPLICIT + [f'numerics.integrator="{stepper}"', 'domain.west="open"',
+                                    'domain.south="open"'], days=1.0, limit=EXPLICIT_LIMIT))
     for factor in (10, 100, 400):  # 400: e_x = 10 km, the largest the schema accepts
         out.append(case("explicit tolerance (rkf45)", f"x{factor}",
                         EXPLICIT + [f"numerics.position_tolerance_m={25 * factor}",
