@@ -1,6 +1,6 @@
 // The modified-EVP stress solver (stress_solver.h): implicit drag and Coriolis in free drift,
 // convergence toward the viscous-plastic solution with the subcycles, agreement with the explicit
-// reference on the Hunke (2001) box, and thread-count independence.
+// reference on the Hunke (2001) box, a lone cell's convergence rate, and thread-count independence.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -117,6 +117,46 @@ TEST(Mevp, FreeEdgeResultsDoNotDependOnTheThreadCount) {
   const Scene scene = loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/channel-arch.toml");
   ASSERT_TRUE(scene.numerics.free_edge_pressure);
   checkThreadIndependence(scene);
+}
+
+// A cell alone in a 60 km box (the stability study's case, with its energy-consistent supplement's
+// settings): its Voronoi area is the box's water, so the floe touches both walls, the wind presses
+// it into the corner, and the walls hold it (session 10: 0.2 km in 4 days). Without ice neighbours
+// its mEVP iteration is the beta relaxation alone, which shrinks the error by beta / (1 + beta) a
+// subcycle. With its adaptive beta of 242, 120 subcycles leave (242/243)^120 = 0.61 of it, which is
+// the mean residual the run reports (0.590, flagged as unconverged); 1 200 subcycles (5 alpha)
+// leave 0.007 (measured 0.0033). docs/stability.md, session 12.
+TEST(Mevp, ALoneCellInACornerIsHeldAndConvergesAtItsBetaRelaxationRate) {
+  for (const int subcycles : {120, 1200}) {
+    const Scene scene =
+        loadScene(SEAICE_SOURCE_DIR "/experiments/stability/box.toml",
+                  {"numerics.stress_divergence=energy-consistent",
+                   "numerics.free_edge_pressure=true", "domain.x_max_km=60", "domain.y_max_km=60",
+                   "numerics.mevp_subcycles=" + std::to_string(subcycles)});
+    Model model(scene);
+    ASSERT_EQ(model.cells().size(), 1u);
+    const double x0 = model.cells().x[0], y0 = model.cells().y[0];  // m
+    model.advanceTo(86400.0);
+    const double moved = std::hypot(model.cells().x[0] - x0, model.cells().y[0] - y0);  // m
+    EXPECT_LT(moved, 1000.0) << subcycles;  // held (measured: 313 m at 120 subcycles, 7 m at 1 200)
+    EXPECT_LT(std::hypot(model.cells().u[0], model.cells().v[0]), 1e-3) << subcycles;  // m/s
+
+    const RunCounters& c = model.counters();
+    const double alpha = c.mevp_alpha_max;
+    EXPECT_NEAR(alpha, 242.0, 5.0);
+    const double outer_steps = static_cast<double>(c.mevp_subcycles) / subcycles;
+    ASSERT_EQ(outer_steps, 12.0);  // 2 h steps
+    const double mean_residual = c.mevp_residual_sum / outer_steps;
+    const double predicted = std::pow(alpha / (1.0 + alpha), subcycles);
+    std::printf("lone cell, %d subcycles: mean residual %.4g, predicted %.4g, moved %.1f m\n",
+                subcycles, mean_residual, predicted, moved);
+    if (subcycles == 120) {
+      EXPECT_NEAR(mean_residual / predicted, 1.0, 0.1);  // measured 0.97
+    } else {
+      EXPECT_LT(mean_residual, predicted);  // the first subcycles start closer to the solution
+      EXPECT_LT(mean_residual, 0.01);
+    }
+  }
 }
 
 }  // namespace
