@@ -359,6 +359,7 @@ std::vector<SweepRow> runSweep(const Scene& base, const std::vector<SweepMember>
     try {
       scenes.push_back(members[i].overrides.empty() ? base
                                                     : withOverrides(base, members[i].overrides));
+      runLengthDays(scenes.back(), options.days);  // a member may vary the full step
     } catch (const SceneError& e) {
       throw SceneError("sweep member " + std::to_string(i) + " (" + members[i].name +
                        "): " + e.what());

@@ -274,5 +274,26 @@ TEST(RunSweep, RefusedKeyOrValueStopsBeforeAnythingRuns) {
   }
 }
 
+// A member whose run length is no whole number of its full steps (here 1 day against a member's
+// 0.4-day step) is refused with the others before anything runs, naming the member and the key.
+TEST(RunSweep, ARunLengthOffAMembersFullStepGridStopsBeforeAnythingRuns) {
+  const fs::path out = scratch("off_grid");
+  std::vector<std::string> columns;
+  const auto members =
+      sweepMembers({parseSweepAxis("numerics.full_step_days=0.5,0.4")}, "", &columns);
+  SweepOptions options;
+  options.days = 1.0;
+  options.output = (out / "sweep").string();
+  try {
+    runSweep(freeDriftScene(), members, columns, options);
+    ADD_FAILURE() << "a 1-day sweep with a 0.4-day full step was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep member 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("numerics.full_step_days = 0.4"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out / "sweep"));
+}
+
 }  // namespace
 }  // namespace seaice

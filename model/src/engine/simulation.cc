@@ -25,24 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The length of the run (day): options.days, or the scene's duration. The model advances in whole
-// full steps (Model::step), so a length that is no whole number of them is refused here, before
-// anything is written, instead of being run up to the next step's end.
-double runDays(const Scene& scene, const SimulationOptions& options) {
-  const bool from_options = options.days >= 0.0;
-  const double days = from_options ? options.days : scene.info.duration / 86400.0;
-  const double steps = days * 86400.0 / scene.numerics.full_step;
-  if (std::abs(steps - std::round(steps)) > 1e-6) {
-    std::ostringstream msg;
-    msg << (from_options ? "the run's length (--days) " : "scene.duration_days = ") << days
-        << " days is no whole number of full steps (numerics.full_step_days = "
-        << scene.numerics.full_step / 86400.0 << "): the model advances a full step at a time, "
-        << "so choose a multiple of it";
-    throw SceneError(msg.str());
-  }
-  return days;
-}
-
 void appendRecord(TrajectoryWriter& writer, const Model& model, IntervalVelocityTracker& tracker) {
   std::vector<double> wu, wv, lon, lat, u_mean, v_mean, interval;
   model.windAtCells(wu, wv);
@@ -114,6 +96,21 @@ class Progress {
 
 }  // namespace
 
+double runLengthDays(const Scene& scene, double days) {
+  const bool given = days >= 0.0;
+  if (!given) days = scene.info.duration / 86400.0;
+  const double steps = days * 86400.0 / scene.numerics.full_step;
+  if (std::abs(steps - std::round(steps)) > 1e-6) {
+    std::ostringstream msg;
+    msg << (given ? "the run's length (--days) " : "scene.duration_days = ") << days
+        << " days is no whole number of full steps (numerics.full_step_days = "
+        << scene.numerics.full_step / 86400.0 << "): the model advances a full step at a time, "
+        << "so choose a multiple of it";
+    throw SceneError(msg.str());
+  }
+  return days;
+}
+
 struct Simulation::Run {
   Scene scene;
   SimulationOptions options;
@@ -131,7 +128,7 @@ Simulation::Simulation(const Scene& scene, SimulationOptions options)
   run_->scene = scene;
   run_->options = std::move(options);
   run_->wall_start = std::chrono::steady_clock::now();
-  runDays(scene, run_->options);  // refused before the output directory is made
+  runLengthDays(scene, run_->options.days);  // refused before the output directory is made
   const fs::path dir(run_->options.output_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -180,7 +177,7 @@ SimulationResult Simulation::run() {
   writeFileAtomically(dir / "scene.toml", scene.resolved_toml);
 
   const double start_time = model->time();
-  const double days = runDays(scene, options);
+  const double days = runLengthDays(scene, options.days);
   const double end_time = start_time + days * 86400.0;
   const double step = scene.numerics.full_step;
   const double volume_start = model->iceVolume();

@@ -33,6 +33,13 @@ struct SimulationOptions {
   std::shared_ptr<const ModelInputs> inputs;
 };
 
+// The length of a run (day): `days`, or the scene's duration where `days` < 0. The model advances
+// in whole full steps (Model::step), so a length that is no whole number of
+// numerics.full_step_days is refused with SceneError naming --days or scene.duration_days (a
+// Simulation checks before it makes its output directory; a sweep, for every member before any
+// runs).
+double runLengthDays(const Scene& scene, double days);
+
 struct SimulationResult {
   double model_days = 0.0;
   double wall_seconds = 0.0;
