@@ -60,10 +60,6 @@ double assimilationStartTime(const AssimilateOptions& options) {
 
 namespace {
 
-double runDays(const Scene& scene, const AssimilateOptions& options) {
-  return options.days >= 0.0 ? options.days : scene.info.duration / 86400.0;
-}
-
 // RMS over the used (or withheld) trajectories of the distance between the last observed position
 // in the run and the passive point's model position then (m; 0 when none).
 double finalPositionRms(const ObservationSet& observations,
@@ -202,8 +198,8 @@ ObservationSet loadAssimilationObservations(const Scene& scene, const ModelInput
   // Half a velocity window either side, so the observed velocity (1) exists from the start.
   const double start = assimilationStartTime(options);
   load.begin = start - 0.5 * nudging.velocity_window - nudging.max_gap;
-  load.end =
-      start + runDays(scene, options) * 86400.0 + 0.5 * nudging.velocity_window + nudging.max_gap;
+  load.end = start + runLengthDays(scene, options.days) * 86400.0 + 0.5 * nudging.velocity_window +
+             nudging.max_gap;
   load.selection = options.selection;
   load.errors.position = nudging.position_error;
   return loadObservations(load, scene, *inputs.projection());
@@ -233,7 +229,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   if (observations.usedCount() == 0) {
     throw std::invalid_argument("no buoy is used for the nudging (all excluded or withheld)");
   }
-  const double days = runDays(scene, options);
+  const double days = runLengthDays(scene, options.days);
   const double start = assimilationStartTime(options);  // s
   const double end = start + days * 86400.0;            // s
   if (!options.restart_file.empty() && nudging.position_relaxation) {

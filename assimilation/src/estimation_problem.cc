@@ -19,6 +19,7 @@
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/passive_points.h"
 #include "seaice/model/engine/model.h"
+#include "seaice/model/engine/simulation.h"
 
 namespace seaice {
 
@@ -227,15 +228,8 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
                                   estimationValueText(p.upper) + "]");
     }
   }
-  // D on the full-step grid (Model::advanceTo).
-  const double step = scene.numerics.full_step;
-  const double steps = settings.duration / step;
-  if (std::abs(steps - std::round(steps)) > 1e-6) {
-    throw std::invalid_argument("estimation: the duration " +
-                                estimationValueText(settings.duration / 86400) +
-                                " days is not a whole number of full steps (" +
-                                estimationValueText(step / 86400) + " day)");
-  }
+  // D on the full-step grid (Model::advanceTo): SceneError naming numerics.full_step_days.
+  runLengthDays(scene, settings.duration / 86400.0);
   const double end = settings.duration;
   // Candidate points: every used trajectory in every window it covers.
   std::vector<EstimationPoint> candidates;

@@ -168,6 +168,17 @@ TEST(EstimationSettings, BadSettingsAndParametersAreRefused) {
     EXPECT_NE(std::string(e.what()).find("outside its estimation bounds"), std::string::npos)
         << e.what();
   }
+  // A duration off the full-step grid (1.3 days against 0.5-day steps), named by the step's key.
+  FreeDriftProblem off_grid({"physics.air_drag_coefficient"});
+  off_grid.settings.duration = 1.3 * 86400.0;
+  try {
+    DisplacementProblem problem(off_grid.scene, off_grid.inputs, off_grid.observations,
+                                off_grid.settings);
+    FAIL() << "no exception";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("numerics.full_step_days = 0.5"), std::string::npos)
+        << e.what();
+  }
   // No used trajectory: every buoy withheld.
   FreeDriftProblem withheld({"physics.air_drag_coefficient"});
   for (auto& t : withheld.observations.trajectories) t.used = false;
