@@ -159,6 +159,73 @@ TEST(Mevp, ALoneCellInACornerIsHeldAndConvergesAtItsBetaRelaxationRate) {
   }
 }
 
+// numerics.mevp_residual_target: blocks of numerics.mevp_subcycles follow until every outer step's
+// residual is at most the target. The lone cell's beta relaxation bounds what it needs: at most
+// 1 200 subcycles for 0.01 ((242/243)^1200 = 0.007). The 20 m pack at the viscosity cap (alpha 155)
+// ends its 120 subcycles at a residual of 0.91 and needs about 640 for 0.05. A target with no room
+// for a second block (max = subcycles) is the fixed count, bit for bit; a maximum below the
+// subcycles is refused, naming both keys; the checks between blocks change nothing.
+TEST(Mevp, AResidualTargetAddsSubcyclesUntilEveryOuterStepConverges) {
+  const std::vector<std::string> box = {"numerics.stress_divergence=energy-consistent",
+                                        "numerics.free_edge_pressure=true"};
+  auto scene = [&](std::vector<std::string> more) {
+    more.insert(more.end(), box.begin(), box.end());
+    return loadScene(SEAICE_SOURCE_DIR "/experiments/stability/box.toml", more);
+  };
+  auto run = [](const Scene& s) {
+    Model model(s, ModelOptions{.threads = 1});
+    model.advanceTo(s.numerics.full_step);
+    return model;
+  };
+  auto per_step = [](const Model& m) {
+    return static_cast<double>(m.counters().mevp_subcycles) /
+           static_cast<double>(m.counters().substeps_accepted);
+  };
+
+  const Model lone = run(
+      scene({"domain.x_max_km=60", "domain.y_max_km=60", "numerics.mevp_residual_target=0.01"}));
+  EXPECT_LE(lone.counters().mevp_residual_max, 0.01);
+  EXPECT_EQ(lone.counters().mevp_subcycles % 120, 0);
+  EXPECT_GE(per_step(lone), 240.0);
+  EXPECT_LE(per_step(lone), 1200.0);
+
+  const Model thick_fixed = run(scene({"initial.thickness_m=20"}));
+  const Model thick = run(scene({"initial.thickness_m=20", "numerics.mevp_residual_target=0.05"}));
+  EXPECT_GT(thick_fixed.counters().mevp_residual_sum / 6.0, 0.5);  // 6 outer steps of 2 h
+  EXPECT_LE(thick.counters().mevp_residual_max, 0.05);
+  std::printf("20 m pack: residual %.3f at 120 subcycles; %.1f subcycles an outer step for 0.05\n",
+              thick_fixed.counters().mevp_residual_sum / 6.0, per_step(thick));
+  EXPECT_GT(per_step(thick), 240.0);
+
+  const Model no_room = run(scene({"initial.thickness_m=20", "numerics.mevp_residual_target=0.05",
+                                   "numerics.mevp_max_subcycles=120"}));
+  ASSERT_EQ(no_room.cells().size(), thick_fixed.cells().size());
+  for (std::size_t i = 0; i < no_room.cells().size(); ++i) {
+    ASSERT_EQ(std::memcmp(&no_room.cells().u[i], &thick_fixed.cells().u[i], sizeof(double)), 0);
+    ASSERT_EQ(std::memcmp(&no_room.cells().x[i], &thick_fixed.cells().x[i], sizeof(double)), 0);
+  }
+
+  // A check leaves the iteration as it was: four blocks of 120 with three failed checks between
+  // them are 480 subcycles in one block, bit for bit.
+  const Model checked = run(scene({"initial.thickness_m=20", "numerics.mevp_residual_target=1e-9",
+                                   "numerics.mevp_max_subcycles=480"}));
+  const Model straight = run(scene({"initial.thickness_m=20", "numerics.mevp_subcycles=480"}));
+  EXPECT_EQ(checked.counters().mevp_subcycles, straight.counters().mevp_subcycles);
+  for (std::size_t i = 0; i < checked.cells().size(); ++i) {
+    ASSERT_EQ(std::memcmp(&checked.cells().u[i], &straight.cells().u[i], sizeof(double)), 0);
+  }
+
+  try {
+    run(scene({"numerics.mevp_residual_target=0.05", "numerics.mevp_max_subcycles=100"}));
+    ADD_FAILURE() << "a maximum below the subcycles was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("numerics.mevp_max_subcycles (100)"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("numerics.mevp_subcycles (120)"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace seaice
 

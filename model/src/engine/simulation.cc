@@ -317,7 +317,8 @@ SimulationResult Simulation::run() {
           "{}: mEVP did not converge: mean residual {:.3f} of the forces (summary.json "
           "mevp_residual_mean); the largest alpha was {:.0f} against numerics.mevp_subcycles = {}. "
           "Raise numerics.mevp_subcycles (where the pack sits at the viscosity cap it needs about "
-          "5 times alpha), or use numerics.stress_solver = \"explicit\"",
+          "5 times alpha), set numerics.mevp_residual_target (more subcycles where needed), or "
+          "use numerics.stress_solver = \"explicit\"",
           scene.info.name, residual_mean, c.mevp_alpha_max, scene.numerics.mevp_subcycles);
     }
   }

@@ -21,6 +21,12 @@ bool MevpStressSolver::Options::IsValid(std::string* error) const {
   if (subcycles < 1) return fail("numerics.mevp_subcycles must be >= 1");
   if (!(alpha >= 1.0) || !(beta >= 1.0)) return fail("numerics.mevp_alpha and _beta must be >= 1");
   if (!(stability_factor > 0.0)) return fail("numerics.mevp_stability_factor must be > 0");
+  if (!(residual_target >= 0.0)) return fail("numerics.mevp_residual_target must be >= 0");
+  if (residual_target > 0.0 && max_subcycles < subcycles) {
+    return fail("numerics.mevp_max_subcycles (" + std::to_string(max_subcycles) +
+                ") must be at least numerics.mevp_subcycles (" + std::to_string(subcycles) +
+                ") with a residual target");
+  }
   return true;
 }
 
@@ -186,7 +192,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     // run cell by cell into u_next_, which then becomes u_.
     // With the energy-consistent force a cell's force needs its neighbours' new stresses: the
     // stresses of every cell first, then the velocities.
-    for (int cycle = 0; cycle < options_.subcycles; ++cycle) {
+    auto subcycle = [&] {
       if (with_stress && consistent) stress_divergence(true);
 #pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
@@ -230,49 +236,79 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       std::swap(u_, u_next_);
       std::swap(v_, v_next_);
       ++stats.subcycles;
-    }
+    };
 
-    // The convergence check: the residual of the backward-Euler VP equation at u^{n+1}, relative
-    // to the size of the forces in the balance, and the largest alpha the subcycles ended with.
+    // The convergence check: the residual of the backward-Euler VP equation at the iterate u_,
+    // relative to the size of the forces in the balance; div_x_, div_y_ must be those of
+    // sigma_VP(u_) (stress_divergence(false)). NaN where anything is not finite.
+    auto relative_residual = [&]() -> double {
+      double residual2 = 0.0, scale2 = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double m = mass[i];
+        const double c = equation.waterDragFactor(i, u_[i], v_[i]);
+        const double rx = current_u[i] - u_[i], ry = current_v[i] - v_[i];
+        const double water_x = c * (cos_w * rx - sin_w * ry);
+        const double water_y = c * (cos_w * ry + sin_w * rx);
+        double force_x = fx_[i] + water_x + m * coriolis[i] * v_[i] + div_x_[i];
+        double force_y = fy_[i] + water_y - m * coriolis[i] * u_[i] + div_y_[i];
+        if (nudged) {
+          const double relax_x = m * relax_rate_[i] * (relax_u_[i] - u_[i]);
+          const double relax_y = m * relax_rate_[i] * (relax_v_[i] - v_[i]);
+          force_x += relax_x;
+          force_y += relax_y;
+          scale2 += relax_x * relax_x + relax_y * relax_y;
+        }
+        double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
+        double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
+        if (equation.seesWall(i)) {
+          // On the constraint the wall's push (normal, away from the land) is part of the balance.
+          const Eigen::Vector2d normal = equation.wallNormal(i);
+          const double on_wall = u_[i] * normal.x() + v_[i] * normal.y();
+          const double along = res_x * normal.x() + res_y * normal.y();
+          if (on_wall > wall_limit_[i] - 1e-12 && along < 0.0) {
+            res_x -= along * normal.x();
+            res_y -= along * normal.y();
+          }
+        }
+        residual2 += res_x * res_x + res_y * res_y;
+        scale2 += fx_[i] * fx_[i] + fy_[i] * fy_[i] + water_x * water_x + water_y * water_y +
+                  div_x_[i] * div_x_[i] + div_y_[i] * div_y_[i];
+      }
+      if (!std::isfinite(residual2) || !std::isfinite(scale2)) return std::nan("");
+      return scale2 > 0.0 ? std::sqrt(residual2 / scale2) : 0.0;
+    };
+
+    // Blocks of `subcycles` subcycles; with a residual target, more blocks until the residual is
+    // at most the target. A check computes sigma_VP(u_) over the relaxed stresses, which are put
+    // back if the iteration goes on, so that a check does not change the iteration.
+    double relative = 0.0;
+    bool checked = false;  // `relative` is that of the final iterate
+    for (int done = 0;;) {
+      for (int cycle = 0; cycle < options_.subcycles; ++cycle) subcycle();
+      done += options_.subcycles;
+      if (!(options_.residual_target > 0.0) || done + options_.subcycles > options_.max_subcycles)
+        break;
+      if (with_stress) {
+        iterated_ = stress_;
+        stress_divergence(false);
+      }
+      relative = relative_residual();
+      if (!(relative > options_.residual_target)) {  // converged, or not finite
+        checked = true;
+        break;
+      }
+      if (with_stress) std::swap(stress_, iterated_);
+    }
+    // The largest alpha the subcycles ended with, and the residual at u^{n+1}.
     if (with_stress) {
       for (std::size_t i = 0; i < n; ++i)
         stats.alpha_max = std::max(stats.alpha_max, relaxation_[2 * i]);
-      stress_divergence(false);
     }
-    double residual2 = 0.0, scale2 = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double m = mass[i];
-      const double c = equation.waterDragFactor(i, u_[i], v_[i]);
-      const double rx = current_u[i] - u_[i], ry = current_v[i] - v_[i];
-      const double water_x = c * (cos_w * rx - sin_w * ry);
-      const double water_y = c * (cos_w * ry + sin_w * rx);
-      double force_x = fx_[i] + water_x + m * coriolis[i] * v_[i] + div_x_[i];
-      double force_y = fy_[i] + water_y - m * coriolis[i] * u_[i] + div_y_[i];
-      if (nudged) {
-        const double relax_x = m * relax_rate_[i] * (relax_u_[i] - u_[i]);
-        const double relax_y = m * relax_rate_[i] * (relax_v_[i] - v_[i]);
-        force_x += relax_x;
-        force_y += relax_y;
-        scale2 += relax_x * relax_x + relax_y * relax_y;
-      }
-      double res_x = m * (u_[i] - u_old_[i]) / dt - force_x;
-      double res_y = m * (v_[i] - v_old_[i]) / dt - force_y;
-      if (equation.seesWall(i)) {
-        // On the constraint the wall's push (normal, away from the land) is part of the balance.
-        const Eigen::Vector2d normal = equation.wallNormal(i);
-        const double on_wall = u_[i] * normal.x() + v_[i] * normal.y();
-        const double along = res_x * normal.x() + res_y * normal.y();
-        if (on_wall > wall_limit_[i] - 1e-12 && along < 0.0) {
-          res_x -= along * normal.x();
-          res_y -= along * normal.y();
-        }
-      }
-      residual2 += res_x * res_x + res_y * res_y;
-      scale2 += fx_[i] * fx_[i] + fy_[i] * fy_[i] + water_x * water_x + water_y * water_y +
-                div_x_[i] * div_x_[i] + div_y_[i] * div_y_[i];
+    if (!checked) {
+      if (with_stress) stress_divergence(false);
+      relative = relative_residual();
     }
-    const double relative = scale2 > 0.0 ? std::sqrt(residual2 / scale2) : 0.0;
-    if (!std::isfinite(relative) || !std::isfinite(residual2) || !std::isfinite(scale2)) {
+    if (!std::isfinite(relative)) {
       std::ostringstream msg;
       msg << "mEVP solver diverged at t = " << t << " s (outer step " << dt
           << " s): non-finite velocities; lower numerics.mevp_outer_step_s or raise "
@@ -319,6 +355,8 @@ constexpr NamedChoice<StressSolverMaker> kStressSolvers[] = {
        MevpStressSolver::Options o;
        o.outer_step = n.mevp_outer_step;
        o.subcycles = n.mevp_subcycles;
+       o.residual_target = n.mevp_residual_target;
+       o.max_subcycles = n.mevp_max_subcycles;
        o.alpha = n.mevp_alpha;
        o.beta = n.mevp_beta;
        o.stability_factor = n.mevp_stability_factor;

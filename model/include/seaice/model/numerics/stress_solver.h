@@ -91,8 +91,13 @@ class ExplicitStressSolver final : public StressSolver {
 class MevpStressSolver final : public StressSolver {
  public:
   struct Options {
-    double outer_step = 7200.0;         // s, longest outer step
-    int subcycles = 120;                // 1
+    double outer_step = 7200.0;  // s, longest outer step
+    int subcycles = 120;         // 1
+    // > 0: after each block of `subcycles`, the VP residual is checked, and blocks follow until
+    // it is at most this or max_subcycles would be passed (a pack at the viscosity cap needs
+    // about 5 alpha subcycles, docs/stability.md); 0: `subcycles` exactly.
+    double residual_target = 0.0;       // 1
+    int max_subcycles = 20000;          // 1, per outer step
     double alpha = 1.0;                 // 1, smallest stress relaxation
     double beta = 1.0;                  // 1, smallest velocity relaxation
     double viscosity_cap = 2.5e8;       // s, zeta_max / P, for the stiffness estimate
@@ -117,6 +122,7 @@ class MevpStressSolver final : public StressSolver {
   std::vector<double> stiffness_;        // s/kg, gamma_i / zeta_i per cell
   std::vector<double> wall_limit_;       // m/s, the most a cell may move into its wall
   std::vector<StressTensor> stress_;     // N/m, 4 per cell
+  std::vector<StressTensor> iterated_;   // N/m, stress_ kept over a residual check
   std::vector<double> div_x_, div_y_;    // N/m^2
   // The velocity relaxation of the outer step (velocity_relaxation.h), at its start state.
   std::vector<double> relax_rate_;         // 1/s

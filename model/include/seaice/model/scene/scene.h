@@ -72,20 +72,22 @@ struct NumericsParameters {
   int coast_neighbours = 8;  // coastal cells per list after the N ice neighbours (0: shared)
   bool voronoi_coastal_cells = false;  // paper: coastal cells bound the ice cells' Voronoi areas
   double voronoi_reach_fraction =
-      1.5;  // of the local spacing: Voronoi cells clipped to it (0: off)
+      1.5;                          // of the local spacing: Voronoi cells clipped to it (0: off)
   bool free_edge_pressure = false;  // the open-water face of a cell pushes it outward by P/2
   std::string stress_point_interpolation = "linear";  // "linear" | "shepard" (paper)
   std::string stress_solver = "mevp";                 // "mevp" | "explicit" (paper)
   std::string stress_divergence = "centred";          // "centred" (paper) | "energy-consistent"
   double mevp_outer_step = 7200.0;                    // s, longest outer step
   int mevp_subcycles = 120;                           // 1
-  double mevp_alpha = 1.0;                            // 1, smallest alpha
-  double mevp_beta = 1.0;                             // 1, smallest beta
-  double mevp_stability_factor = 1.0;                 // 1, c in alpha = beta = sqrt(c gamma)
-  double position_tolerance = 25.0;                   // m, e_x
-  double velocity_tolerance = 1.0e-4;                 // m/s, e_u
-  double full_step = 43200.0;                         // s, Delta t = 0.5 day
-  double neighbour_update = 86400.0;                  // s
+  double mevp_residual_target = 0.0;   // 1, more subcycles until the VP residual is below (0: off)
+  int mevp_max_subcycles = 20000;      // 1, per outer step, with a residual target
+  double mevp_alpha = 1.0;             // 1, smallest alpha
+  double mevp_beta = 1.0;              // 1, smallest beta
+  double mevp_stability_factor = 1.0;  // 1, c in alpha = beta = sqrt(c gamma)
+  double position_tolerance = 25.0;    // m, e_x
+  double velocity_tolerance = 1.0e-4;  // m/s, e_u
+  double full_step = 43200.0;          // s, Delta t = 0.5 day
+  double neighbour_update = 86400.0;   // s
   double voronoi_update_interval = 7200.0;  // s, areas retessellated within a full step (0: paper)
   bool adaptive_sph_length = false;         // SPH length follows the local spacing (refinements)
   double stress_point_offset_fraction = 0.25;  // of initial_spacing (paper: 1/4)
