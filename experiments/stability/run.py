@@ -100,6 +100,11 @@ def cases():
         out.append(case("extreme, 1 day (explicit)", name, EXPLICIT + sets, days=1.0,
                         limit=EXPLICIT_LIMIT))
         out.append(case(f"extreme, {days:g} days (mEVP)", name, sets, days=days))
+    # The mEVP residual target (session 12, off by default): the extremes' first day with blocks
+    # of subcycles until every outer step's residual is at most 0.05.
+    for name, sets in extremes:
+        out.append(case("mEVP residual target 0.05, 1 day", name,
+                        sets + ["numerics.mevp_residual_target=0.05"], days=1.0))
     return out
 
 
@@ -130,7 +135,7 @@ def run_case(c, work, base):
     row = {"group": c["group"], "case": c["name"], "days": c["days"], "status": "", "reason": "",
            "wall_s": math.nan, "substeps_per_day": math.nan, "rhs_per_day": math.nan,
            "max_speed": math.nan, "max_thickness": math.nan, "mevp_residual_mean": math.nan,
-           "mevp_alpha_max": math.nan}
+           "mevp_alpha_max": math.nan, "mevp_subcycles_per_step": math.nan}
     env = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=c["limit"], env=env)
@@ -153,6 +158,9 @@ def run_case(c, work, base):
     # The largest mEVP alpha: a pack at the viscosity cap needs about 5 alpha subcycles
     # (docs/stability.md, session 11). 0 for the explicit solver.
     row["mevp_alpha_max"] = summary.get("mevp_alpha_max", math.nan)
+    # Subcycles an outer step took (more than numerics.mevp_subcycles with a residual target).
+    if summary.get("stress_solver") == "mevp" and summary["substeps_accepted"] > 0:
+        row["mevp_subcycles_per_step"] = summary["mevp_subcycles"] / summary["substeps_accepted"]
     thickest = 2.0
     for s in c["sets"]:
         if s.startswith("initial.thickness_m="):
@@ -243,14 +251,16 @@ def main():
              f"load average before {load_before}"
              + (f"; every case with {', '.join(args.base)}" if args.base else "") + ".", "",
              "| group | case | days | status | reason | wall (s) | substeps/day | RHS/day | "
-             "max speed (m/s) | max h (m) | mEVP residual | mEVP largest alpha |",
-             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "max speed (m/s) | max h (m) | mEVP residual | mEVP largest alpha | "
+             "mEVP subcycles/outer step |",
+             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['group']} | {r['case']} | {r['days']:g} | {r['status']} | "
                      f"{r['reason'].replace('|', '/')} | {fmt(r['wall_s'], 1)} | "
                      f"{fmt(r['substeps_per_day'], 0)} | {fmt(r['rhs_per_day'], 0)} | "
                      f"{fmt(r['max_speed'], 3)} | {fmt(r['max_thickness'], 2)} | "
-                     f"{fmt(r['mevp_residual_mean'], 3)} | {fmt(r['mevp_alpha_max'], 0)} |")
+                     f"{fmt(r['mevp_residual_mean'], 3)} | {fmt(r['mevp_alpha_max'], 0)} | "
+                     f"{fmt(r['mevp_subcycles_per_step'], 0)} |")
     plotting.write_text(os.path.join(args.output, "results.md"), "\n".join(lines) + "\n")
     print(f"results in {args.output}")
 
