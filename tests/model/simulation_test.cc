@@ -160,7 +160,8 @@ TEST(Simulation, ARunLengthOffTheFullStepGridIsRefusedBeforeAnythingIsWritten) {
 
 // Strong ice at rest (the stability box with P* x100 and the energy-consistent force): its
 // adaptive alpha reaches 1 400, so 120 subcycles leave the mEVP iteration where it started.
-// The run says so, in the log and in summary.json; a scene that converges says nothing.
+// The run says so, in the log and in summary.json; a scene that converges says nothing. A residual
+// target that the maximum number of subcycles does not reach is named too.
 TEST(Simulation, AnUnconvergedMevpRunEndsWithAWarningNamingTheSubcycles) {
   const fs::path base =
       fs::temp_directory_path() / ("seaice_simulation_mevp_" + std::to_string(getpid()));
@@ -185,6 +186,10 @@ TEST(Simulation, AnUnconvergedMevpRunEndsWithAWarningNamingTheSubcycles) {
   const std::vector<std::string> strong_log = sink->last_formatted();
   const nlohmann::json standard = run("standard", {});
   const std::vector<std::string> standard_log = sink->last_formatted();
+  // A residual target the maximum does not leave room for (P* x100 needs about 7 500 subcycles).
+  run("target_missed", {"physics.ice_strength_pstar=500000", "numerics.mevp_residual_target=0.05",
+                        "numerics.mevp_max_subcycles=480"});
+  const std::vector<std::string> missed_log = sink->last_formatted();
   spdlog::set_default_logger(previous);
 
   // Measured: residual 0.995, alpha 1 404 (zeta at the cap, 2 h outer steps).
@@ -206,6 +211,14 @@ TEST(Simulation, AnUnconvergedMevpRunEndsWithAWarningNamingTheSubcycles) {
   EXPECT_LT(standard["mevp_residual_mean"].get<double>(), 0.1);
   EXPECT_LT(standard["mevp_alpha_max"].get<double>(), strong["mevp_alpha_max"].get<double>() / 3);
   EXPECT_EQ(warnings(standard_log).size(), 1u);  // the strong run's only
+
+  bool named = false;
+  for (const std::string& line : missed_log) {
+    named |=
+        line.find("numerics.mevp_residual_target = 0.05 was not reached") != std::string::npos &&
+        line.find("numerics.mevp_max_subcycles = 480") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << "no warning naming the missed target and the maximum";
   fs::remove_all(base);
 }
 

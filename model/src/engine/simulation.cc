@@ -321,6 +321,16 @@ SimulationResult Simulation::run() {
           "use numerics.stress_solver = \"explicit\"",
           scene.info.name, residual_mean, c.mevp_alpha_max, scene.numerics.mevp_subcycles);
     }
+    // A residual target that some outer step did not reach within numerics.mevp_max_subcycles.
+    const double target = scene.numerics.mevp_residual_target;
+    if (scene.numerics.stress_solver == "mevp" && target > 0.0 && c.mevp_residual_max > target) {
+      spdlog::warn(
+          "{}: numerics.mevp_residual_target = {} was not reached in every outer step (worst "
+          "residual {:.3f}, summary.json mevp_residual_max) within numerics.mevp_max_subcycles = "
+          "{}; the largest alpha was {:.0f}",
+          scene.info.name, target, c.mevp_residual_max, scene.numerics.mevp_max_subcycles,
+          c.mevp_alpha_max);
+    }
   }
   nlohmann::ordered_json gates = nlohmann::ordered_json::object();
   // This run's transports, like the counters above (the model's totals run from the scene start).
