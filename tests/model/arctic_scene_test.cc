@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -36,7 +37,14 @@ TEST(ArcticScene, InitialCellsAreOnWaterAwayFromLandWithPiomasIce) {
     EXPECT_GE(shore.landMask().distanceToCoast(p), 0.5 * scene.numerics.initial_spacing - 1.0);
     EXPECT_GE(projection.inverse(p).lat_deg, 65.0);
     EXPECT_GT(c.thickness(i), 0.0);
-    EXPECT_LE(c.compactness(i), 1.0);
+    // The stored fields, not compactness(), which caps at 1: the ice area is finite, positive
+    // and A = min(1, h / h_full) of the mean thickness, as docs/arctic.md prescribes (to rounding
+    // of the products with the Voronoi area).
+    ASSERT_TRUE(std::isfinite(c.ice_area[i]) && std::isfinite(c.area[i])) << "cell " << i;
+    EXPECT_GT(c.ice_area[i], 0.0) << "cell " << i;
+    const double prescribed =
+        std::min(1.0, c.thickness(i) / scene.initial.full_compactness_thickness);
+    EXPECT_NEAR(c.ice_area[i] / c.area[i], prescribed, 1e-12) << "cell " << i;
     volume += c.ice_volume[i];
   }
   // Arctic ice volume north of 65N in January: O(10^4) km^3 (PIOMAS 1993 winter: ~25,000 km^3

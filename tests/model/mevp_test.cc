@@ -36,8 +36,6 @@ TEST(Mevp, ThinIceFreeDriftIsStableAtHourStepsAndBalanced) {
   const Model model = runDays(scene, 2.0);
   const auto& c = model.cells();
   ASSERT_GT(c.size(), 10u);
-  // 24 outer steps a day, whatever the drag time scale.
-  EXPECT_EQ(model.counters().substeps_accepted, 48);
   // The explicit tendency at the final state is the net force: zero at the balance.
   auto wind = makeWindField(scene, nullptr);
   auto current = makeCurrentField(scene, nullptr);

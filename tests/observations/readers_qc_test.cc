@@ -65,7 +65,7 @@ TEST(IabpReader, ParsesColumnsUnitsAndTime) {
 
 // A record that stops before the header's last column is skipped and reported, whichever column
 // that is. With iIceC last, the reader used to read past the end of the record (found by
-// fuzz_csv_reader, session 11).
+// fuzz_csv_reader; docs/fuzzing.md).
 TEST(IabpReader, ARecordShorterThanTheHeaderIsSkippedAndReported) {
   std::istringstream in(
       "BuoyID,Year,DOY,Lat,Lon,BP,iIceC\n"
