@@ -160,7 +160,8 @@ BENCHMARK(BM_Divergence)
     ->UseRealTime();
 
 // One full step (0.5 day) of the model: neighbour lists, the stress solver (explicit: the adaptive
-// RKF45 at the paper's tolerances; mevp: 6 outer steps of 120 subcycles), boundaries, Voronoi,
+// RKF45 at the paper's tolerances; mevp: the converged default, 2 h outer steps with subcycles in
+// blocks until the residual targets are met), boundaries, Voronoi,
 // smoothing, cell management. The model starts at rest under the wind, so the first step is the
 // spin-up; the counters report its substeps (outer steps), RHS evaluations and subcycles.
 void BM_ModelFullStep(benchmark::State& state) {

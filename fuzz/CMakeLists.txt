@@ -5,7 +5,7 @@
 # Each fuzzer compiles the code it feeds with its instrumentation and takes the rest (NetCDF
 # writers, atomic files, the processes' name tables) from the uninstrumented libraries. A folder
 # of its own that compiled a list of sources broke twice as those sources gained dependencies
-# (session 11), so there is no standalone build.
+# (CHANGELOG.md), so there is no standalone build.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SEAICE_BUILD_FUZZERS needs clang (CXX=clang++): libFuzzer is clang's")
 endif()

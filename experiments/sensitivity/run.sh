@@ -12,11 +12,11 @@
 # (members at once, default 2), MPIRUN (e.g. "mpirun -np 2" to spread members over ranks instead),
 # BASE (KEY=VALUE settings, space-separated, added to every member: the tables for another model
 # setting, written to REPORT and FIGURE instead of docs/sensitivity.md and its figure; the paper's
-# discussion is then left out), e.g.
+# discussion is then left out), e.g. the paper's centred stress differences:
 #
-#   BASE="numerics.stress_divergence=energy-consistent numerics.free_edge_pressure=true" \
-#   OUT=runs/sensitivity-ec REPORT=docs/sensitivity-energy-consistent.md \
-#   FIGURE=docs/figures/sensitivity_energy_consistent.png experiments/sensitivity/run.sh 60 0
+#   BASE="numerics.stress_divergence=centred numerics.free_edge_pressure=false" \
+#   OUT=runs/sensitivity-centred REPORT=runs/sensitivity-centred.md \
+#   FIGURE=runs/sensitivity_centred.png experiments/sensitivity/run.sh 60 0
 set -eu
 DAYS=${1:-60}
 EXPLICIT_DAYS=${2:-5}

@@ -14,11 +14,10 @@ interior and a wall-side cell, hourly, with and without smoothing).
     /usr/bin/python3 experiments/stability/run.py [--output DIR] [--work DIR] [--only PREFIX ...]
         [--base KEY=VALUE ...]
 
---base adds settings to every case and to the figure's runs (the supplement with the
-energy-consistent force and the free edge, docs/stability.md, session 10:
-`--base numerics.stress_divergence=energy-consistent --base numerics.free_edge_pressure=true
---only mEVP --only "full step" --only "extreme, 1 day (mEVP)" --only "extreme, 4" --only "extreme, 10"
---output docs/stability/energy-consistent --work build/experiments/stability-ec`).
+--base adds settings to every case and to the figure's runs, e.g. the paper's centred stress
+differences: `--base numerics.stress_divergence=centred --base numerics.free_edge_pressure=false
+--only mEVP --only "full step" --only "extreme, 4" --only "extreme, 10" --output
+docs/stability/centred --work build/experiments/stability-centred`.
 """
 import argparse
 import csv
@@ -45,8 +44,9 @@ ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 SEAICE = os.environ.get("SEAICE", os.path.join(ROOT, "build", "bin", "seaice"))
 SCENE = os.path.join(HERE, "box.toml")
 EXPLICIT = ['numerics.stress_solver="explicit"']
-# The explicit solver's cases get 15 minutes: since the walls became a contact (session 5) it takes
-# 2-4x more substeps, and P* x100 took 223 s at load 8 before that.
+FIXED = ["numerics.mevp_residual_target=0", "numerics.mevp_cell_residual_target=0"]
+# The explicit solver's cases get 15 minutes: the wall contact makes the right-hand side switch,
+# which shortens its steps (rk8pd most), and P* x100 is the stiffest case.
 EXPLICIT_LIMIT = 900
 
 
@@ -58,8 +58,18 @@ def cases():
     out = []
     for dt in (900, 3600, 7200, 14400, 21600, 43200):
         out.append(case("mEVP outer step", f"{dt} s", [f"numerics.mevp_outer_step_s={dt}"]))
-    for n in (10, 30, 60, 120, 240, 480):
-        out.append(case("mEVP subcycles", f"{n}", [f"numerics.mevp_subcycles={n}"]))
+    # The default adds blocks of numerics.mevp_subcycles until the residual targets are met; the
+    # block size sets how often the residual is checked, the targets what "converged" means.
+    for n in (10, 30, 60, 120, 240):
+        out.append(case("mEVP block size", f"{n}", [f"numerics.mevp_subcycles={n}"]))
+    for target, cell_target in ((0.1, 0.4), (0.03, 0.12), (0.003, 0.012), (0.001, 0.004)):
+        out.append(case("mEVP residual targets", f"{target:g} / {cell_target:g}",
+                        [f"numerics.mevp_residual_target={target}",
+                         f"numerics.mevp_cell_residual_target={cell_target}"]))
+    # Without targets: a fixed count per outer step, the paper's mEVP configuration.
+    for n in (10, 60, 120, 480):
+        out.append(case("mEVP fixed subcycles (no targets)", f"{n}", FIXED + [
+            f"numerics.mevp_subcycles={n}"]))
     for days in (0.25, 1.0, 2.0):
         out.append(case("full step (mEVP)", f"{days} day", [f"numerics.full_step_days={days}",
                                                             f"numerics.neighbour_update_days={max(days, 1.0)}"]))
@@ -67,8 +77,8 @@ def cases():
         out.append(case("explicit integrator", stepper,
                         EXPLICIT + [f'numerics.integrator="{stepper}"'], days=1.0,
                         limit=EXPLICIT_LIMIT))
-    # The same without the walls: what the wall contact costs each stepper (session 12: rk8pd's
-    # error estimate rejects the substeps that cross a contact switch).
+    # The same without the walls: what the wall contact costs each stepper (rk8pd's error estimate
+    # rejects the substeps that cross a contact switch).
     for stepper in ("rkf45", "rkck", "rk8pd", "rk4", "rk2"):
         out.append(case("explicit integrator, open box", stepper,
                         EXPLICIT + [f'numerics.integrator="{stepper}"', 'domain.west="open"',
@@ -100,11 +110,10 @@ def cases():
         out.append(case("extreme, 1 day (explicit)", name, EXPLICIT + sets, days=1.0,
                         limit=EXPLICIT_LIMIT))
         out.append(case(f"extreme, {days:g} days (mEVP)", name, sets, days=days))
-    # The mEVP residual target (session 12, off by default): the extremes' first day with blocks
-    # of subcycles until every outer step's residual is at most 0.05.
+    # What the residual targets buy on the extremes: their first day at a fixed 120 subcycles.
     for name, sets in extremes:
-        out.append(case("mEVP residual target 0.05, 1 day", name,
-                        sets + ["numerics.mevp_residual_target=0.05"], days=1.0))
+        out.append(case("extreme, 1 day (mEVP, fixed 120 subcycles)", name,
+                        sets + FIXED + ["numerics.mevp_subcycles=120"], days=1.0))
     return out
 
 
@@ -135,7 +144,8 @@ def run_case(c, work, base):
     row = {"group": c["group"], "case": c["name"], "days": c["days"], "status": "", "reason": "",
            "wall_s": math.nan, "substeps_per_day": math.nan, "rhs_per_day": math.nan,
            "max_speed": math.nan, "max_thickness": math.nan, "mevp_residual_mean": math.nan,
-           "mevp_alpha_max": math.nan, "mevp_subcycles_per_step": math.nan}
+           "mevp_alpha_max": math.nan, "mevp_subcycles_per_step": math.nan,
+           "mevp_cell_residual_p95": math.nan, "mevp_unconverged_steps": math.nan}
     env = dict(os.environ, OMP_NUM_THREADS="1")
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=c["limit"], env=env)
@@ -155,8 +165,12 @@ def run_case(c, work, base):
     row["substeps_per_day"] = summary["substeps_accepted"] / summary["model_days"]
     row["rhs_per_day"] = summary["rhs_evaluations"] / summary["model_days"]
     row["mevp_residual_mean"] = summary.get("mevp_residual_mean", math.nan)
+    # The 95th percentile of the cells' own residuals and the outer steps that missed a target
+    # (docs/numerics.md): an outer step only counts as converged when it met both targets.
+    row["mevp_cell_residual_p95"] = summary.get("mevp_cell_residual_p95", math.nan)
+    row["mevp_unconverged_steps"] = summary.get("mevp_unconverged_steps", math.nan)
     # The largest mEVP alpha: a pack at the viscosity cap needs about 5 alpha subcycles
-    # (docs/stability.md, session 11). 0 for the explicit solver.
+    # (docs/stability.md). 0 for the explicit solver.
     row["mevp_alpha_max"] = summary.get("mevp_alpha_max", math.nan)
     # Subcycles an outer step took (more than numerics.mevp_subcycles with a residual target).
     if summary.get("stress_solver") == "mevp" and summary["substeps_accepted"] > 0:
@@ -173,8 +187,12 @@ def run_case(c, work, base):
 
 def single_cell_figure(work, output, base):
     """Velocity of an interior cell and a cell next to the south wall at every full step (cells.nc
-    records at full steps, 12 h) over 10 days, with and without smoothing."""
+    records at full steps, 12 h) over 10 days, with and without smoothing. Returns, per smoothing
+    length, the median over the initial cells of the standard deviation of a cell's speed change
+    from one record to the next over days 2-10 (the paper's "oscillatory behavior") and the mean
+    speed there."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    stats = {}
     for smoothing, style in ((50, "-"), (0, "--")):
         run_dir = os.path.join(work, f"single-cell-smoothing-{smoothing}")
         command = [SEAICE, "run", SCENE, "--output", run_dir, "--days", "10", "--threads", "1",
@@ -193,6 +211,14 @@ def single_cell_figure(work, output, base):
             xs, ys = x0[first], y0[first]
             interior = ids[np.argmin((xs - 5.25e5) ** 2 + (ys - 5.25e5) ** 2)]
             wall = ids[np.argmin((xs - 5.25e5) ** 2 + (ys - 2.5e4) ** 2)]
+            speed_all = np.hypot(d["u"][:], d["v"][:])
+            spreads, means = [], []
+            for one in ids:
+                sel = (cell == one) & (t >= 2.0)
+                if sel.sum() >= 3:
+                    spreads.append(float(np.std(np.diff(speed_all[sel]))))
+                    means.append(float(np.mean(speed_all[sel])))
+            stats[smoothing] = (float(np.median(spreads)), float(np.mean(means)))
             for ax, which, label in ((axes[0], interior, "interior cell"),
                                      (axes[1], wall, "cell next to the south wall")):
                 sel = cell == which
@@ -206,6 +232,7 @@ def single_cell_figure(work, output, base):
     axes[1].set_xlabel("day")
     fig.suptitle("Speed of single cells at every full step (12 h), 10 m/s wind into the corner")
     plotting.save(fig, os.path.join(output, "single_cell_velocity.png"), dpi=120)
+    return stats
 
 
 def fmt(v, digits):
@@ -225,7 +252,7 @@ def main():
     os.makedirs(args.output, exist_ok=True)
     os.makedirs(args.work, exist_ok=True)
     if args.figure_only:
-        single_cell_figure(args.work, args.output, args.base)
+        print(single_cell_figure(args.work, args.output, args.base))
         return 0
     with open("/proc/loadavg") as f:
         load_before = " ".join(f.read().split()[:3])
@@ -238,7 +265,7 @@ def main():
         print(f"{row['group']:28s} {row['case']:40s} {row['status']:10s} {row['reason']}",
               flush=True)
         rows.append(row)
-    single_cell_figure(args.work, args.output, args.base)
+    smoothing_stats = single_cell_figure(args.work, args.output, args.base)
     wall = time.time() - start
     keys = list(rows[0].keys())
     table = io.StringIO(newline="")
@@ -251,16 +278,25 @@ def main():
              f"load average before {load_before}"
              + (f"; every case with {', '.join(args.base)}" if args.base else "") + ".", "",
              "| group | case | days | status | reason | wall (s) | substeps/day | RHS/day | "
-             "max speed (m/s) | max h (m) | mEVP residual | mEVP largest alpha | "
-             "mEVP subcycles/outer step |",
-             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "max speed (m/s) | max h (m) | mEVP residual | cells' residual p95 | "
+             "unconverged outer steps | mEVP largest alpha | mEVP subcycles/outer step |",
+             "|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['group']} | {r['case']} | {r['days']:g} | {r['status']} | "
                      f"{r['reason'].replace('|', '/')} | {fmt(r['wall_s'], 1)} | "
                      f"{fmt(r['substeps_per_day'], 0)} | {fmt(r['rhs_per_day'], 0)} | "
                      f"{fmt(r['max_speed'], 3)} | {fmt(r['max_thickness'], 2)} | "
-                     f"{fmt(r['mevp_residual_mean'], 3)} | {fmt(r['mevp_alpha_max'], 0)} | "
+                     f"{fmt(r['mevp_residual_mean'], 3)} | "
+                     f"{fmt(r['mevp_cell_residual_p95'], 3)} | "
+                     f"{fmt(r['mevp_unconverged_steps'], 0)} | {fmt(r['mevp_alpha_max'], 0)} | "
                      f"{fmt(r['mevp_subcycles_per_step'], 0)} |")
+    lines += ["", "Single cells, 10 days, smoothing on (50 km) and off (`single_cell_velocity.png`): "
+              "median over the cells of the standard deviation of the 12-hourly speed change over "
+              "days 2-10, and the mean speed:", "",
+              "| smoothing | sd of the speed change (m/s) | mean speed (m/s) |", "|---|---:|---:|"]
+    for smoothing, (spread, mean) in smoothing_stats.items():
+        lines.append(f"| {f'{smoothing} km' if smoothing else 'none'} | {spread:.4f} | "
+                     f"{mean:.3f} |")
     plotting.write_text(os.path.join(args.output, "results.md"), "\n".join(lines) + "\n")
     print(f"results in {args.output}")
 
