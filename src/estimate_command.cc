@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/twin.h"
+#include "seaice/model/io/text.h"
 
 namespace seaice::cli {
 
@@ -114,12 +115,6 @@ void addCorrectionOptions(CLI::App* cmd, CorrectionArgs& a) {
           ->check(CLI::PositiveNumber);
 }
 
-std::string numberText(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
 // The comma-separated numbers of `flag`'s value; throws std::invalid_argument naming the flag and
 // the item that is no number.
 std::vector<double> numberList(const std::string& text, const std::string& flag) {
@@ -144,14 +139,14 @@ std::vector<double> numberList(const std::string& text, const std::string& flag)
 // extent, naming the flag.
 void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>& overrides) {
   if (a.spacing_option->count() > 0) {
-    overrides.push_back("assimilation.correction_spacing_km=" + numberText(a.spacing_km));
+    overrides.push_back("assimilation.correction_spacing_km=" + exactNumberText(a.spacing_km));
   }
   if (a.sd_option->count() > 0) {
-    overrides.push_back("assimilation.correction_sd_m_per_s=" + numberText(a.sd));
+    overrides.push_back("assimilation.correction_sd_m_per_s=" + exactNumberText(a.sd));
   }
   if (a.difference_option->count() > 0) {
     overrides.push_back("assimilation.correction_difference_sd_m_per_s=" +
-                        numberText(a.difference_sd));
+                        exactNumberText(a.difference_sd));
   }
   if (a.extent.empty()) return;
   const std::vector<double> box = numberList(a.extent, "--correction-extent-km");
@@ -162,7 +157,7 @@ void appendCorrectionOverrides(const CorrectionArgs& a, std::vector<std::string>
   const char* keys[] = {"x_min", "x_max", "y_min", "y_max"};
   for (int k = 0; k < 4; ++k) {
     overrides.push_back(std::string("assimilation.correction_") + keys[k] +
-                        "_km=" + numberText(box[k]));
+                        "_km=" + exactNumberText(box[k]));
   }
 }
 

@@ -97,6 +97,13 @@ double CurrentCorrectionGrid::radius() const {
 double CurrentCorrectionGrid::centreX(int k) const { return x_min + (k % nx) * spacingX(); }
 double CurrentCorrectionGrid::centreY(int k) const { return y_min + (k / nx) * spacingY(); }
 
+double CurrentCorrectionGrid::basis(int k, double x, double y) const {
+  const double r = radius();                          // m
+  const double inverse_two_r2 = 1.0 / (2.0 * r * r);  // 1/m^2
+  const double dx = x - centreX(k), dy = y - centreY(k);
+  return std::exp(-(dx * dx + dy * dy) * inverse_two_r2);
+}
+
 CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double y_min, double y_max,
                                              double spacing, const CurrentCorrectionGrid& prior) {
   if (!(spacing > 0.0)) throw std::invalid_argument("current correction: spacing must be > 0");
@@ -173,12 +180,9 @@ RadialBasisCurrent::RadialBasisCurrent(const CurrentCorrectionGrid& grid,
 
 Eigen::Vector2d RadialBasisCurrent::at(double x, double y, double) const {
   const int centres = grid_.centres();
-  const double r = grid_.radius();
-  const double inverse_two_r2 = 1.0 / (2.0 * r * r);  // 1/m^2
   Eigen::Vector2d value(0.0, 0.0);
   for (int k = 0; k < centres; ++k) {
-    const double dx = x - grid_.centreX(k), dy = y - grid_.centreY(k);
-    const double phi = std::exp(-(dx * dx + dy * dy) * inverse_two_r2);
+    const double phi = grid_.basis(k, x, y);
     value.x() += coefficients_[k] * phi;
     value.y() += coefficients_[centres + k] * phi;
   }

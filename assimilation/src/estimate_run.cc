@@ -18,6 +18,7 @@
 #include "seaice/model/engine/model_inputs.h"
 #include "seaice/model/engine/simulation.h"
 #include "seaice/model/io/atomic_file.h"
+#include "seaice/model/io/text.h"
 #include "seaice/model/io/time_utils.h"
 #include "seaice/observations/time.h"
 #include "seaice/observations/trajectory.h"
@@ -28,12 +29,6 @@ namespace seaice {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string valueText(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
 
 // The validation (validate.h) of the initial and estimated runs on one set of buoys: `exclude`
 // holds every buoy id of the source outside the set. Returns metrics.json's run entries.
@@ -190,7 +185,7 @@ int runEstimate(const EstimateOptions& given) {
     if (observations.usedCount() == 0) {
       throw std::invalid_argument("no used buoys in " + options.buoys +
                                   " between the scene start and day " +
-                                  valueText(options.settings.duration / 86400) + " (" +
+                                  exactNumberText(options.settings.duration / 86400) + " (" +
                                   std::to_string(observations.withheldCount()) + " withheld)");
     }
     spdlog::info("estimate: {} buoys used, {} withheld", observations.usedCount(),
@@ -266,7 +261,8 @@ int runEstimate(const EstimateOptions& given) {
       const auto t0 = std::chrono::steady_clock::now();
       // The runs with the initial and the estimated parameters over the same D days.
       SceneOverrides estimated;
-      for (const auto& p : result.parameters) estimated.emplace_back(p.key, valueText(p.estimate));
+      for (const auto& p : result.parameters)
+        estimated.emplace_back(p.key, exactNumberText(p.estimate));
       const std::string initial_dir = (fs::path(options.output) / "initial").string();
       const std::string estimated_dir = (fs::path(options.output) / "estimated").string();
       const std::vector<double> no_correction;

@@ -7,11 +7,9 @@
 #include <vector>
 
 #include "seaice/assimilation/estimation.h"
+#include "seaice/model/io/text.h"
 
 namespace seaice {
-
-// A value with every digit (%.17g): scene overrides and messages.
-std::string estimationValueText(double value);
 
 // The uncertainty at the solution z (estimation.h, Uncertainty): the SVD of the whitened data
 // Jacobian `jacobian` (row-major m x n, n = problem.controlCount()) with its rank check and null

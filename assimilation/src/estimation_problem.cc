@@ -25,12 +25,6 @@ namespace seaice {
 
 namespace {}  // namespace
 
-std::string estimationValueText(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
 bool EstimationSettings::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = message;
@@ -116,7 +110,7 @@ struct DisplacementProblem::Impl {
                           std::vector<char>* valid) const {
     SceneOverrides overrides;
     for (std::size_t j = 0; j < parameters.size(); ++j) {
-      overrides.emplace_back(parameters[j].key, estimationValueText(values[j]));
+      overrides.emplace_back(parameters[j].key, exactNumberText(values[j]));
     }
     const Scene member_scene = withOverrides(scene, overrides);
     Model model(member_scene, memberInputs(c), ModelOptions{.threads = 1});
@@ -222,10 +216,9 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
   for (const auto& p : impl_->parameters) {
     const double value = scene.number(p.key);
     if (!(value >= p.lower && value <= p.upper)) {
-      throw std::invalid_argument("initial value " + estimationValueText(value) + " of '" + p.key +
+      throw std::invalid_argument("initial value " + exactNumberText(value) + " of '" + p.key +
                                   "' is outside its estimation bounds [" +
-                                  estimationValueText(p.lower) + ", " +
-                                  estimationValueText(p.upper) + "]");
+                                  exactNumberText(p.lower) + ", " + exactNumberText(p.upper) + "]");
     }
   }
   // D on the full-step grid (Model::advanceTo): SceneError naming numerics.full_step_days.
@@ -261,8 +254,8 @@ DisplacementProblem::DisplacementProblem(const Scene& scene,
         "estimation: no used trajectory has a position at a window start and a fix in the window "
         "(" +
         std::to_string(observations.usedCount()) + " used trajectories, windows of " +
-        estimationValueText(settings.window / 86400) + " days over " +
-        estimationValueText(end / 86400) + " days)");
+        exactNumberText(settings.window / 86400) + " days over " + exactNumberText(end / 86400) +
+        " days)");
   }
   // Screening run at the scene's values: keep each point's times up to its first uncovered one
   // (a buoy that the model's ice does not cover has no model position to compare).

@@ -188,10 +188,9 @@ EstimationResult estimateParameters(const DisplacementProblem& problem,
   for (std::size_t j = 0; j < keys; ++j) {
     const auto& p = parameters[j];
     if (!(initial[j] >= p.lower && initial[j] <= p.upper)) {
-      throw std::invalid_argument("initial value " + estimationValueText(initial[j]) + " of '" +
-                                  p.key + "' is outside its estimation bounds [" +
-                                  estimationValueText(p.lower) + ", " +
-                                  estimationValueText(p.upper) + "]");
+      throw std::invalid_argument("initial value " + exactNumberText(initial[j]) + " of '" + p.key +
+                                  "' is outside its estimation bounds [" +
+                                  exactNumberText(p.lower) + ", " + exactNumberText(p.upper) + "]");
     }
     z[j] = p.toEstimationSpace(initial[j]);
     prior_mean[j] = p.toEstimationSpace(p.prior_mean);

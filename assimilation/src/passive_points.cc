@@ -134,34 +134,31 @@ void PassivePointTracker::observe(const SubstepView& view) {
 
   // Velocity at a fixed point, linear in time between the two fields; a field with zero weight
   // need not cover the point.
-  auto velocity = [&](double t, double x, double y, double& u, double& v) {
+  auto velocity = [&](double t, double x, double y) {
     const double s = (t - t_a) / (t_b - t_a);
-    u = v = 0.0;
+    PointVelocity out{true, 0.0, 0.0};
     if (s < 1.0) {
       const PointVelocity a = field_a.velocityAt(std::size_t{0}, x, y);
-      if (!a.valid) return false;
-      u += (1.0 - s) * a.u;
-      v += (1.0 - s) * a.v;
+      if (!a.valid) return PointVelocity{};
+      out.u += (1.0 - s) * a.u;
+      out.v += (1.0 - s) * a.v;
     }
     if (s > 0.0) {
       const PointVelocity b = field_b.velocityAt(std::size_t{0}, x, y);
-      if (!b.valid) return false;
-      u += s * b.u;
-      v += s * b.v;
+      if (!b.valid) return PointVelocity{};
+      out.u += s * b.u;
+      out.v += s * b.v;
     }
-    return true;
+    return out;
   };
-  // Heun's rule from t0 to t1 inside [t_a, t_b].
+  // Heun's rule (heunStep, observation_operator.h) from t0 to t1 inside [t_a, t_b]; a point that
+  // leaves the ice stops where it was last covered.
   auto stepPoint = [&](PointProgress& p, double t0, double t1) {
-    const double dt = t1 - t0;  // s
-    if (!p.valid || dt <= 0.0) return;
-    double u0, v0, u1, v1;
-    if (!velocity(t0, p.x, p.y, u0, v0) || !velocity(t1, p.x + dt * u0, p.y + dt * v0, u1, v1)) {
-      p.valid = false;  // left the ice: the point stops where it was last covered
-      return;
-    }
-    p.x += 0.5 * dt * (u0 + u1);
-    p.y += 0.5 * dt * (v0 + v1);
+    if (!p.valid || t1 - t0 <= 0.0) return;
+    const PointPosition next = heunStep(velocity, PointPosition{true, p.x, p.y}, t0, t1);
+    p.valid = next.valid;
+    p.x = next.x;
+    p.y = next.y;
   };
 
   for (std::size_t k = 0; k < m.points.size(); ++k) {

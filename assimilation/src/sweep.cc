@@ -71,12 +71,8 @@ std::string csvField(const std::string& text) {
   return quoted + "\"";
 }
 
-std::string number17(double value) {
-  if (!std::isfinite(value)) return "";
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  return buffer;
-}
+// An empty cell for a value that does not exist (NaN, infinite).
+std::string number17(double value) { return std::isfinite(value) ? exactNumberText(value) : ""; }
 
 std::string fixed3(double value) {
   char buffer[40];

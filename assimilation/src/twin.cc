@@ -97,11 +97,7 @@ namespace {
 // The basis functions phi_k(x, y) of the correction's grid (current_correction.h, F1).
 std::vector<double> basisAt(const CurrentCorrectionGrid& grid, double x, double y) {
   std::vector<double> phi(grid.centres());
-  const double r = grid.radius();
-  for (int k = 0; k < grid.centres(); ++k) {
-    const double dx = x - grid.centreX(k), dy = y - grid.centreY(k);
-    phi[k] = std::exp(-(dx * dx + dy * dy) / (2.0 * r * r));
-  }
+  for (int k = 0; k < grid.centres(); ++k) phi[k] = grid.basis(k, x, y);
   return phi;
 }
 

@@ -57,15 +57,19 @@ TEST(EstimationCost, PriorCostPassesTheGradientChecker) {
   EXPECT_THROW(makePriorCost({1.0}, {0.0}), std::invalid_argument);
 }
 
-TEST(EstimationCost, DisplacementCostPassesTheGradientChecker) {
+// ceres::GradientChecker on the displacement cost of the free-drift problem in (ln C_a, alpha,
+// ln C_w) at C_a 0.0014, alpha 24 deg, with the cost's own central differences at
+// `finite_difference_fraction` of the prior sds and the checker's at 2e-4 of z: whether their
+// Jacobians agree to `tolerance` (relative), with the probe's results.
+bool displacementCostPassesTheChecker(double finite_difference_fraction, double tolerance,
+                                      ceres::GradientChecker::ProbeResults& results) {
   FreeDriftProblem fixture({"physics.air_drag_coefficient", "physics.air_turning_angle_deg",
                             "physics.water_drag_coefficient"});
-  // Steps comparable to the checker's own (relative 2e-4 of z): 0.1% in ln C, 0.02 deg.
-  fixture.settings.finite_difference_fraction = 0.002;
+  fixture.settings.finite_difference_fraction = finite_difference_fraction;
   const Scene start = withOverrides(fixture.scene, {{"physics.air_drag_coefficient", "0.0014"},
                                                     {"physics.air_turning_angle_deg", "24"}});
   const DisplacementProblem problem(start, fixture.inputs, fixture.observations, fixture.settings);
-  ASSERT_GT(problem.residualCount(), 100u);
+  EXPECT_GT(problem.residualCount(), 100u);
   // The checker's own probes may leave the estimation bounds: the model is checked without them.
   const auto cost = makeDisplacementCost(problem, /*enforce_bounds=*/false);
   ceres::NumericDiffOptions options;
@@ -73,10 +77,26 @@ TEST(EstimationCost, DisplacementCostPassesTheGradientChecker) {
   ceres::GradientChecker checker(cost.get(), kNoManifolds, options);
   std::vector<double> z = {std::log(0.0014), 24.0, std::log(0.0055)};
   const double* blocks[] = {z.data()};
+  return checker.Probe(blocks, tolerance, &results);
+}
+
+// Steps comparable to the checker's own: 0.1% in ln C, 0.02 deg. Two central differences of a
+// smooth model with steps a few times apart agree to 1e-3.
+TEST(EstimationCost, DisplacementCostPassesTheGradientChecker) {
   ceres::GradientChecker::ProbeResults results;
-  // Two central differences of a smooth model with steps a few times apart agree to 1e-3.
-  EXPECT_TRUE(checker.Probe(blocks, 1e-3, &results)) << results.error_log;
+  EXPECT_TRUE(displacementCostPassesTheChecker(0.002, 1e-3, results)) << results.error_log;
   EXPECT_LT(results.maximum_relative_error, 1e-3);
+}
+
+// The same cost at the production step (EstimationSettings' default finite_difference_fraction,
+// 25 times the step above), checked against the checker's local derivative: the Jacobian that
+// Ceres uses in a real estimation is the local one to within the step's curvature error
+// (measured 0.0061 relative, against 1e-3 at the small step).
+TEST(EstimationCost, DisplacementCostAtTheProductionStepPassesTheGradientChecker) {
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(displacementCostPassesTheChecker(EstimationSettings{}.finite_difference_fraction,
+                                               1e-2, results))
+      << results.error_log;
 }
 
 TEST(EstimationCost, WhiteningIsTheInverseOfTheSharedStartCovariance) {

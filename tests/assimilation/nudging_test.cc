@@ -135,19 +135,34 @@ TEST(Nudging, OverlappingBuoysAreAveragedAndWithheldOnesIgnored) {
   const BuoyNudging nudging(set, s);
   Field f = cellsAround(0.0, 0.0);
   evaluate(nudging, 0.0, f);
+  // Every cell is checked: beyond 3 R of both buoys nothing, within 3 R of one of them that one
+  // alone (b is at rest, so its target is zero), within 3 R of both the weighted mean.
+  std::size_t both = 0;
   for (std::size_t i = 0; i < f.x.size(); ++i) {
-    const double wa = std::exp(-(f.x[i] * f.x[i] + f.y[i] * f.y[i]) / (s.radius * s.radius));
+    const double ra2 = f.x[i] * f.x[i] + f.y[i] * f.y[i];
     const double xb = f.x[i] - 200e3;
-    const double wb = std::exp(-(xb * xb + f.y[i] * f.y[i]) / (s.radius * s.radius));
-    if (f.rate[i] == 0.0) continue;
-    if (xb * xb + f.y[i] * f.y[i] >= 9 * s.radius * s.radius ||
-        f.x[i] * f.x[i] + f.y[i] * f.y[i] >= 9 * s.radius * s.radius) {
-      continue;  // one of the two is cut
+    const double rb2 = xb * xb + f.y[i] * f.y[i];
+    const double wa = std::exp(-ra2 / (s.radius * s.radius));
+    const double wb = std::exp(-rb2 / (s.radius * s.radius));
+    const bool a_cut = ra2 >= 9 * s.radius * s.radius, b_cut = rb2 >= 9 * s.radius * s.radius;
+    if (a_cut && b_cut) {
+      EXPECT_EQ(f.rate[i], 0.0) << "cell " << i;
+    } else if (a_cut) {
+      EXPECT_NEAR(f.rate[i], std::min(1.0, wb) / s.time_scale, 1e-15) << "cell " << i;
+      EXPECT_NEAR(f.tu[i], 0.0, 1e-12) << "cell " << i;
+      EXPECT_NEAR(f.tv[i], 0.0, 1e-12) << "cell " << i;
+    } else if (b_cut) {
+      EXPECT_NEAR(f.rate[i], std::min(1.0, wa) / s.time_scale, 1e-15) << "cell " << i;
+      EXPECT_NEAR(f.tu[i], kBuoyU, 1e-12) << "cell " << i;
+      EXPECT_NEAR(f.tv[i], kBuoyV, 1e-12) << "cell " << i;
+    } else {
+      ++both;
+      EXPECT_NEAR(f.rate[i], std::min(1.0, wa + wb) / s.time_scale, 1e-15) << "cell " << i;
+      EXPECT_NEAR(f.tu[i], wa * kBuoyU / (wa + wb), 1e-12) << "cell " << i;
+      EXPECT_NEAR(f.tv[i], wa * kBuoyV / (wa + wb), 1e-12) << "cell " << i;
     }
-    EXPECT_NEAR(f.rate[i], std::min(1.0, wa + wb) / s.time_scale, 1e-15);
-    EXPECT_NEAR(f.tu[i], wa * kBuoyU / (wa + wb), 1e-12);
-    EXPECT_NEAR(f.tv[i], wa * kBuoyV / (wa + wb), 1e-12);
   }
+  EXPECT_GT(both, 100u);
 }
 
 TEST(Nudging, SettingsComeFromTheSceneKeys) {

@@ -191,11 +191,7 @@ PointPosition SphObservationOperator::advect(double x0, double y0, double t0, do
     const double tb = std::min(t1, snapshots_[k]->cells.time);
     const double dt = tb - ta;
     if (meaning_ == SnapshotVelocity::kInstantaneous) {
-      const PointVelocity a = velocityAt(ta, p.x, p.y);
-      const PointVelocity b = velocityAt(tb, p.x + dt * a.u, p.y + dt * a.v);
-      p.valid = p.valid && a.valid && b.valid;
-      p.x += 0.5 * dt * (a.u + b.u);
-      p.y += 0.5 * dt * (a.v + b.v);
+      p = heunStep([this](double t, double x, double y) { return velocityAt(t, x, y); }, p, ta, tb);
     } else {
       const PointVelocity a = fieldAt(k, ta, p.x, p.y);
       const PointVelocity m = fieldAt(k, ta + 0.5 * dt, p.x + 0.5 * dt * a.u, p.y + 0.5 * dt * a.v);

@@ -41,6 +41,9 @@ struct CurrentCorrectionGrid {
   double radius() const;                            // m, R
   double centreX(int k) const;                      // m
   double centreY(int k) const;                      // m
+  // phi_k(x, y) = exp(-|p - p_k|^2 / (2 R^2)) at p = (x, y) (m), the one evaluation of the basis:
+  // the correction field (RadialBasisCurrent) and the twins' standard errors of it.
+  double basis(int k, double x, double y) const;  // 1
 };
 
 class RadialBasisCurrent final : public VectorField {

@@ -66,6 +66,22 @@ struct PointPosition {
   double x = 0.0, y = 0.0;  // m
 };
 
+// One step of Heun's rule from t0 to t1 (s) for a passive point at p in the velocity field
+// `velocity(t, x, y) -> PointVelocity`: p1 = p0 + dt/2 (U(p0, t0) + U(p0 + dt U(p0, t0), t1)),
+// exact for a uniform field linear in time. A field that does not cover an evaluation leaves the
+// point where it was and invalid: a point that leaves the ice stops where it was last covered.
+// The one implementation of the rule: SphObservationOperator::advect (kInstantaneous) and the
+// assimilation layer's passive points (passive_points.h).
+template <class Velocity>
+PointPosition heunStep(const Velocity& velocity, const PointPosition& p, double t0, double t1) {
+  const double dt = t1 - t0;  // s
+  const PointVelocity a = velocity(t0, p.x, p.y);
+  if (!a.valid) return {false, p.x, p.y};
+  const PointVelocity b = velocity(t1, p.x + dt * a.u, p.y + dt * a.v);
+  if (!b.valid) return {false, p.x, p.y};
+  return {p.valid, p.x + 0.5 * dt * (a.u + b.u), p.y + 0.5 * dt * (a.v + b.v)};
+}
+
 class SphObservationOperator {
  public:
   // Throws std::invalid_argument when the settings are not valid.
