@@ -4,7 +4,7 @@
 # experiments/scenes/arctic-fnoc-climatology.toml otherwise, which alone runs the actual months of
 # 1985), its monthly mean drift against the NSIDC-0116 monthly motion climatology, figures and
 # table into docs/climatology/.
-#   bash experiments/climatology/run.sh [DAYS]      (default 365; about 3-6 minutes on 2 cores)
+#   bash experiments/climatology/run.sh [DAYS]      (default 365; about 2 minutes on 2 cores)
 # Needs a build (bash scripts/build.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -23,7 +23,8 @@ run_end=$(date +%s)
 end=$(date +%s)
 header="Run of $days days on $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), \
 load average before the run $load_before; model run $((run_end - start)) s, \
-comparison $((end - run_end)) s. Made by experiments/climatology/run.sh on $(date -u +%Y-%m-%d)."
+comparison $((end - run_end)) s, load average after $(cut -d' ' -f1-3 /proc/loadavg). Made by \
+experiments/climatology/run.sh at commit $(git -C "$root" rev-parse --short HEAD) on $(date -u +%Y-%m-%d)."
 /usr/bin/python3 "$root/experiments/climatology/figures.py" "$work/comparison" --output "$out" \
   --header "$header"
 cp "$work/comparison/climatology.json" "$out/climatology.json"

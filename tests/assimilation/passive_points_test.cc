@@ -80,6 +80,75 @@ TEST(PassivePoints, UniformFieldLinearInTimeIsIntegratedExactlyToRequestedTimes)
   EXPECT_DOUBLE_EQ(tracker.time(), 10800.0);
 }
 
+// Cell management between views, as the model's "full" management does at the end of a full step:
+// from 1 h the two cells beside the point are merged into one new cell at their midpoint with
+// their summed area, from 2 h a new cell is created in a gap near the point, from 3 h the
+// lattice's last column is removed. The field is uniform and linear in time, which the Shepard
+// interpolation reproduces on any set of cells, so the point must move exactly as on the
+// unchanged lattice (to rounding) whatever the cells around it.
+TEST(PassivePoints, MergedCreatedAndRemovedCellsLeaveAUniformFieldExact) {
+  auto uniform = [](double t) {
+    return lattice([t](double, double) { return std::pair{0.1 + 1e-6 * t, -0.05}; });
+  };
+  auto managed = [&](double t) {
+    Lattice l = uniform(t);
+    Lattice out;
+    auto keep = [&](std::size_t i) {
+      out.id.push_back(l.id[i]);
+      out.x.push_back(l.x[i]);
+      out.y.push_back(l.y[i]);
+      out.u.push_back(l.u[i]);
+      out.v.push_back(l.v[i]);
+      out.area.push_back(l.area[i]);
+    };
+    double merged_area = 0.0;
+    for (std::size_t i = 0; i < l.id.size(); ++i) {
+      const bool beside_point = l.y[i] == 0.0 && (l.x[i] == 0.0 || l.x[i] == 50e3);
+      const bool last_column = l.x[i] > 499e3;
+      if (t >= 3600.0 && beside_point) {
+        merged_area += l.area[i];
+        continue;
+      }
+      if (t >= 3 * 3600.0 && last_column) continue;
+      keep(i);
+    }
+    if (t >= 3600.0) {  // the merged cell, a new id
+      out.id.push_back(100000);
+      out.x.push_back(25e3);
+      out.y.push_back(0.0);
+      out.u.push_back(l.u[0]);
+      out.v.push_back(l.v[0]);
+      out.area.push_back(merged_area);
+    }
+    if (t >= 2 * 3600.0) {  // a created cell in the gap between (0, -50) and (50, -50) km
+      out.id.push_back(100001);
+      out.x.push_back(25e3);
+      out.y.push_back(-25e3);
+      out.u.push_back(l.u[0]);
+      out.v.push_back(l.v[0]);
+      out.area.push_back(0.25 * l.area[0]);
+    }
+    return out;
+  };
+  PassivePointTracker tracker;
+  const std::vector<double> times = {1800.0, 5400.0, 9000.0, 14400.0};
+  tracker.add(PassivePoint{"a", 0.0, 10e3, -20e3, times});
+  tracker.start(0.0, cellsOf(managed(0.0)));
+  for (double t = 3600.0; t <= 14400.0; t += 3600.0) {
+    const Lattice l = managed(t);
+    ASSERT_NE(l.id, uniform(t).id);  // the cells differ from the lattice's
+    tracker.observe(viewOf(t, l));
+  }
+  auto x_of = [](double t0, double t1) { return 0.1 * (t1 - t0) + 0.5e-6 * (t1 * t1 - t0 * t0); };
+  ASSERT_EQ(tracker.recorded(0).size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TrackedPosition& p = tracker.recorded(0)[k];
+    EXPECT_TRUE(p.valid) << k;
+    EXPECT_NEAR(p.x, 10e3 + x_of(0.0, times[k]), 1e-6) << k;  // m
+    EXPECT_NEAR(p.y, -20e3 - 0.05 * times[k], 1e-6) << k;     // m
+  }
+}
+
 TEST(PassivePoints, SolidBodyRotationKeepsTheRadiusAndTurnsByTheAngle) {
   // u = -Omega y, v = Omega x: a circle of radius r at angular speed Omega. On the lattice's
   // interior the interpolation of a linear field is exact; Heun's rule with dt = 1 h and

@@ -87,9 +87,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   const NeighbourLists& lists = equation.neighbourLists();
   const Rheology& rheology = equation.rheology();
   const bool with_stress = rheology.active();
-  const PhysicsParameters& physics = equation.physics();
-  const double cos_w = std::cos(physics.water_turning_angle);
-  const double sin_w = std::sin(physics.water_turning_angle);
+  const Eigen::Vector2d water_turning = equation.waterTurning();  // the drag law's R_beta
+  const double cos_w = water_turning.x(), sin_w = water_turning.y();
   const std::span<const double> mass = equation.mass();
   const std::span<const double> coriolis = equation.coriolis();
   const std::span<const double> current_u = equation.currentU();
@@ -402,10 +401,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
       for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
         const double m_dt = mass[i] / dt;
-        const double c = equation.waterDragFactor(i, u_[i], v_[i]);
-        const double rx = current_u[i] - u_[i], ry = current_v[i] - v_[i];
-        const double water_x = c * (cos_w * rx - sin_w * ry);
-        const double water_y = c * (cos_w * ry + sin_w * rx);
+        const Eigen::Vector2d water = equation.waterStress(i, u_[i], v_[i]);  // N/m^2
+        const double water_x = water.x(), water_y = water.y();
         // The Coriolis force of the scheme, -m f k x (u^{n+1} + u^n) / 2.
         const double turn = m_dt * half_turn_[i];
         const double coriolis_x = turn * (v_[i] + v_old_[i]);

@@ -121,42 +121,42 @@ Eigen::Vector2d MomentumEquation::airStress(const Eigen::Vector2d& wind, double 
 Eigen::Vector2d MomentumEquation::waterStress(const Eigen::Vector2d& current,
                                               const Eigen::Vector2d& velocity,
                                               double compactness) const {
-  const Eigen::Vector2d relative = current - velocity;
-  const double scale = physics_.water_density * physics_.water_drag_coefficient * relative.norm() *
-                       (physics_.stresses_scaled_by_compactness ? compactness : 1.0);
-  const double c = std::cos(physics_.water_turning_angle),
-               s = std::sin(physics_.water_turning_angle);
-  return scale * (c * relative + s * perp(relative));
+  const Eigen::Vector2d relative = current - velocity;  // m/s
+  const double c = waterDragFactor(relative.x(), relative.y(), compactness);
+  const Eigen::Vector2d turning = waterTurning();
+  return {c * (turning.x() * relative.x() - turning.y() * relative.y()),
+          c * (turning.x() * relative.y() + turning.y() * relative.x())};
+}
+
+Eigen::Vector2d MomentumEquation::waterStress(std::size_t i, double u, double v) const {
+  return waterStress({current_u_[i], current_v_[i]}, {u, v}, pa_[i]);
+}
+
+double MomentumEquation::waterDragFactor(double relative_u, double relative_v,
+                                         double compactness) const {
+  return physics_.water_density * physics_.water_drag_coefficient *
+         std::sqrt(relative_u * relative_u + relative_v * relative_v) *
+         (physics_.stresses_scaled_by_compactness ? compactness : 1.0);
 }
 
 double MomentumEquation::waterDragFactor(std::size_t i, double u, double v) const {
-  const double du = current_u_[i] - u, dv = current_v_[i] - v;  // m/s
-  return physics_.water_density * physics_.water_drag_coefficient * std::sqrt(du * du + dv * dv) *
-         (physics_.stresses_scaled_by_compactness ? pa_[i] : 1.0);
+  return waterDragFactor(current_u_[i] - u, current_v_[i] - v, pa_[i]);
+}
+
+Eigen::Vector2d MomentumEquation::waterTurning() const {
+  return {std::cos(physics_.water_turning_angle), std::sin(physics_.water_turning_angle)};
 }
 
 // SPH velocity gradient at cell i in difference form about its own velocity (paper eq. 5),
-// Bonet-Lok corrected with numerics.gradient = "corrected".
+// Bonet-Lok corrected with numerics.gradient = "corrected": the sums of numerics/sph.h over the
+// cell's neighbours (ice and coastal particles) with the cell's own kernel.
 Eigen::Matrix2d MomentumEquation::velocityGradient(std::size_t i) const {
-  const double px = px_[i], py = py_[i];
-  const double ui = pu_[i], vi = pv_[i];
-  Eigen::Matrix2d grad = Eigen::Matrix2d::Zero(), moment = Eigen::Matrix2d::Zero();
-  const Kernel& kernel = cellKernel(i);
-  for (const std::int32_t k : neighbours_->of(i)) {
-    const double dx = px - px_[k];
-    const double dy = py - py_[k];
-    double w, g;
-    kernel.evaluate(dx * dx + dy * dy, w, g);
-    const double ag = parea_[k] * g;  // grad_p W = g (p - r_k)
-    const Eigen::Vector2d grad_w(ag * dx, ag * dy);
-    grad += Eigen::Vector2d(pu_[k] - ui, pv_[k] - vi) * grad_w.transpose();
-    if (corrected_gradient_) {
-      moment += Eigen::Vector2d(px_[k] - px, py_[k] - py) * grad_w.transpose();
-    }
-  }
-  Eigen::Matrix2d inverse;
-  if (corrected_gradient_ && invertMomentMatrix(moment, inverse)) grad = grad * inverse;
-  return grad;
+  const ParticleView particles{px_, py_, parea_};
+  const auto neighbours = neighbours_->of(i);
+  return corrected_gradient_ ? sphVelocityGradientCorrected(cellKernel(i), px_[i], py_[i], pu_[i],
+                                                            pv_[i], neighbours, particles, pu_, pv_)
+                             : sphVelocityGradient(cellKernel(i), px_[i], py_[i], pu_[i], pv_[i],
+                                                   neighbours, particles, pu_, pv_);
 }
 
 template <bool kCorrected, bool kGaussian>

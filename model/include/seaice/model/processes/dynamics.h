@@ -107,9 +107,17 @@ class MomentumEquation {
   // Inertia m = rho_i max(h, h_min) + rho_s h_s (kg/m^2) and Coriolis parameter (1/s) per cell.
   std::span<const double> mass() const { return mass_; }
   std::span<const double> coriolis() const { return coriolis_; }
-  // The factor c in tau_w = c R_beta (U_w - u): rho_w C_w |U_w - u| (x A when stresses are scaled
-  // by compactness), kg/(m^2 s), for cell i at velocity (u, v).
+  // The water-drag law (paper eq. 1), its one implementation: tau_w = c R_beta (U_w - u), with
+  // c = rho_w C_w |U_w - u| (x A when stresses are scaled by compactness), kg/(m^2 s), and R_beta
+  // the rotation by the water turning angle. waterStress evaluates it; the mEVP update linearises
+  // it about the last iterate and needs the factor and the rotation apart.
+  double waterDragFactor(double relative_u, double relative_v, double compactness) const;
+  // c for cell i at velocity (u, v) (m/s) in its current from the last sampling.
   double waterDragFactor(std::size_t i, double u, double v) const;
+  // (cos beta, sin beta) of R_beta, beta the water turning angle.
+  Eigen::Vector2d waterTurning() const;
+  // tau_w (N/m^2) on cell i at velocity (u, v) in its current from the last sampling.
+  Eigen::Vector2d waterStress(std::size_t i, double u, double v) const;
   // The stress-point operator for the positions of y (velocities of y are not used).
   void buildStressPointOperator(const double* y, StressPointOperator& op);
   // The stress divergence (N/m^2) of cell i from the stresses at its four stress points.
@@ -167,7 +175,7 @@ class MomentumEquation {
 
   // Air stress (N/m^2) on a cell of compactness A moving at u under wind G (all model-plane).
   Eigen::Vector2d airStress(const Eigen::Vector2d& wind, double compactness) const;
-  // Water stress (N/m^2) on a cell moving at u in current U_w.
+  // Water stress tau_w (N/m^2) on a cell of compactness A moving at u in current U_w.
   Eigen::Vector2d waterStress(const Eigen::Vector2d& current, const Eigen::Vector2d& velocity,
                               double compactness) const;
 
