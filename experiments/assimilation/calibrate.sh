@@ -11,7 +11,7 @@
 #   experiments/assimilation/calibrate.sh [DAYS]
 #
 # DAYS (default 60, January-February): the calibration period from 1 January. The reduced version,
-# `calibrate.sh 30` (January alone), takes about 15 minutes.
+# `calibrate.sh 30` (January alone), estimates on runs half as long (not timed).
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/calibrate), REPORT (default docs/estimation/calibration.md), THREADS (default 2),
