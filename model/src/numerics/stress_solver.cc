@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "seaice/model/engine/threads.h"
+#include "seaice/model/numerics/sph.h"
 #include "seaice/model/numerics/stress_solver.h"
 #include "seaice/model/scene/named_choice.h"
 
@@ -148,25 +149,16 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
   // vp_stress_ (the residual check) and the stored stresses are left alone.
   auto cell_stress_divergence = [&](std::size_t i, bool relax) {
     const auto list = lists.of(i);
-    const std::size_t len = list.size();
     const std::size_t base = 4 * static_cast<std::size_t>(operator_.offsets[i]);
     const double ui = u_[i], vi = v_[i];
     StressTensor* s = relax ? &stress_[4 * i] : &vp_stress_[4 * i];
     Eigen::Matrix2d grads[4];
-    // One pass over the neighbours, each velocity difference loaded once for the four points.
-    const double* bx = operator_.bx.data() + base;
-    const double* by = operator_.by.data() + base;
-    double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};  // 1/s
-    for (std::size_t j = 0; j < len; ++j) {
-      const double du = u_[list[j]] - ui, dv = v_[list[j]] - vi;
-      for (int p = 0; p < 4; ++p) {
-        gxx[p] += du * bx[p * len + j];
-        gxy[p] += du * by[p * len + j];
-        gyx[p] += dv * bx[p * len + j];
-        gyy[p] += dv * by[p * len + j];
-      }
-    }
-    for (int p = 0; p < 4; ++p) grads[p] << gxx[p], gxy[p], gyx[p], gyy[p];
+    stressPointVelocityGradients(
+        list, ui, vi, operator_.bx.data() + base, operator_.by.data() + base,
+        [this](std::int32_t k) {
+          return std::pair{u_[k], v_[k]};
+        },
+        grads);
     StressTensor target[4];
     double zeta = 0.0;  // kg/s, at the cell's stiffest stress point
     for (int p = 0; p < 4; ++p) {

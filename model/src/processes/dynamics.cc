@@ -312,23 +312,12 @@ void MomentumEquation::stressPointWeightsDispatch(std::size_t i, double d, doubl
 
 void MomentumEquation::stressPointGradients(std::size_t i, const double* bx, const double* by,
                                             Eigen::Matrix2d grad[4]) const {
-  const auto list = neighbours_->of(i);
-  const std::size_t len = list.size();
-  const double ui = packed_[i].u, vi = packed_[i].v;
-  for (int p = 0; p < 4; ++p) {
-    double gxx = 0, gxy = 0, gyx = 0, gyy = 0;  // 1/s
-    const double* bxp = bx + p * len;
-    const double* byp = by + p * len;
-    for (std::size_t j = 0; j < len; ++j) {
-      const PackedParticle& nb = packed_[list[j]];
-      const double du = nb.u - ui, dv = nb.v - vi;
-      gxx += du * bxp[j];
-      gxy += du * byp[j];
-      gyx += dv * bxp[j];
-      gyy += dv * byp[j];
-    }
-    grad[p] << gxx, gxy, gyx, gyy;
-  }
+  stressPointVelocityGradients(
+      neighbours_->of(i), packed_[i].u, packed_[i].v, bx, by,
+      [this](std::int32_t k) {
+        return std::pair{packed_[k].u, packed_[k].v};
+      },
+      grad);
 }
 
 Eigen::Vector2d MomentumEquation::stressDivergence(const StressTensor s[4], double offset) {

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
+#include <utility>
 
 #include "seaice/model/numerics/kernel.h"
 
@@ -41,6 +42,32 @@ Eigen::Matrix2d sphVelocityGradientCorrected(const Kernel& kernel, double px, do
                                              std::span<const std::int32_t> neighbours,
                                              const ParticleView& particles,
                                              std::span<const double> u, std::span<const double> v);
+
+// The velocity gradients (1/s) at a cell's four stress points from their precomputed kernel
+// weights: G_p = sum_j (u_j - u_self) (x) (bx_p[j], by_p[j]), the weights of point p for the
+// j-th neighbour at bx[p * n + j], by[p * n + j] (n = neighbours.size(); the stress-point
+// operator of the dynamics, paper eq. 5 at the points of "Stress gradients"). `velocity(k)`
+// returns neighbour k's velocity (m/s) as a pair. One pass over the neighbours, each velocity
+// difference loaded once for the four points; each sum accumulates in neighbour order. The one
+// implementation for the explicit right-hand side, the mEVP subcycles and the stresses written out.
+template <class Velocity>
+void stressPointVelocityGradients(std::span<const std::int32_t> neighbours, double u_self,
+                                  double v_self, const double* bx, const double* by,
+                                  const Velocity& velocity, Eigen::Matrix2d grad[4]) {
+  const std::size_t n = neighbours.size();
+  double gxx[4] = {}, gxy[4] = {}, gyx[4] = {}, gyy[4] = {};  // 1/s
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto [u, v] = velocity(neighbours[j]);
+    const double du = u - u_self, dv = v - v_self;  // m/s
+    for (int p = 0; p < 4; ++p) {
+      gxx[p] += du * bx[p * n + j];
+      gxy[p] += du * by[p * n + j];
+      gyx[p] += dv * bx[p * n + j];
+      gyy[p] += dv * by[p * n + j];
+    }
+  }
+  for (int p = 0; p < 4; ++p) grad[p] << gxx[p], gxy[p], gyx[p], gyy[p];
+}
 
 // The inverse of a Bonet-Lok moment matrix M, or false when M is singular (fewer than three
 // non-collinear neighbours): |det M| <= 1e-10 |M|^2, or not finite. One test for every corrected
