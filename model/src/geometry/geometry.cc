@@ -32,8 +32,7 @@ bool onSegment(const Point2& p, const Point2& a, const Point2& b) {
 
 }  // namespace
 
-double Polygon::area() const {
-  // Shoelace formula, relative to the first vertex to limit cancellation at large coordinates.
+double signedArea(std::span<const Point2> vertices) {
   const std::size_t n = vertices.size();
   if (n < 3) return 0.0;
   double twice_area = 0.0;  // m^2
@@ -43,6 +42,8 @@ double Polygon::area() const {
   }
   return 0.5 * twice_area;
 }
+
+double Polygon::area() const { return signedArea(vertices); }
 
 bool Polygon::contains(const Point2& p) const {
   const std::size_t n = vertices.size();

@@ -13,33 +13,22 @@ namespace {
 // false) or <= value (`upper` true): one Sutherland-Hodgman pass against an axis-parallel line.
 void clipAxis(std::vector<Point2>& polygon, int axis, double value, bool upper,
               std::vector<Point2>& scratch) {
-  scratch.clear();
-  const std::size_t n = polygon.size();
-  const auto inside = [&](const Point2& p) { return upper ? p[axis] <= value : p[axis] >= value; };
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point2& p = polygon[i];
-    const Point2& q = polygon[(i + 1) % n];
-    const bool p_in = inside(p), q_in = inside(q);
-    if (p_in) scratch.push_back(p);
-    if (p_in != q_in) {
-      const double t = (value - p[axis]) / (q[axis] - p[axis]);
-      Point2 crossing = p + t * (q - p);
-      crossing[axis] = value;  // exactly on the line
-      scratch.push_back(crossing);
+  struct Side {
+    int axis;
+    double line;  // m
+    bool upper;
+    double value(const Point2& p) const { return upper ? line - p[axis] : p[axis] - line; }
+    Point2 crossing(const Point2& p, const Point2& q, double, double) const {
+      const double t = (line - p[axis]) / (q[axis] - p[axis]);
+      Point2 point = p + t * (q - p);
+      point[axis] = line;  // exactly on the line
+      return point;
     }
-  }
-  polygon.swap(scratch);
+  };
+  clipToHalfPlane(polygon, Side{axis, value, upper}, scratch);
 }
 
-double absoluteArea(const std::vector<Point2>& polygon) {
-  if (polygon.size() < 3) return 0.0;
-  double twice = 0.0;
-  for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
-    const Point2 a = polygon[i] - polygon[0], b = polygon[i + 1] - polygon[0];
-    twice += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * std::abs(twice);
-}
+double absoluteArea(const std::vector<Point2>& polygon) { return std::abs(signedArea(polygon)); }
 
 // The x-interval of a convex polygon on the line at height y; false when the line misses it.
 bool spanAt(const std::vector<Point2>& polygon, double y, double& lo, double& hi) {

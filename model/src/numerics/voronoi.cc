@@ -51,38 +51,22 @@ constexpr int kSideSamples = 8;  // land samples along a side of the reach polyg
 
 double cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Shoelace area of a polygon given as a vertex list (m^2), relative to its first vertex.
-double polygonArea(const std::vector<Point2>& polygon) {
-  if (polygon.size() < 3) return 0.0;
-  double twice_area = 0.0;
-  for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
-    twice_area += cross(polygon[i] - polygon[0], polygon[i + 1] - polygon[0]);
-  }
-  return 0.5 * twice_area;
-}
-
 // Sutherland-Hodgman: clips `subject` (convex) against the half-planes to the left of the edges of
 // the counter-clockwise convex `clip` polygon. `scratch` avoids allocations per cell.
 void clipConvex(std::vector<Point2>& subject, const std::vector<Point2>& clip,
                 std::vector<Point2>& scratch) {
   const std::size_t edges = clip.size();
   for (std::size_t e = 0; e < edges && !subject.empty(); ++e) {
-    const Point2& a = clip[e];
-    const Point2 edge = clip[(e + 1) % edges] - a;
-    scratch.clear();
-    const std::size_t n = subject.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Point2& p = subject[i];
-      const Point2& q = subject[(i + 1) % n];
-      const double sp = cross(edge, p - a);  // > 0: p is inside (left of the edge)
-      const double sq = cross(edge, q - a);
-      if (sp >= 0.0) scratch.push_back(p);
-      if ((sp >= 0.0) != (sq >= 0.0)) {
+    // Inside: left of the edge from a, cross(edge, p - a) >= 0.
+    struct LeftOfEdge {
+      Point2 a, edge;
+      double value(const Point2& p) const { return cross(edge, p - a); }
+      Point2 crossing(const Point2& p, const Point2& q, double sp, double sq) const {
         const double t = sp / (sp - sq);
-        scratch.push_back(p + t * (q - p));
+        return p + t * (q - p);
       }
-    }
-    subject.swap(scratch);
+    };
+    clipToHalfPlane(subject, LeftOfEdge{clip[e], clip[(e + 1) % edges] - clip[e]}, scratch);
   }
 }
 
@@ -97,8 +81,8 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
                                 " vertices) is not convex or has no area");
   }
   std::vector<Point2> clip = domain.vertices;
-  if (polygonArea(clip) < 0.0) std::reverse(clip.begin(), clip.end());  // accept clockwise input
-  if (!(polygonArea(clip) > 0.0)) {
+  if (signedArea(clip) < 0.0) std::reverse(clip.begin(), clip.end());  // accept clockwise input
+  if (!(signedArea(clip) > 0.0)) {
     throw std::invalid_argument("voronoiCellAreas: the domain polygon has no area");
   }
   const std::size_t n = generators.size();
@@ -253,7 +237,7 @@ std::vector<double> voronoiCellAreas(std::span<const Point2> generators, const P
         }
       }
     }
-    double area = polygonArea(cell);  // m^2
+    double area = signedArea(cell);  // m^2
     if (land != nullptr) area -= land->landAreaIn(cell);
     site_area[site] = std::max(0.0, area);
   }
