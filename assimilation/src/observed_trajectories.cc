@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "seaice/model/io/time_utils.h"
+#include "seaice/observations/positions.h"
 
 namespace seaice {
 
@@ -23,20 +24,7 @@ bool ObservationErrors::IsValid(std::string* error) const {
 }
 
 bool ObservedTrajectory::positionAt(double t, double max_gap, double& px, double& py) const {
-  if (time.empty() || t < time.front() || t > time.back()) return false;
-  const auto upper = std::lower_bound(time.begin(), time.end(), t);
-  const std::size_t k = static_cast<std::size_t>(upper - time.begin());
-  if (time[k] == t) {
-    px = x[k];
-    py = y[k];
-    return true;
-  }
-  const double dt = time[k] - time[k - 1];
-  if (dt > max_gap) return false;
-  const double s = (t - time[k - 1]) / dt;
-  px = x[k - 1] + s * (x[k] - x[k - 1]);
-  py = y[k - 1] + s * (y[k] - y[k - 1]);
-  return true;
+  return interpolatedPosition(time, x, y, t, max_gap, px, py);
 }
 
 std::size_t ObservationSet::usedCount() const {

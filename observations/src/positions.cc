@@ -1,5 +1,6 @@
 #include "seaice/observations/positions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -7,6 +8,25 @@
 #include "seaice/observations/time.h"
 
 namespace seaice {
+
+bool interpolatedPosition(std::span<const double> time, std::span<const double> x,
+                          std::span<const double> y, double t, double max_gap, double& px,
+                          double& py) {
+  if (time.empty() || t < time.front() || t > time.back()) return false;
+  const std::size_t k =
+      static_cast<std::size_t>(std::lower_bound(time.begin(), time.end(), t) - time.begin());
+  if (time[k] == t) {
+    px = x[k];
+    py = y[k];
+    return true;
+  }
+  const double dt = time[k] - time[k - 1];  // s
+  if (dt > max_gap) return false;
+  const double s = (t - time[k - 1]) / dt;
+  px = x[k - 1] + s * (x[k] - x[k - 1]);
+  py = y[k - 1] + s * (y[k] - y[k - 1]);
+  return true;
+}
 
 bool FixedTimeSettings::IsValid(std::string* error) const {
   auto fail = [error](const char* message) {
@@ -28,22 +48,16 @@ FixedTimePositions positionsAtFixedTimes(const Trajectory& t, const MapProjectio
   out.id = t.id;
   const std::size_t n = t.size();
   if (n == 0) return out;
-  std::vector<Point2> plane(n);
-  for (std::size_t i = 0; i < n; ++i) plane[i] = projection.forward(t.longitude[i], t.latitude[i]);
+  std::vector<double> plane_x(n), plane_y(n);  // m
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2 p = projection.forward(t.longitude[i], t.latitude[i]);
+    plane_x[i] = p.x();
+    plane_y[i] = p.y();
+  }
   const double first = std::ceil(t.time.front() / settings.interval) * settings.interval;
-  std::size_t j = 0;  // records j, j+1 bracket the fixed time
   for (double ft = first; ft <= t.time.back(); ft += settings.interval) {
-    while (j + 1 < n && t.time[j + 1] < ft) ++j;
     Point2 p;
-    if (t.time[j] == ft) {
-      p = plane[j];
-    } else if (j + 1 < n && t.time[j + 1] == ft) {
-      p = plane[j + 1];
-    } else if (j + 1 < n && t.time[j] < ft && ft < t.time[j + 1] &&
-               t.time[j + 1] - t.time[j] <= settings.max_gap) {
-      const double w = (ft - t.time[j]) / (t.time[j + 1] - t.time[j]);
-      p = (1.0 - w) * plane[j] + w * plane[j + 1];
-    } else {
+    if (!interpolatedPosition(t.time, plane_x, plane_y, ft, settings.max_gap, p.x(), p.y())) {
       continue;  // inside a gap
     }
     const LonLat geographic = projection.inverse(p);

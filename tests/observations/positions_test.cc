@@ -67,5 +67,25 @@ TEST(Positions, InterpolationNeverBridgesALongGap) {
   EXPECT_EQ(dailyVelocities(positionsAtFixedTimes(t, projection, settings), projection).size(), 2u);
 }
 
+// The position rule itself: a record at t as it is, linear between bracketing records up to
+// max_gap apart, nothing outside the records or across a longer gap.
+TEST(Positions, InterpolatedPositionUsesRecordsInterpolatesAndRefusesGaps) {
+  const std::vector<double> time = {0.0, 3600.0, 7200.0, 50000.0};                          // s
+  const std::vector<double> x = {0.0, 100.0, 300.0, 1000.0}, y = {10.0, 20.0, 40.0, 50.0};  // m
+  double px = -1.0, py = -1.0;
+  ASSERT_TRUE(interpolatedPosition(time, x, y, 3600.0, 12 * 3600.0, px, py));
+  EXPECT_EQ(px, 100.0);
+  EXPECT_EQ(py, 20.0);
+  ASSERT_TRUE(interpolatedPosition(time, x, y, 5400.0, 12 * 3600.0, px, py));
+  EXPECT_DOUBLE_EQ(px, 200.0);
+  EXPECT_DOUBLE_EQ(py, 30.0);
+  EXPECT_TRUE(interpolatedPosition(time, x, y, 20000.0, 12 * 3600.0, px, py));  // 42 800 s gap
+  EXPECT_FALSE(interpolatedPosition(time, x, y, 20000.0, 6 * 3600.0, px, py));
+  EXPECT_TRUE(interpolatedPosition(time, x, y, 50000.0, 1.0, px, py));  // a record: any gap
+  EXPECT_FALSE(interpolatedPosition(time, x, y, -1.0, 12 * 3600.0, px, py));
+  EXPECT_FALSE(interpolatedPosition(time, x, y, 50001.0, 12 * 3600.0, px, py));
+  EXPECT_FALSE(interpolatedPosition({}, {}, {}, 0.0, 12 * 3600.0, px, py));
+}
+
 }  // namespace
 }  // namespace seaice

@@ -33,7 +33,8 @@ struct ObservedTrajectory {
   std::vector<double> longitude, latitude;  // degrees (NaN for synthetic buoys on a plane)
   std::size_t size() const { return time.size(); }
   // The position at time t by linear interpolation between the records that bracket it, when
-  // they are at most `max_gap` apart (a record exactly at t is used); false outside.
+  // they are at most `max_gap` apart (a record exactly at t is used); false outside
+  // (interpolatedPosition, positions.h).
   bool positionAt(double t, double max_gap, double& px, double& py) const;
 };
 

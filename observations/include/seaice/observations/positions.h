@@ -7,6 +7,7 @@
 // apart (a record exactly at the time is used as it is). Daily velocity for day D is the centred
 // difference (P(D+1 00 UTC) - P(D 00 UTC)) / 1 day, placed at D 12 UTC with the 12 UTC position:
 // the mean velocity over the day, which is what the model's daily-mean velocity is compared with.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,15 @@
 #include "seaice/observations/trajectory.h"
 
 namespace seaice {
+
+// The position at time t (s) of records at `time` (s, increasing) with plane coordinates x, y
+// (m): a record exactly at t as it is; otherwise linear in the plane between the two records
+// that bracket t, when they are at most max_gap (s) apart. False outside the records or inside a
+// longer gap. The one implementation of the rule: the fixed-time positions below (validation)
+// and the assimilation layer's observed trajectories (nudging, estimation, scoring).
+bool interpolatedPosition(std::span<const double> time, std::span<const double> x,
+                          std::span<const double> y, double t, double max_gap, double& px,
+                          double& py);
 
 struct FixedTimeSettings {
   double interval = 12.0 * 3600.0;  // s between fixed times (a divisor of a day)
