@@ -22,6 +22,7 @@
 #include "seaice/model/io/restart.h"
 #include "seaice/model/io/time_utils.h"
 #include "seaice/observations/model_run.h"
+#include "seaice/observations/positions.h"
 #include "seaice/observations/statistics.h"
 
 namespace seaice {
@@ -93,7 +94,8 @@ struct ScoredDay {
 // every day of the run, with the free and nudged models' daily velocity there (model_run.h), where
 // both runs cover the buoy. ObservationSet is already on the model plane and clock, which the
 // lon/lat Trajectory of positions.h is not (and synthetic buoys on an idealized plane have no
-// lon/lat at all), so the three positions are taken here with the same rule.
+// lon/lat at all), so positions.h's rule (dailyVelocityOf) is applied to the trajectories'
+// own positions (interpolatedPosition, through ObservedTrajectory::positionAt).
 std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& observations,
                                  long first_day, double days, const std::string& nudged_dir,
                                  const std::string& free_dir,
@@ -109,12 +111,11 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
   for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
     const ObservedTrajectory& t = observations.trajectories[k];
     for (long d = first_day; d < first_day + whole_days; ++d) {
-      const double t0 = d * 86400.0;
-      double x0, y0, x1, y1, xm, ym;
-      if (!t.positionAt(t0, max_gap, x0, y0) || !t.positionAt(t0 + 86400.0, max_gap, x1, y1) ||
-          !t.positionAt(t0 + 43200.0, max_gap, xm, ym)) {
-        continue;
-      }
+      double xm, ym, buoy_u, buoy_v;
+      const auto position = [&](double time, double& x, double& y) {
+        return t.positionAt(time, max_gap, x, y);
+      };
+      if (!dailyVelocityOf(position, d * 86400.0, xm, ym, buoy_u, buoy_v)) continue;
       const long epoch_day = first_epoch_day + d;
       const ModelSample f = free_op.at(epoch_day, xm, ym);
       const ModelSample n = nudged_op.at(epoch_day, xm, ym);
@@ -125,8 +126,8 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
       pair.time = epoch_day * 86400.0 + 43200.0;
       pair.x = xm;
       pair.y = ym;
-      pair.buoy_u = (x1 - x0) / 86400.0;
-      pair.buoy_v = (y1 - y0) / 86400.0;
+      pair.buoy_u = buoy_u;
+      pair.buoy_v = buoy_v;
       ScoredDay s{k, d, pair, pair};
       s.free.model_u = f.u;
       s.free.model_v = f.v;

@@ -77,22 +77,24 @@ std::vector<DailyVelocity> dailyVelocities(const FixedTimePositions& positions,
     at[std::llround(positions.time[i])] = i;
   }
   std::vector<DailyVelocity> out;
+  // The position at a fixed time, or false where the fixed times have none.
+  auto position = [&](double t, double& x, double& y) {
+    const auto found = at.find(std::llround(t));
+    if (found == at.end()) return false;
+    x = positions.x[found->second];
+    y = positions.y[found->second];
+    return true;
+  };
   for (const auto& [seconds, i0] : at) {
     if (seconds % 86400 != 0) continue;
-    auto noon = at.find(seconds + 43200);
-    auto next = at.find(seconds + 86400);
-    if (noon == at.end() || next == at.end()) continue;
-    const std::size_t i1 = noon->second, i2 = next->second;
     DailyVelocity d;
+    if (!dailyVelocityOf(position, positions.time[i0], d.x, d.y, d.u, d.v)) continue;
+    const std::size_t i1 = at.at(seconds + 43200);  // the 12 UTC position
     d.id = positions.id;
     d.time = positions.time[i1];
     d.day = dayIndex(positions.time[i0]);
-    d.x = positions.x[i1];
-    d.y = positions.y[i1];
     d.longitude = positions.longitude[i1];
     d.latitude = positions.latitude[i1];
-    d.u = (positions.x[i2] - positions.x[i0]) / kSecondsPerDay;
-    d.v = (positions.y[i2] - positions.y[i0]) / kSecondsPerDay;
     const Eigen::Vector2d en = projection.gridToEastNorth({d.u, d.v}, d.longitude, d.latitude);
     d.u_east = en.x();
     d.v_north = en.y();

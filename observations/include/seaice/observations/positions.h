@@ -25,6 +25,25 @@ bool interpolatedPosition(std::span<const double> time, std::span<const double> 
                           std::span<const double> y, double t, double max_gap, double& px,
                           double& py);
 
+// The daily velocity of the day that starts at `day_start` (s; 00 UTC), by the rule above, from
+// any position source `position(t, x, y) -> bool` (m, model plane): the displacement from 00 to
+// 24 UTC over one day, placed at the 12 UTC position. False when any of the three positions is
+// missing. The one implementation of the rule: dailyVelocities below (epoch time) and the
+// assimilation layer's scoring (the model clock).
+template <class PositionAt>
+bool dailyVelocityOf(const PositionAt& position, double day_start, double& x, double& y, double& u,
+                     double& v) {
+  constexpr double day = 86400.0;  // s
+  double x0, y0, x1, y1;
+  if (!position(day_start, x0, y0) || !position(day_start + day, x1, y1) ||
+      !position(day_start + 0.5 * day, x, y)) {
+    return false;
+  }
+  u = (x1 - x0) / day;  // m/s
+  v = (y1 - y0) / day;  // m/s
+  return true;
+}
+
 struct FixedTimeSettings {
   double interval = 12.0 * 3600.0;  // s between fixed times (a divisor of a day)
   double max_gap = 12.0 * 3600.0;   // s, longest record gap bridged by interpolation
