@@ -273,7 +273,10 @@ def main():
     writer.writeheader()
     writer.writerows(rows)
     plotting.write_text(os.path.join(args.output, "results.csv"), table.getvalue(), newline="")
-    lines = [f"Made by experiments/stability/run.py on {time.strftime('%Y-%m-%d', time.gmtime())}: "
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    lines = [f"Made by experiments/stability/run.py at commit {commit} on "
+             f"{time.strftime('%Y-%m-%d', time.gmtime())}: "
              f"{len(rows)} cases in {wall:.0f} s on {os.cpu_count()} cores, one thread per run, "
              f"load average before {load_before}"
              + (f"; every case with {', '.join(args.base)}" if args.base else "") + ".", "",
