@@ -4,7 +4,8 @@
 #
 #   experiments/sensitivity/run.sh [DAYS [EXPLICIT_DAYS]]
 #
-# DAYS (default 60, 1 January to 1 March 2024): the mEVP members of members.csv; EXPLICIT_DAYS
+# DAYS (default 244, the whole 2024 season; about 7 minutes on 2 cores): the mEVP members of
+# members.csv; EXPLICIT_DAYS
 # (default 5; 0 skips them): the explicit-solver members of members-explicit.csv (the e_u rows).
 #
 # Environment: SEAICE (the program, default build/bin/seaice), BUOYS (default
@@ -18,7 +19,7 @@
 #   OUT=runs/sensitivity-centred REPORT=runs/sensitivity-centred.md \
 #   FIGURE=runs/sensitivity_centred.png experiments/sensitivity/run.sh 60 0
 set -eu
-DAYS=${1:-60}
+DAYS=${1:-244}
 EXPLICIT_DAYS=${2:-5}
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
