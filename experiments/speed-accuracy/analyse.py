@@ -13,6 +13,7 @@ import csv
 import glob
 import math
 import os
+import subprocess
 import sys
 
 import matplotlib
@@ -47,7 +48,7 @@ def trajectory_error(member, reference, initial_ids):
 
 def label(row, keys):
     parts = [f"{k.replace('numerics.', '')}={row[k]}" for k in keys if row[k]]
-    return ", ".join(parts) if parts else "default (the Arctic scene: mEVP 14 400 s, 120 subcycles)"
+    return ", ".join(parts) if parts else "default (the Arctic scene: converged mEVP, 14 400 s outer steps)"
 
 
 def number(text):
@@ -119,7 +120,10 @@ def main():
     def fmt(v, digits):
         return "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
-    lines = [f"Runs of the 2024 scene from 1 January over {args.days:g} days, "
+    commit = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse",
+                             "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    lines = [f"`experiments/speed-accuracy/run.sh {args.days:g}` at commit {commit}: "
+             f"runs of the 2024 scene from 1 January over {args.days:g} days, "
              f"{len(rows)} members, {args.threads} at a time with one model thread each; "
              f"{fmt(args.wall_seconds, 0)} s in all; load average {args.load_before} before, "
              f"{args.load_after} after (2-core AMD EPYC). Trajectory error: RMS distance to the "

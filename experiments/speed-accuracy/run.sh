@@ -5,8 +5,8 @@
 # tolerances, with the default energy-consistent force) after 10 days (and 30 with DAYS=30), cost
 # against error, and the Pareto plot. From the repository root, after building:
 #
-#   experiments/speed-accuracy/run.sh [DAYS]        (default 10; the reference member most of the
-#                                                    time, not measured on the current members)
+#   experiments/speed-accuracy/run.sh [DAYS]        (default 10; about 4 minutes on 2 cores, the
+#                                                    reference member 222 s of it)
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024, else
 # data/iabp-2024-6h), OUT (default runs/speed-accuracy), THREADS (members at once, default 2),
