@@ -7,8 +7,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
-# Only the program (about 3 minutes on 2 cores from a fresh clone); the tests and benchmarks are
-# built by scripts/test.sh (about 8 minutes more).
+# Only the program (about 2 minutes on 2 cores from a fresh clone); the tests and benchmarks are
+# built by scripts/test.sh (about 4 minutes for everything from a fresh clone).
 bash "$root/scripts/build.sh" --target seaice
 seaice="$root/build/bin/seaice"
 scene="${SEAICE_SCENE:-$root/experiments/scenes/arctic-2024.toml}"
