@@ -17,6 +17,7 @@
 #include "seaice/model/io/atomic_file.h"
 #include "seaice/observations/climatology_baseline.h"
 #include "seaice/observations/time.h"
+#include "validate_interpolation.h"
 
 namespace seaice {
 
@@ -210,11 +211,14 @@ void runValidationOrThrow(const ValidateOptions& options) {
     // Excluded by request, or outside the split part: left out before the QC, named in
     // metrics.json (qc.excluded_by_request).
     std::vector<std::string> excluded_found;
+    std::vector<Trajectory> others;  // outside the selection: the interpolation baselines' buoys
     std::erase_if(buoys, [&](const Trajectory& t) {
       if (options.selection.uses(t.id)) return false;
       excluded_found.push_back(t.id);
+      others.push_back(t);
       return true;
     });
+    if (!others.empty()) qualityControl(others, options.qc);
     QcReport qc = qualityControl(buoys, options.qc);
     qc.read_issues = issues;
     qc.excluded = excluded_found;
@@ -350,6 +354,18 @@ void runValidationOrThrow(const ValidateOptions& options) {
     if (geo_pairs) geo_skill = computeSkill(*geo_pairs, options.skill);
     std::optional<SkillMetrics> climatology_skill;
     if (climatology_pairs) climatology_skill = computeSkill(*climatology_pairs, options.skill);
+    // Optimal interpolation of the other buoys (or each buoy from the rest), on the same
+    // buoy-days; none when no day has two of them.
+    std::optional<InterpolationBaselines> interpolation;
+    std::optional<SkillMetrics> interpolation_skill, innovation_skill;
+    try {
+      interpolation = interpolationBaselines(run_pairs[0], others, *operators[0], projection,
+                                             options.fixed_times, from, to);
+      interpolation_skill = computeSkill(interpolation->velocity_pairs, options.skill);
+      innovation_skill = computeSkill(interpolation->innovation_pairs, options.skill);
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("validate: no interpolation baselines: {}", e.what());
+    }
 
     // metrics.json
     json metrics;
@@ -368,6 +384,15 @@ void runValidationOrThrow(const ValidateOptions& options) {
     if (climatology_skill) {
       metrics["baselines"]["climatology"]["source"] = "NSIDC-0116 v3 monthly climatology";
       metrics["baselines"]["climatology"]["n_without_value"] = climatology_unavailable;
+    }
+    metrics["baselines"]["interpolation"] = nullptr;
+    metrics["baselines"]["model_plus_interpolated_innovations"] = nullptr;
+    if (interpolation) {
+      metrics["baselines"]["interpolation"] = metricsJson(*interpolation_skill);
+      metrics["baselines"]["interpolation"].update(interpolationFitJson(*interpolation, false));
+      auto& innovations = metrics["baselines"]["model_plus_interpolated_innovations"];
+      innovations = metricsJson(*innovation_skill);
+      innovations.update(interpolationFitJson(*interpolation, true));
     }
     json run_list = json::array();
     for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -517,7 +542,12 @@ void runValidationOrThrow(const ValidateOptions& options) {
     if (climatology_skill) {
       md << tableRow("buoy climatology (NSIDC-0116 monthly)", *climatology_skill);
     }
+    if (interpolation) {
+      md << tableRow(interpolationRowLabel(*interpolation), *interpolation_skill);
+      md << tableRow("`" + options.runs[0] + "` + interpolated innovations", *innovation_skill);
+    }
     md << "\n";
+    if (interpolation) md << interpolationNote(*interpolation);
     if (!free_skill)
       md << "- Free drift: no `--free-drift-run` was given, so there is no free-drift row (null in "
             "metrics.json).\n";

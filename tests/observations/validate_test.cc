@@ -213,6 +213,36 @@ TEST_F(ValidateTest, MatchingModelScoresPerfectlyAndBaselinesAsExpected) {
   EXPECT_NE(text.find("free drift"), std::string::npos);
 }
 
+// The interpolation baselines (interpolation_baseline.h): with one buoy outside the selection no
+// day has two analysis buoys, so there is nothing to fit and both are null; without a selection
+// each scored buoy is interpolated from the other, which on a uniform drift matching the model is
+// exact for the velocities and leaves the model unchanged for the innovations.
+TEST_F(ValidateTest, InterpolationBaselinesAreNullWithoutTwoAnalysisBuoysAndExactOnUniformDrift) {
+  ValidateOptions o = options();
+  ASSERT_EQ(runValidation(o), 0);
+  auto metrics = readJson(root_ / "out" / "metrics.json");
+  EXPECT_TRUE(metrics["baselines"]["interpolation"].is_null());
+  EXPECT_TRUE(metrics["baselines"]["model_plus_interpolated_innovations"].is_null());
+
+  o.selection.exclude.clear();
+  o.output = (root_ / "out-loo").string();
+  ASSERT_EQ(runValidation(o), 0);
+  metrics = readJson(root_ / "out-loo" / "metrics.json");
+  for (const char* key : {"interpolation", "model_plus_interpolated_innovations"}) {
+    const auto& b = metrics["baselines"][key];
+    ASSERT_TRUE(b.is_object()) << key;
+    EXPECT_EQ(b["analysis"], "leave-one-buoy-out") << key;
+    EXPECT_EQ(b["n_observations"], metrics["model"]["n_observations"]) << key;
+    EXPECT_EQ(b["n_without_analysis"], 0) << key;
+    EXPECT_NEAR(b["rms_vector_difference_m_per_s"].get<double>(), 0.0, 1e-12) << key;
+    EXPECT_GT(b["length_m"].get<double>(), 0.0) << key;
+  }
+  std::ifstream report(root_ / "out-loo" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("interpolated innovations"), std::string::npos);
+}
+
 // An accelerating uniform ice field, p(t) = p0 + c t + a t^2 / 2 from Mar 1 00 UTC, written by the
 // model's own cells.nc writer and interval tracker, with the instantaneous velocity written at half
 // its true value (as the coastal smoothing does), and buoys that move exactly with the ice. The

@@ -1,0 +1,104 @@
+#include "validate_interpolation.h"
+
+#include <set>
+#include <sstream>
+
+#include "seaice/observations/time.h"
+
+namespace seaice {
+namespace {
+
+BuoyDayVelocity buoyDayOf(const VelocityPair& p) {
+  return {p.id, p.day, p.x, p.y, p.buoy_u, p.buoy_v, p.model_u, p.model_v};
+}
+
+std::vector<VelocityPair> withPredictions(std::vector<VelocityPair> pairs,
+                                          const std::vector<std::array<double, 2>>& predicted) {
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    pairs[i].model_u = predicted[i][0];
+    pairs[i].model_v = predicted[i][1];
+  }
+  return pairs;
+}
+
+}  // namespace
+
+InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& scored,
+                                              const std::vector<Trajectory>& others,
+                                              const ModelVelocityOperator& first_run,
+                                              const MapProjection& projection,
+                                              const FixedTimeSettings& fixed_times, double from,
+                                              double to) {
+  std::vector<BuoyDayVelocity> targets;
+  targets.reserve(scored.size());
+  for (const auto& p : scored) targets.push_back(buoyDayOf(p));
+  InterpolationBaselines out;
+  std::vector<BuoyDayVelocity> analysis;
+  std::set<std::string> analysis_ids;
+  if (others.empty()) {
+    out.analysis = "leave-one-buoy-out";
+    analysis = targets;
+    for (const auto& t : targets) analysis_ids.insert(t.buoy);
+  } else {
+    out.analysis = "other buoys";
+    for (const auto& t : others) {
+      for (const auto& d :
+           dailyVelocities(positionsAtFixedTimes(t, projection, fixed_times), projection)) {
+        const double day_start = static_cast<double>(d.day) * kSecondsPerDay;
+        if (day_start < from || day_start >= to) continue;
+        const ModelSample m = first_run.at(d.day, d.x, d.y);
+        if (!m.valid) continue;
+        analysis.push_back({d.id, d.day, d.x, d.y, d.u, d.v, m.u, m.v});
+        analysis_ids.insert(d.id);
+      }
+    }
+  }
+  out.analysis_buoys = analysis_ids.size();
+  out.analysis_buoy_days = analysis.size();
+  out.velocity_fit = fitInterpolation(analysis, InterpolatedQuantity::kVelocity);
+  out.innovation_fit = fitInterpolation(analysis, InterpolatedQuantity::kInnovation);
+  out.velocity_pairs =
+      withPredictions(scored, interpolateAt(targets, analysis, InterpolatedQuantity::kVelocity,
+                                            out.velocity_fit, &out.velocity_without_analysis));
+  out.innovation_pairs =
+      withPredictions(scored, interpolateAt(targets, analysis, InterpolatedQuantity::kInnovation,
+                                            out.innovation_fit, &out.innovation_without_analysis));
+  return out;
+}
+
+nlohmann::json interpolationFitJson(const InterpolationBaselines& b, bool innovations) {
+  const InterpolationFit& fit = innovations ? b.innovation_fit : b.velocity_fit;
+  return {{"analysis", b.analysis},
+          {"analysis_buoys", b.analysis_buoys},
+          {"analysis_buoy_days", b.analysis_buoy_days},
+          {"length_m", fit.length},
+          {"noise_ratio", fit.noise_ratio},
+          {"rms_cross_validation_m_per_s", fit.rms_cross_validation},
+          {"n_without_analysis",
+           innovations ? b.innovation_without_analysis : b.velocity_without_analysis}};
+}
+
+std::string interpolationRowLabel(const InterpolationBaselines& b) {
+  return b.analysis == "leave-one-buoy-out"
+             ? "optimal interpolation of the other scored buoys' velocities"
+             : "optimal interpolation of the velocities of the buoys outside the selection";
+}
+
+std::string interpolationNote(const InterpolationBaselines& b) {
+  std::ostringstream md;
+  md << "- Interpolation baselines (interpolation_baseline.h): "
+     << (b.analysis == "leave-one-buoy-out"
+             ? "each scored buoy-day from the other scored buoys of the same day"
+             : "each scored buoy-day from the buoys outside the selection, the same day")
+     << " (" << b.analysis_buoys << " buoys, " << b.analysis_buoy_days
+     << " buoy-days); Gaussian covariance, length and noise ratio fitted by leave-one-buoy-out "
+        "cross-validation on those buoys alone: velocities L = "
+     << b.velocity_fit.length / 1000.0 << " km, r = " << b.velocity_fit.noise_ratio
+     << "; innovations of the first run L = " << b.innovation_fit.length / 1000.0
+     << " km, r = " << b.innovation_fit.noise_ratio << ". A buoy-day without analysis buoys that "
+     << "day gets zero motion (" << b.velocity_without_analysis << ") or the model ("
+     << b.innovation_without_analysis << ").\n";
+  return md.str();
+}
+
+}  // namespace seaice
