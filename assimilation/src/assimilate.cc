@@ -21,6 +21,7 @@
 #include "seaice/model/io/atomic_file.h"
 #include "seaice/model/io/restart.h"
 #include "seaice/model/io/time_utils.h"
+#include "seaice/observations/interpolation_baseline.h"
 #include "seaice/observations/model_run.h"
 #include "seaice/observations/positions.h"
 #include "seaice/observations/statistics.h"
@@ -136,6 +137,55 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
       out.push_back(std::move(s));
     }
   }
+  return out;
+}
+
+// The statistical baselines at the withheld buoy-days, from the used ones
+// (interpolation_baseline.h), into `result` and as assimilation.json's "baselines" (null when
+// nothing is withheld or no day has two used buoys).
+nlohmann::ordered_json withheldBaselines(const std::vector<ScoredDay>& scored,
+                                         const ObservationSet& observations,
+                                         AssimilationResult& result) {
+  std::vector<BuoyDayVelocity> used, withheld;
+  for (const ScoredDay& s : scored) {
+    const VelocityPair& p = s.free;
+    (observations.trajectories[s.trajectory].used ? used : withheld)
+        .push_back({p.id, p.day, p.x, p.y, p.buoy_u, p.buoy_v, p.model_u, p.model_v});
+  }
+  if (withheld.empty()) return nullptr;
+  nlohmann::ordered_json out;
+  try {
+    for (const auto quantity :
+         {InterpolatedQuantity::kVelocity, InterpolatedQuantity::kInnovation}) {
+      const InterpolationFit fit = fitInterpolation(used, quantity);
+      std::size_t without = 0;
+      const auto predicted = interpolateAt(withheld, used, quantity, fit, &without);
+      double sum2 = 0.0;  // m^2/s^2
+      for (std::size_t i = 0; i < withheld.size(); ++i) {
+        sum2 += std::pow(withheld[i].u - predicted[i][0], 2) +
+                std::pow(withheld[i].v - predicted[i][1], 2);
+      }
+      const double rms = std::sqrt(sum2 / static_cast<double>(withheld.size()));
+      const bool velocity = quantity == InterpolatedQuantity::kVelocity;
+      (velocity ? result.withheld_rms_interpolation : result.withheld_rms_free_plus_innovations) =
+          rms;
+      out[velocity ? "interpolation" : "free_plus_interpolated_innovations"] = {
+          {"withheld_rms_m_per_s", rms},
+          {"buoy_days", withheld.size()},
+          {"length_m", fit.length},
+          {"noise_ratio", fit.noise_ratio},
+          {"rms_cross_validation_m_per_s", fit.rms_cross_validation},
+          {"n_without_analysis", without}};
+    }
+  } catch (const std::invalid_argument& e) {
+    spdlog::warn("assimilate: no interpolation baselines: {}", e.what());
+    return nullptr;
+  }
+  out["method"] =
+      "optimal interpolation of the used buoys' daily velocities, and of the free run's "
+      "innovations "
+      "at them added to the free run; L and the noise ratio fitted by leave-one-buoy-out "
+      "cross-validation on the used buoys (docs/validation-methods.md)";
   return out;
 }
 
@@ -354,6 +404,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   result.used = observations.usedCount();
   result.withheld = observations.withheldCount();
   result.model_wall_seconds = model_wall;
+  const nlohmann::ordered_json baselines = withheldBaselines(scored, observations, result);
 
   nlohmann::ordered_json j;
   j["method"] = options.method;
@@ -407,6 +458,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   skill["nudged"] = {{"used", skillJson(all.nudged_used)},
                      {"withheld", skillJson(all.nudged_withheld)}};
   j["skill"] = skill;
+  j["baselines"] = baselines;
   nlohmann::ordered_json daily = nlohmann::ordered_json::array();
   for (const auto& [d, g] : per_day) {
     nlohmann::ordered_json day;
@@ -425,9 +477,11 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   writeFileAtomically(dir / "assimilation.json", j.dump(2) + "\n");
   spdlog::info(
       "assimilate: daily-velocity RMS at the {} withheld buoys {:.4f} m/s free, {:.4f} m/s "
-      "nudged ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; {:.1f} s",
+      "nudged ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; the used buoys interpolated "
+      "{:.4f}, free + interpolated innovations {:.4f} m/s; {:.1f} s",
       result.withheld, result.free_withheld.rms, result.nudged_withheld.rms,
       -100.0 * result.reduction_withheld, result.used, result.free_used.rms, result.nudged_used.rms,
+      result.withheld_rms_interpolation, result.withheld_rms_free_plus_innovations,
       result.wall_seconds);
   return result;
 }

@@ -8,6 +8,8 @@
 // the observed positions than without it.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -87,6 +89,21 @@ TEST(NudgingTwin, NudgingHalfTheBuoysCutsTheWithheldErrorOnTheBox) {
   EXPECT_EQ(j["observations"]["used_count"].get<std::size_t>(), observations.usedCount());
   EXPECT_EQ(j["daily"].size(), 3u);
   EXPECT_EQ(j["settings"]["assimilation.radius_km"].get<double>(), 300.0);
+  // The statistical baselines on the same withheld buoy-days, from the used buoys alone: the
+  // truth's drift is smooth on the box, so interpolating the used buoys beats a free run with half
+  // the drag, and correcting that run by its interpolated innovations does too.
+  ASSERT_TRUE(j["baselines"].is_object());
+  for (const char* key : {"interpolation", "free_plus_interpolated_innovations"}) {
+    EXPECT_EQ(j["baselines"][key]["buoy_days"].get<long>(), r.free_withheld.count) << key;
+    EXPECT_GT(j["baselines"][key]["length_m"].get<double>(), 0.0) << key;
+  }
+  EXPECT_DOUBLE_EQ(j["baselines"]["interpolation"]["withheld_rms_m_per_s"].get<double>(),
+                   r.withheld_rms_interpolation);
+  EXPECT_LT(r.withheld_rms_interpolation, r.free_withheld.rms);
+  EXPECT_LT(r.withheld_rms_free_plus_innovations, r.free_withheld.rms);
+  std::printf("withheld RMS: free %.4f, nudged %.4f, interpolation %.4f, free + innovations %.4f\n",
+              r.free_withheld.rms, r.nudged_withheld.rms, r.withheld_rms_interpolation,
+              r.withheld_rms_free_plus_innovations);
 
   // TRAM: the corrective velocity toward the observed positions brings the used buoys' passive
   // points closer to them.

@@ -22,6 +22,7 @@
 //    statistics.h's computeSkill) on the buoy-days both runs cover.
 // A failure leaves no DIR/assimilation.json (it is removed first and written via a temporary
 // name), so an incomplete directory never looks complete.
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,11 @@ struct AssimilationResult {
   // at the buoy's last observation in the run.
   double position_rms_free_used = 0.0, position_rms_free_withheld = 0.0;
   double position_rms_nudged_used = 0.0, position_rms_nudged_withheld = 0.0;
+  // The statistical baselines at the withheld buoy-days (interpolation_baseline.h), from the used
+  // buoys alone: their daily velocities interpolated, and the free run plus their interpolated
+  // innovations (m/s, RMS; NaN when nothing is withheld or no day has two used buoys).
+  double withheld_rms_interpolation = std::numeric_limits<double>::quiet_NaN();
+  double withheld_rms_free_plus_innovations = std::numeric_limits<double>::quiet_NaN();
   double wall_seconds = 0.0;        // s, everything
   double model_wall_seconds = 0.0;  // s, the two runs (in parallel)
   std::size_t used = 0, withheld = 0;
