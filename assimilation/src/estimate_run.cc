@@ -31,7 +31,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // The validation (validate.h) of the initial and estimated runs on one set of buoys: `exclude`
-// holds every buoy id of the source outside the set. Returns metrics.json's run entries.
+// holds every buoy id of the source outside the set. Returns metrics.json's run entries and its
+// interpolation baselines (from the buoys outside the set; the "model" of the innovations is the
+// initial run).
 nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
                             const std::vector<std::string>& runs,
                             const std::vector<std::string>& exclude, const std::string& name) {
@@ -55,7 +57,11 @@ nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
                         {"n_buoys", metrics["n_buoys"]},
                         {"directory", v.output},
                         {"initial", metrics["runs"][0]},
-                        {"estimated", metrics["runs"][1]}};
+                        {"estimated", metrics["runs"][1]},
+                        {"baselines",
+                         {{"interpolation", metrics["baselines"]["interpolation"]},
+                          {"initial_plus_interpolated_innovations",
+                           metrics["baselines"]["model_plus_interpolated_innovations"]}}}};
   const auto& a = metrics["runs"][0]["rms_vector_difference_m_per_s"];
   const auto& b = metrics["runs"][1]["rms_vector_difference_m_per_s"];
   if (a.is_number() && b.is_number() && a.get<double>() > 0) {
