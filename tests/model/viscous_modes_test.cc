@@ -211,7 +211,7 @@ namespace seaice {
 namespace {
 
 // The ratio of the true stiffness of the viscous operator to the mEVP solver's per-cell estimate
-// (stress_solver.cc): gamma_true / gamma_est = max |lambda(J)| / max_i (zeta_max w_i / (m_i d_i)),
+// (mevp_stress_solver.cc): gamma_true / gamma_est = max |lambda(J)| / max_i (zeta_max w_i / (m_i d_i)),
 // with w_i = max_p sum_j |b_pj| over the interior cells.
 double stiffnessRatio(std::vector<std::string> overrides, double disorder) {
   const Patch patch = viscousPatch(overrides, disorder);

@@ -1,7 +1,7 @@
 // The walls as contacts of the momentum equation (dynamics.h, numerics.wall_contact_fraction):
 // each cell's nearest wall from the coastal cells in its list, and the projection that stops a
 // cell's motion into a wall it touches. The solvers impose the contact: mEVP in its per-cell
-// velocity update (stress_solver.cc), the explicit solver through evaluate() and stopAtWalls().
+// velocity update (mevp_stress_solver.cc), the explicit solver through evaluate() and stopAtWalls().
 #include <algorithm>
 #include <cmath>
 #include <limits>
