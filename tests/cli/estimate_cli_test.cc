@@ -35,13 +35,19 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
+// A refusal before anything runs: exit 2, the message names `what`, and `written` (the command's
+// result file) does not exist.
+void expectRefused(const Result& r, const std::string& what, const fs::path& written) {
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(written)) << written;
+}
+
 TEST(EstimateCli, UnknownParameterIsRefusedByName) {
   const fs::path out = scratch("unknown");
   const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
                        " --params physics.air_drag --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("'physics.air_drag'"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+  expectRefused(r, "'physics.air_drag'", out / "estimate.json");
 }
 
 TEST(EstimateCli, NegativeBootstrapIsRefusedByName) {
@@ -59,11 +65,8 @@ TEST(EstimateCli, NotEstimableParameterIsRefusedByName) {
   const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
                        " --params physics.air_drag_coefficient,physics.ice_density_kg_per_m3" +
                        " --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("'physics.ice_density_kg_per_m3' is not an estimable parameter"),
-            std::string::npos)
-      << r.output;
-  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+  expectRefused(r, "'physics.ice_density_kg_per_m3' is not an estimable parameter",
+                out / "estimate.json");
 }
 
 TEST(EstimateCli, NoBuoysInTheWindowIsRefused) {
@@ -82,9 +85,7 @@ TEST(EstimateCli, NothingToEstimateIsRefused) {
   const fs::path out = scratch("nothing");
   const Result r = run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
                        " --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("no parameters to estimate"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+  expectRefused(r, "no parameters to estimate", out / "estimate.json");
 }
 
 TEST(EstimateCli, BadCorrectionExtentIsRefused) {
@@ -92,18 +93,14 @@ TEST(EstimateCli, BadCorrectionExtentIsRefused) {
   const Result r =
       run("estimate " + scenePath("arctic-2024.toml") + " --buoys " + buoys() +
           " --current-correction --correction-extent-km 0,100,5 --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("x_min,x_max,y_min,y_max"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "estimate.json"));
+  expectRefused(r, "x_min,x_max,y_min,y_max", out / "estimate.json");
 }
 
 TEST(TwinCli, NotEstimableParameterIsRefused) {
   const fs::path out = scratch("twin_bad");
   const Result r = run("twin " + scenePath("twin-box.toml") +
                        " --params physics.ice_density_kg_per_m3 --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("physics.ice_density_kg_per_m3"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "twin.json"));
+  expectRefused(r, "physics.ice_density_kg_per_m3", out / "twin.json");
 }
 
 // A key of --params without a --start value would start at its truth (the estimate then looks
@@ -115,10 +112,7 @@ TEST(TwinCli, AParameterWithoutAStartIsRefusedNamingIt) {
           " --start physics.air_drag_coefficient=0.001" +
           " --params physics.air_drag_coefficient,physics.ice_strength_pstar" +
           " --days 1 --window-days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("physics.ice_strength_pstar has no value in --start"), std::string::npos)
-      << r.output;
-  EXPECT_FALSE(fs::exists(out / "twin.json"));
+  expectRefused(r, "physics.ice_strength_pstar has no value in --start", out / "twin.json");
 }
 
 // With --prior, a truth at the key's default is the prior's centre: twin.json says so.
@@ -194,19 +188,14 @@ TEST(EstimateCli, CorrectionSettingsAreSceneKeysWithRangeChecks) {
   const Result inverted =
       run("twin " + scenePath("twin-box.toml") + " --current-correction" +
           " --correction-extent-km 800,100,0,1000 --days 1 --output " + out.string());
-  EXPECT_EQ(inverted.exit_code, 2) << inverted.output;
-  EXPECT_NE(inverted.output.find("assimilation.correction_x_max_km"), std::string::npos)
-      << inverted.output;
-  EXPECT_FALSE(fs::exists(out / "twin.json"));
+  expectRefused(inverted, "assimilation.correction_x_max_km", out / "twin.json");
 }
 
 TEST(TwinCli, EnsembleWithoutParametersIsRefused) {
   const fs::path out = scratch("ensemble_no_params");
   const Result r = run("twin " + scenePath("twin-box.toml") +
                        " --current-correction --ensemble 2 --days 1 --output " + out.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--ensemble needs --params"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "twin.json"));
+  expectRefused(r, "--ensemble needs --params", out / "twin.json");
 }
 
 TEST(TwinCli, BadTruthCurrentIsRefused) {
