@@ -31,7 +31,9 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--output,-o", args->output, "output directory")->required();
   cmd->add_option("--days", args->days, "length of the run in days (default: the scene's)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--method", args->method, "assimilation method (nudging)");
+  cmd->add_option("--method", args->method,
+                  "assimilation method: nudging, or analysis (cycled Kalman analysis of wind and "
+                  "current corrections)");
   cmd->add_option("--exclude-buoys", args->exclude,
                   "buoys never used: a file of ids or a comma-separated list");
   cmd->add_option("--split", args->split,

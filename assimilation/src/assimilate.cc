@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "analysis_report.h"
+#include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/observations_output.h"
 #include "seaice/assimilation/passive_points.h"
@@ -36,7 +38,9 @@ bool AssimilateOptions::IsValid(std::string* error) const {
     return false;
   };
   if (output.empty()) return fail("no output directory given");
-  if (method != "nudging") return fail("--method " + method + ": only \"nudging\" is available");
+  if (method != "nudging" && method != "analysis") {
+    return fail("--method " + method + ": \"nudging\" or \"analysis\"");
+  }
   if (threads < 0) return fail("--threads must be >= 1");
   if (!free_restart_file.empty() && restart_file.empty()) {
     return fail("--free-restart needs --restart");
@@ -283,6 +287,12 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   const double days = runLengthDays(scene, options.days);
   const double start = assimilationStartTime(options);  // s
   const double end = start + days * 86400.0;            // s
+  const bool analysis_method = options.method == "analysis";
+  if (!options.restart_file.empty() && analysis_method) {
+    throw std::invalid_argument(
+        "--restart with --method analysis: the analysis's correction fields and their covariance "
+        "are not in a restart file, so the run would not continue as it was");
+  }
   if (!options.restart_file.empty() && nudging.position_relaxation) {
     throw std::invalid_argument(
         "--restart with assimilation.position_relaxation = true: the passive points the position "
@@ -311,11 +321,19 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
       observationTracker(observations, nudging.model_operator, end, start);
   PassivePointTracker free_points =
       observationTracker(observations, nudging.model_operator, end, start);
-  auto relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
-
   int threads = options.threads;
   if (threads == 0)
     threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+  // The method: a velocity relaxation of the assimilating run, or the cycled analysis of forcing
+  // corrections that runs a forecast at the start of every cycle (cycled_analysis.h).
+  std::shared_ptr<BuoyNudging> relaxation;
+  std::shared_ptr<CycledAnalysis> analysis;
+  if (analysis_method) {
+    analysis = std::make_shared<CycledAnalysis>(
+        scene, observations, inputs, CycledAnalysisSettings::fromScene(scene), start, end, threads);
+  } else {
+    relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
+  }
   // The two runs, built here (so that a bad restart file fails before either starts), each with
   // its passive points started at its first time and followed at every substep.
   auto simulation = [&](const fs::path& out, PassivePointTracker& points, bool nudged) {
@@ -324,12 +342,24 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     s.days = days;
     s.threads = threads;
     s.quiet = options.quiet;
-    s.inputs = inputs;
+    s.inputs = nudged && analysis ? analysis->inputs() : inputs;
     s.restart_file = nudged ? options.restart_file : free_restart;
     auto run = std::make_unique<Simulation>(scene, s);
     points.start(run->model().time(), run->model().cells());
-    if (nudged) run->model().setVelocityRelaxation(relaxation);
-    run->onSubstep(points.observer());
+    if (nudged && relaxation) run->model().setVelocityRelaxation(relaxation);
+    if (nudged && analysis) {
+      run->onStep([&analysis = *analysis](const Model& model) {
+        if (analysis.isAnalysisTime(model.time())) analysis.analyse(model);
+      });
+    }
+    if (nudged && analysis) {
+      run->onSubstep([&points, &analysis = *analysis](const SubstepView& view) {
+        points.observe(view);
+        analysis.observe(view);
+      });
+    } else {
+      run->onSubstep(points.observer());
+    }
     return run;
   };
   const std::unique_ptr<Simulation> nudged_run = simulation(dir, nudged_points, true);
@@ -349,7 +379,9 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   });
   std::exception_ptr nudged_failure;
   try {
+    if (analysis) analysis->analyse(nudged_run->model());  // the first cycle's
     nudged_run->run();
+    if (analysis) analysis->finish();
   } catch (...) {
     nudged_failure = std::current_exception();
   }
@@ -404,10 +436,14 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   result.used = observations.usedCount();
   result.withheld = observations.withheldCount();
   result.model_wall_seconds = model_wall;
+  result.analysis = analysis;
   const nlohmann::ordered_json baselines = withheldBaselines(scored, observations, result);
 
+  // The assimilating run's name in the keys: "nudged" or "analysis".
+  const std::string assimilated = analysis ? "analysis" : "nudged";
   nlohmann::ordered_json j;
   j["method"] = options.method;
+  j["mode"] = analysis ? "filter" : "nudging";
   j["scene"] = scene.info.name;
   j["scene_file"] = scene.source_path;
   j["buoys"] = options.buoys;
@@ -417,8 +453,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   j["restart"] =
       options.restart_file.empty()
           ? nlohmann::ordered_json(nullptr)
-          : nlohmann::ordered_json{{"nudged", options.restart_file}, {"free", free_restart}};
-  j["nudged_run"] = dir.string();
+          : nlohmann::ordered_json{{assimilated, options.restart_file}, {"free", free_restart}};
+  j[assimilated + "_run"] = dir.string();
   j["free_run"] = free_dir.string();
   nlohmann::ordered_json settings;
   for (const auto& [key, value] : scene.values) {
@@ -441,32 +477,33 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   nlohmann::ordered_json summary;
   summary["free"] = {{"used", toJson(result.free_used)},
                      {"withheld", toJson(result.free_withheld)}};
-  summary["nudged"] = {{"used", toJson(result.nudged_used)},
-                       {"withheld", toJson(result.nudged_withheld)}};
+  summary[assimilated] = {{"used", toJson(result.nudged_used)},
+                          {"withheld", toJson(result.nudged_withheld)}};
   j["innovations"] = summary;
   j["withheld_rms_free_m_per_s"] = result.free_withheld.rms;
-  j["withheld_rms_nudged_m_per_s"] = result.nudged_withheld.rms;
+  j["withheld_rms_" + assimilated + "_m_per_s"] = result.nudged_withheld.rms;
   j["withheld_rms_reduction"] = result.reduction_withheld;
   j["final_position_rms_m"] = {
       {"free",
        {{"used", result.position_rms_free_used}, {"withheld", result.position_rms_free_withheld}}},
-      {"nudged",
+      {assimilated,
        {{"used", result.position_rms_nudged_used},
         {"withheld", result.position_rms_nudged_withheld}}}};
   nlohmann::ordered_json skill;
   skill["free"] = {{"used", skillJson(all.free_used)}, {"withheld", skillJson(all.free_withheld)}};
-  skill["nudged"] = {{"used", skillJson(all.nudged_used)},
-                     {"withheld", skillJson(all.nudged_withheld)}};
+  skill[assimilated] = {{"used", skillJson(all.nudged_used)},
+                        {"withheld", skillJson(all.nudged_withheld)}};
   j["skill"] = skill;
   j["baselines"] = baselines;
+  if (analysis) j["analysis"] = cycledAnalysisJson(*analysis);
   nlohmann::ordered_json daily = nlohmann::ordered_json::array();
   for (const auto& [d, g] : per_day) {
     nlohmann::ordered_json day;
     day["day"] = formatDateTime(scene.info.start_date, d * 86400.0).substr(0, 10);
     day["free"] = {{"used", toJson(statistics(g.free_used))},
                    {"withheld", toJson(statistics(g.free_withheld))}};
-    day["nudged"] = {{"used", toJson(statistics(g.nudged_used))},
-                     {"withheld", toJson(statistics(g.nudged_withheld))}};
+    day[assimilated] = {{"used", toJson(statistics(g.nudged_used))},
+                        {"withheld", toJson(statistics(g.nudged_withheld))}};
     daily.push_back(day);
   }
   j["daily"] = daily;

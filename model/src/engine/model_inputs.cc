@@ -92,14 +92,26 @@ std::shared_ptr<const ModelInputs> ModelInputs::withCurrentCorrection(
   if (!base || !correction) {
     throw std::invalid_argument("ModelInputs::withCurrentCorrection: null inputs or correction");
   }
+  return withForcingCorrections(base, nullptr, std::move(correction));
+}
+
+std::shared_ptr<const ModelInputs> ModelInputs::withForcingCorrections(
+    const std::shared_ptr<const ModelInputs>& base,
+    std::shared_ptr<const VectorField> wind_correction,
+    std::shared_ptr<const VectorField> current_correction) {
+  if (!base) throw std::invalid_argument("ModelInputs::withForcingCorrections: null inputs");
   // std::make_shared cannot reach the private constructor.
   std::shared_ptr<ModelInputs> derived(new ModelInputs());
   derived->defining_values_ = base->defining_values_;
   derived->projection_ = base->projection_;
   derived->piomas_ = base->piomas_;
   derived->shore_ = base->shore_;
-  derived->wind_ = base->wind_;
-  derived->current_ = std::make_shared<SumField>(base->current_, std::move(correction));
+  derived->wind_ = wind_correction
+                       ? std::make_shared<SumField>(base->wind_, std::move(wind_correction))
+                       : base->wind_;
+  derived->current_ =
+      current_correction ? std::make_shared<SumField>(base->current_, std::move(current_correction))
+                         : base->current_;
   derived->coast_ = base->coast_;
   return derived;
 }

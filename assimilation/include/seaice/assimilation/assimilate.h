@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/nudging.h"
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/model/engine/model_inputs.h"
@@ -78,6 +79,9 @@ struct AssimilationResult {
   double wall_seconds = 0.0;        // s, everything
   double model_wall_seconds = 0.0;  // s, the two runs (in parallel)
   std::size_t used = 0, withheld = 0;
+  // --method analysis: the analysis after the run (its cycles, innovations and the corrections of
+  // the last cycle); null for nudging.
+  std::shared_ptr<const CycledAnalysis> analysis;
 };
 
 // The time (s since the scene start) the run starts at: 0, or the restart file's time (throws

@@ -54,6 +54,14 @@ class ModelInputs {
   static std::shared_ptr<const ModelInputs> withCurrentCorrection(
       const std::shared_ptr<const ModelInputs>& base,
       std::shared_ptr<const VectorField> correction);
+  // The same for both forcing fields: `wind_correction` (m/s, the 10 m wind, whose stress the
+  // model's drag law makes) added to the wind and `current_correction` to the current; a null
+  // correction leaves its field as in `base`. The sequential analysis's forcing corrections
+  // (cycled_analysis.h) enter the model here.
+  static std::shared_ptr<const ModelInputs> withForcingCorrections(
+      const std::shared_ptr<const ModelInputs>& base,
+      std::shared_ptr<const VectorField> wind_correction,
+      std::shared_ptr<const VectorField> current_correction);
 
  private:
   ModelInputs() = default;

@@ -1,0 +1,224 @@
+#pragma once
+// The sequential analysis with memory: `seaice assimilate --method analysis` (docs/assimilation.md,
+// "Cycled analysis"). A filter: each analysis uses only the observations up to its time.
+//
+// Cycles. The run is cut into cycles of length T (assimilation.analysis_cycle_hours, a whole
+// number of full steps; default one day). At the start t_k of each cycle the analysis model's
+// state is copied into a forecast model, which runs the cycle with the forcing corrections
+// carried over from the last analysis, z^f. Every buoy with fixes at t_k and t_k + T (bridged over
+// at most assimilation.max_gap_hours) starts a passive point (passive_points.h) at its observed
+// position at t_k; the innovation is its observed minus forecast displacement over the cycle,
+//   d_b = (p_b(t_k + T) - q_b(t_k + T)) / T   (m/s),                                       (1)
+// placed at the middle of the observed displacement. Withheld buoys get innovations too (the
+// one-cycle forecast's score there); only the used ones are analysed.
+//
+// State. Two correction fields on one grid of Gaussian radial basis functions
+// (current_correction.h: centres S = assimilation.analysis_spacing_km apart over the used buoys'
+// box, width R = correction_width_factor S), with complex coefficients (u + i v):
+//   dU_w(p) = sum_k c_k phi_k(p)   added to the ocean current (m/s),
+//   dU_a(p) = sum_k w_k phi_k(p)   added to the 10 m wind (m/s), whose stress the model's
+//                                  quadratic drag law makes.
+// Each is a first-order autoregressive process in time with its own decorrelation time, tau_w
+// (analysis_current_days, persistent) and tau_a (analysis_wind_days, synoptic):
+//   z^f_{k+1} = A z^a_k,  P^f_{k+1} = A P^a_k A + (I - A^2) B,  A = diag(e^{-T/tau_w},
+//   e^{-T/tau_a}),
+// so an error seen today at a buoy corrects tomorrow's drift there, decaying with tau, and moves
+// the ice upstream of the buoy as well (the field is smooth over R).
+//
+// Observation operator. The one-cycle velocity response at the buoy: a current correction moves
+// free-drifting ice with it (d u / d U_w = 1: the water drag acts on u - U_w), and a wind
+// correction by the model's own wind factor gamma = sum conj(U_a) (u - U_w) / sum |U_a|^2 over
+// the forecast's cells (complex: speed ratio and turning; the quadratic laws make u - U_w linear
+// in U_a, so gamma is also the derivative):
+//   H_b = beta [phi(p_b)^T, gamma phi(p_b)^T].                                               (2)
+// Where the pack is compact its internal stress takes up part of a forcing change, so the ice
+// moves less than free drift says; beta (complex) is that response as the model shows it: the
+// analysis run carries its own passive points from the same observed positions, and its
+// displacement change at the used buoys against the forecast's, d^f - d^a, regressed on the
+// predicted H_b (z^a - z^f) over the history window, gives beta (1 before the first cycle ends;
+// |beta| clipped to [0.2, 1.5]).
+//
+// Covariances from the innovations themselves. The innovations the forcing errors made, d_b +
+// H_b z^f (what the uncorrected model would have missed), of the last analysis_history_days give
+// by the Hollingsworth-Loennberg fit (innovation_covariance.h) the background variance sigma_b^2,
+// its length L and the observation (and unresolved) variance sigma_o^2, and the lag-one
+// correlation rho_b of their correlated part. rho_b splits sigma_b^2 between the fields: a mixture
+// of the two AR(1) processes has rho_b = f a_w + (1 - f) a_a, so the persistent (current) share
+// is f = (rho_b - a_a) / (a_w - a_a) (clipped to [0.05, 0.95]; analysis_current_fraction >= 0
+// sets it instead). Then B = diag(f sigma_b^2 G, (1 - f) sigma_b^2 / |gamma|^2 G), G the
+// coefficients' Gaussian correlation with length L_c = sqrt(max(L^2 - 2 R^2, (S/2)^2)) (the basis
+// adds 2 R^2 to the field's squared length), scaled so that a field at the grid's centre has unit
+// variance.
+//
+// Analysis (the Kalman filter on the coefficients): S = H P^f H^* + sigma_o^2 I,
+//   K = P^f H^* S^{-1},  z^a = z^f + K d,  P^a = P^f - K H P^f.
+// The analysis model then runs the cycle with z^a: the increment z^a - z^f is applied as a forcing
+// over the whole cycle, an incremental analysis update (Bloom et al. 1996) through the dynamics,
+// not a jump of the cell velocities, so the rheology shapes how the ice takes it. The consistency
+// of the covariances is reported per cycle as d^* S^{-1} d / (2 m) (1 when they are right: two
+// components per innovation).
+#include <Eigen/Core>
+#include <array>
+#include <complex>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "seaice/assimilation/current_correction.h"
+#include "seaice/assimilation/innovation_covariance.h"
+#include "seaice/assimilation/observed_trajectories.h"
+#include "seaice/assimilation/passive_points.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/observation_operator.h"
+#include "seaice/model/inputs/forcing.h"
+#include "seaice/model/scene/scene.h"
+
+namespace seaice {
+
+struct CycledAnalysisSettings {
+  double cycle = 86400.0;                      // s, T
+  double spacing = 150e3;                      // m, S
+  double width_factor = 1.0;                   // R / S
+  double current_time = 20.0 * 86400.0;        // s, tau_w
+  double wind_time = 2.0 * 86400.0;            // s, tau_a
+  double current_fraction = -1.0;              // f; < 0: from the innovations' lag correlation
+  double history = 30.0 * 86400.0;             // s, innovations the covariance fit uses
+  int iterations = 2;                          // outer iterations of the update (1: linear)
+  double max_gap = 6.0 * 3600.0;               // s, longest gap between fixes bridged
+  double position_error = 250.0;               // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
+  ObservationOperatorSettings model_operator;  // the passive points' SPH operator
+  bool IsValid(std::string* error) const;
+  // The scene's [assimilation] keys analysis_* (and max_gap_hours, position_error_m,
+  // interpolation_length_km, correction_width_factor).
+  static CycledAnalysisSettings fromScene(const Scene& scene);
+};
+
+// A correction field with coefficients that the analysis replaces between cycles: the sum of the
+// grid's basis functions times complex coefficients, sampled on a raster (spacing S/5, bilinear;
+// the Gaussian's interpolation error is below 1%) so that the model evaluates it at the cost of a
+// gridded field. Zero beyond 3 R of the outermost centres. Not steady (the model samples it every
+// step). Its coefficients must only change while no model that uses it is advancing.
+class CycledCorrectionField final : public VectorField {
+ public:
+  CycledCorrectionField(std::string name, const CurrentCorrectionGrid& grid);
+  std::string name() const override { return name_; }
+  Eigen::Vector2d at(double x, double y, double t) const override;
+  void set(const std::vector<std::complex<double>>& coefficients);  // m/s, one per centre
+  const std::vector<std::complex<double>>& coefficients() const { return coefficients_; }
+  // The exact field (not the raster) at (x, y): for scoring the correction against a truth.
+  Eigen::Vector2d exactAt(double x, double y) const;
+
+ private:
+  std::string name_;
+  CurrentCorrectionGrid grid_;
+  std::vector<std::complex<double>> coefficients_;
+  double x0_ = 0.0, y0_ = 0.0, step_ = 1.0;  // m, the raster's origin and spacing
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::complex<double>> raster_;  // m/s, row-major, nx_ * ny_
+};
+
+// One cycle's analysis, as assimilation.json reports it.
+struct CycleDiagnostics {
+  double time = 0.0;            // s since the scene start, t_k
+  long used = 0, withheld = 0;  // innovations (buoys with a forecast displacement)
+  double forecast_rms_used = 0.0, forecast_rms_withheld = 0.0;  // m/s, |d| RMS (NaN: none)
+  bool analysed = false;               // false: too few innovations for the covariances (z^a = z^f)
+  InnovationCovarianceFit covariance;  // bins dropped
+  double current_fraction = 0.0;       // f
+  std::complex<double> wind_response;  // gamma
+  double chi2_per_observation = 0.0;   // d^* S^{-1} d / (2 m) (NaN when not analysed)
+  double current_rms = 0.0, wind_rms = 0.0;  // m/s, the analysed fields' RMS at the used buoys
+  std::complex<double> response{1.0, 0.0};   // beta in (2) this cycle's analysis used
+  double inflation = 1.0;                    // lambda, Q's inflation
+  double observation_variance = 0.0;         // m^2/s^2 per component, the R this cycle used
+  // Observed minus analysis displacement over the cycle (the analysis run's passive points), RMS
+  // (m/s; NaN: none or not yet known), and Desroziers et al. (2005)'s observation variance
+  // <d^a . d^f> / 2 per component at the used buoys (m^2/s^2; NaN: none).
+  double analysis_rms_used = kNotKnown, analysis_rms_withheld = kNotKnown;
+  double desroziers_observation_variance = kNotKnown;
+  static constexpr double kNotKnown = std::numeric_limits<double>::quiet_NaN();
+};
+
+// One forecast innovation (observed minus forecast displacement over a cycle, per time) at a buoy.
+struct CycleInnovation {
+  long cycle = 0;
+  std::size_t trajectory = 0;
+  bool used = true;
+  double x = 0.0, y = 0.0;  // m
+  double u = 0.0, v = 0.0;  // m/s
+  // The analysis's predicted change at the buoy, H_b (z^a - z^f) without beta (used buoys of
+  // analysed cycles; 0 otherwise), and the observed minus analysis displacement (NaN until the
+  // analysis run has finished the cycle, or when its point left the ice).
+  std::complex<double> predicted{0.0, 0.0};  // m/s
+  double analysis_u = CycleDiagnostics::kNotKnown, analysis_v = CycleDiagnostics::kNotKnown;
+};
+
+// The update of the coefficients' covariance P^f by m complex innovations with operator H (m x n)
+// and per-component observation variance R: the gain K = P^f H^* S^{-1} (n x m), S = H P^f H^* +
+// R I, the posterior P^f - K H P^f (made exactly Hermitian), and d^* S^{-1} d / (2 m). Throws
+// std::invalid_argument for inconsistent sizes, std::runtime_error when S is not positive definite.
+struct KalmanUpdate {
+  Eigen::MatrixXcd gain;       // K
+  Eigen::MatrixXcd posterior;  // P^a
+  double chi2_per_component = 0.0;
+};
+KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
+                          double observation_variance, const Eigen::VectorXcd& d);
+
+class CycledAnalysis {
+ public:
+  // The analysis keeps a copy of `observations`. The corrections' grid covers the used buoys'
+  // positions in [start, end] with a margin of one spacing. Throws std::invalid_argument for
+  // invalid settings, a cycle that is no whole number of full steps, or no used buoy there.
+  CycledAnalysis(const Scene& scene, const ObservationSet& observations,
+                 std::shared_ptr<const ModelInputs> base, const CycledAnalysisSettings& settings,
+                 double start, double end, int threads);
+  ~CycledAnalysis();
+
+  // The scene's inputs with the two correction fields added: the analysis run uses these.
+  const std::shared_ptr<const ModelInputs>& inputs() const { return inputs_; }
+  // True at the start of a cycle before the end of the run (t_k = start + k T < end).
+  bool isAnalysisTime(double time) const;
+  // The analysis at `model`'s time (an analysis time): the forecast over the cycle, its
+  // innovations, the Kalman update; afterwards the correction fields hold z^a for the cycle.
+  void analyse(const Model& model);
+  // The analysis run's substeps (its passive points from each cycle's observed positions): give it
+  // to the analysis run's observer, besides any other.
+  void observe(const SubstepView& view);
+  // Reads the last cycle's analysis displacements and frees the forecast model; call once the
+  // analysis run has ended.
+  void finish();
+
+  const std::vector<CycleDiagnostics>& cycles() const { return cycles_; }
+  const std::vector<CycleInnovation>& innovations() const { return innovations_; }
+  const CurrentCorrectionGrid& grid() const { return grid_; }
+  const CycledCorrectionField& currentCorrection() const { return *current_; }
+  const CycledCorrectionField& windCorrection() const { return *wind_; }
+  const CycledAnalysisSettings& settings() const { return settings_; }
+
+ private:
+  struct Filter;  // the coefficients and their covariance (Eigen)
+  ObservationSet observations_;
+  CycledAnalysisSettings settings_;
+  Scene scene_;
+  double start_ = 0.0, end_ = 0.0, full_step_ = 0.0;  // s
+  int threads_ = 1;
+  CurrentCorrectionGrid grid_;
+  std::shared_ptr<CycledCorrectionField> current_, wind_;
+  std::shared_ptr<const ModelInputs> inputs_;
+  void harvestAnalysisCycle();  // the analysis run's points of the cycle that just ended
+  std::unique_ptr<Model> forecast_;
+  // The analysis run's passive points of the running cycle: point q is innovations_[first + q]'s.
+  std::unique_ptr<PassivePointTracker> analysis_points_;
+  std::vector<std::size_t> analysis_rows_;
+  std::vector<std::array<double, 2>> analysis_ends_;  // m, observed end positions
+  double analysis_length_ = 0.0;                      // s, the running cycle's length
+  std::complex<double> response_{1.0, 0.0};           // beta
+  std::unique_ptr<Filter> filter_;
+  std::vector<CycleDiagnostics> cycles_;
+  std::vector<CycleInnovation> innovations_;
+  std::vector<Innovation> forcing_innovations_;  // d + H z^f at the used buoys, for the fit
+};
+
+}  // namespace seaice

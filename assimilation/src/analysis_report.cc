@@ -1,0 +1,75 @@
+// assimilation.json's "analysis" block (analysis_report.h).
+#include "analysis_report.h"
+
+#include <cmath>
+
+namespace seaice {
+
+nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
+  const auto number = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
+  const CycledAnalysisSettings& s = analysis.settings();
+  const CurrentCorrectionGrid& g = analysis.grid();
+  nlohmann::ordered_json j;
+  j["mode"] = "filter";
+  j["method"] =
+      "cycled Kalman analysis of wind and ocean-current corrections on a radial basis, "
+      "covariances from the innovations (Hollingsworth-Loennberg), applied over each cycle "
+      "(cycled_analysis.h, docs/assimilation.md)";
+  j["settings"] = {{"cycle_hours", s.cycle / 3600.0},    {"spacing_km", s.spacing / 1e3},
+                   {"width_factor", s.width_factor},     {"current_days", s.current_time / 86400.0},
+                   {"wind_days", s.wind_time / 86400.0}, {"current_fraction", s.current_fraction},
+                   {"history_days", s.history / 86400.0}};
+  j["grid"] = {
+      {"nx", g.nx},         {"ny", g.ny},         {"x_min_m", g.x_min},    {"x_max_m", g.x_max},
+      {"y_min_m", g.y_min}, {"y_max_m", g.y_max}, {"radius_m", g.radius()}};
+  // The one-cycle forecast over the run (each cycle forecast from the previous analysis).
+  double su = 0.0, sw = 0.0;
+  long nu = 0, nw = 0;
+  for (const CycleInnovation& d : analysis.innovations()) {
+    (d.used ? su : sw) += d.u * d.u + d.v * d.v;
+    ++(d.used ? nu : nw);
+  }
+  j["forecast"] = {
+      {"lead_hours", s.cycle / 3600.0},
+      {"used", {{"count", nu}, {"rms_m_per_s", number(nu ? std::sqrt(su / nu) : NAN)}}},
+      {"withheld", {{"count", nw}, {"rms_m_per_s", number(nw ? std::sqrt(sw / nw) : NAN)}}}};
+  nlohmann::ordered_json cycles = nlohmann::ordered_json::array();
+  for (const CycleDiagnostics& c : analysis.cycles()) {
+    nlohmann::ordered_json e;
+    e["time_s"] = c.time;
+    e["analysed"] = c.analysed;
+    e["used"] = c.used;
+    e["withheld"] = c.withheld;
+    e["forecast_rms_used_m_per_s"] = number(c.forecast_rms_used);
+    e["forecast_rms_withheld_m_per_s"] = number(c.forecast_rms_withheld);
+    e["chi2_per_observation"] = number(c.chi2_per_observation);
+    e["background_sd_m_per_s"] = std::sqrt(c.covariance.background_variance);
+    e["uniform_sd_m_per_s"] = std::sqrt(c.covariance.uniform_variance);
+    e["short_sd_m_per_s"] = std::sqrt(c.covariance.short_variance);
+    e["short_length_m"] = c.covariance.short_length;
+    e["length_m"] = c.covariance.length;
+    e["nugget_sd_m_per_s"] = std::sqrt(c.covariance.observation_variance);
+    e["observation_sd_m_per_s"] = std::sqrt(c.observation_variance);
+    e["background_lag_correlation"] = number(c.covariance.background_lag_correlation);
+    e["current_fraction"] = c.current_fraction;
+    e["wind_factor"] = std::abs(c.wind_response);
+    e["wind_turning_deg"] = -std::arg(c.wind_response) * 180.0 / M_PI;  // clockwise positive
+    e["current_correction_rms_m_per_s"] = c.current_rms;
+    e["wind_correction_rms_m_per_s"] = c.wind_rms;
+    e["inflation"] = c.inflation;
+    e["response"] = std::abs(c.response);
+    e["response_turning_deg"] = -std::arg(c.response) * 180.0 / M_PI;
+    e["analysis_rms_used_m_per_s"] = number(c.analysis_rms_used);
+    e["analysis_rms_withheld_m_per_s"] = number(c.analysis_rms_withheld);
+    e["desroziers_observation_sd_m_per_s"] = number(
+        c.desroziers_observation_variance >= 0.0 ? std::sqrt(c.desroziers_observation_variance)
+                                                 : NAN);
+    cycles.push_back(e);
+  }
+  j["cycles"] = cycles;
+  return j;
+}
+
+}  // namespace seaice

@@ -1,0 +1,510 @@
+// The cycled analysis with forcing corrections (cycled_analysis.h).
+#include "seaice/assimilation/cycled_analysis.h"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "seaice/assimilation/nudging.h"
+#include "seaice/assimilation/passive_points.h"
+
+namespace seaice {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double rmsOf(const std::vector<CycleInnovation>& all, std::size_t first, bool used) {
+  double sum = 0.0;
+  long n = 0;
+  for (std::size_t i = first; i < all.size(); ++i) {
+    if (all[i].used != used) continue;
+    sum += all[i].u * all[i].u + all[i].v * all[i].v;
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / n) : kNaN;
+}
+
+}  // namespace
+
+bool CycledAnalysisSettings::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = "cycled analysis: " + m;
+    return false;
+  };
+  if (!(cycle > 0.0)) return fail("the cycle must be positive");
+  if (!(spacing > 0.0) || !(width_factor > 0.0)) return fail("spacing and width must be > 0");
+  if (!(current_time > 0.0) || !(wind_time > 0.0)) return fail("decorrelation times must be > 0");
+  if (current_fraction > 1.0) return fail("the current fraction must be at most 1");
+  if (!(history >= cycle)) return fail("the covariance history must hold at least one cycle");
+  if (iterations < 1) return fail("at least one iteration");
+  if (!(max_gap > 0.0) || !(position_error > 0.0)) return fail("gap and error must be > 0");
+  return true;
+}
+
+CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
+  CycledAnalysisSettings s;
+  s.cycle = scene.number("assimilation.analysis_cycle_hours") * 3600.0;
+  s.spacing = scene.number("assimilation.analysis_spacing_km") * 1e3;
+  s.width_factor = scene.number("assimilation.correction_width_factor");
+  s.current_time = scene.number("assimilation.analysis_current_days") * 86400.0;
+  s.wind_time = scene.number("assimilation.analysis_wind_days") * 86400.0;
+  s.current_fraction = scene.number("assimilation.analysis_current_fraction");
+  s.history = scene.number("assimilation.analysis_history_days") * 86400.0;
+  s.iterations = static_cast<int>(scene.number("assimilation.analysis_iterations"));
+  s.max_gap = scene.number("assimilation.max_gap_hours") * 3600.0;
+  s.position_error = scene.number("assimilation.position_error_m");
+  s.model_operator = NudgingSettings::fromScene(scene).model_operator;
+  return s;
+}
+
+KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
+                          double observation_variance, const Eigen::VectorXcd& d) {
+  if (h.cols() != prior.rows() || prior.rows() != prior.cols() || d.size() != h.rows() ||
+      !(observation_variance > 0.0)) {
+    throw std::invalid_argument("kalmanUpdate: inconsistent sizes or a non-positive R");
+  }
+  const Eigen::MatrixXcd hp = h * prior;  // m x n
+  Eigen::MatrixXcd s = hp * h.adjoint();
+  s.diagonal().array() += observation_variance;
+  const Eigen::LLT<Eigen::MatrixXcd> llt(s);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("cycled analysis: the innovation covariance is not positive definite");
+  }
+  const Eigen::MatrixXcd s_inverse_hp = llt.solve(hp);  // S^{-1} H P^f
+  KalmanUpdate out;
+  out.gain = s_inverse_hp.adjoint();  // P H^* S^{-1} (P and S Hermitian)
+  const Eigen::MatrixXcd posterior = prior - hp.adjoint() * s_inverse_hp;
+  out.posterior = 0.5 * (posterior + posterior.adjoint());
+  // Per component: a complex innovation holds two.
+  out.chi2_per_component = d.dot(llt.solve(d)).real() / (2.0 * static_cast<double>(d.size()));
+  return out;
+}
+
+struct CycledAnalysis::Filter {
+  Eigen::VectorXcd z;  // m/s, [current coefficients; wind coefficients], z^a of the last cycle
+  Eigen::MatrixXcd p;  // m^2/s^2 per component, its covariance (empty before the first cycle)
+};
+
+CycledAnalysis::CycledAnalysis(const Scene& scene, const ObservationSet& observations,
+                               std::shared_ptr<const ModelInputs> base,
+                               const CycledAnalysisSettings& settings, double start, double end,
+                               int threads)
+    : observations_(observations),
+      settings_(settings),
+      scene_(scene),
+      start_(start),
+      end_(end),
+      threads_(std::max(1, threads)),
+      filter_(std::make_unique<Filter>()) {
+  std::string error;
+  if (!settings_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!base) throw std::invalid_argument("cycled analysis: no model inputs");
+  full_step_ = scene.number("numerics.full_step_days") * 86400.0;
+  const double steps = settings_.cycle / full_step_;
+  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1.0) {
+    throw std::invalid_argument(
+        "assimilation.analysis_cycle_hours = " + std::to_string(settings_.cycle / 3600.0) +
+        " is no whole number of full steps (numerics.full_step_days = " +
+        std::to_string(full_step_ / 86400.0) + ")");
+  }
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
+         y_max = -x_min;
+  for (const ObservedTrajectory& t : observations_.trajectories) {
+    if (!t.used) continue;
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (t.time[j] < start_ || t.time[j] > end_) continue;
+      x_min = std::min(x_min, t.x[j]);
+      x_max = std::max(x_max, t.x[j]);
+      y_min = std::min(y_min, t.y[j]);
+      y_max = std::max(y_max, t.y[j]);
+    }
+  }
+  if (!(x_max >= x_min)) throw std::invalid_argument("cycled analysis: no used buoy in the run");
+  CurrentCorrectionGrid prior;
+  prior.width_factor = settings_.width_factor;
+  grid_ = correctionGridCovering(x_min - settings_.spacing, x_max + settings_.spacing,
+                                 y_min - settings_.spacing, y_max + settings_.spacing,
+                                 settings_.spacing, prior);
+  current_ = std::make_shared<CycledCorrectionField>("analysed-current-correction", grid_);
+  wind_ = std::make_shared<CycledCorrectionField>("analysed-wind-correction", grid_);
+  inputs_ = ModelInputs::withForcingCorrections(base, wind_, current_);
+  const int n = 2 * grid_.centres();
+  filter_->z = Eigen::VectorXcd::Zero(n);
+}
+
+CycledAnalysis::~CycledAnalysis() = default;
+
+bool CycledAnalysis::isAnalysisTime(double time) const {
+  if (time < start_ - 1e-6 || time >= end_ - 1e-6) return false;
+  const double k = (time - start_) / settings_.cycle;
+  return std::abs(k - std::round(k)) * settings_.cycle < 1.0;
+}
+
+void CycledAnalysis::observe(const SubstepView& view) {
+  if (analysis_points_) analysis_points_->observe(view);
+}
+
+void CycledAnalysis::finish() {
+  harvestAnalysisCycle();
+  forecast_.reset();
+}
+
+void CycledAnalysis::harvestAnalysisCycle() {
+  if (!analysis_points_) return;
+  for (std::size_t q = 0; q < analysis_rows_.size(); ++q) {
+    const auto& rec = analysis_points_->recorded(q);
+    if (rec.empty() || !rec.back().valid) continue;
+    CycleInnovation& e = innovations_[analysis_rows_[q]];
+    e.analysis_u = (analysis_ends_[q][0] - rec.back().x) / analysis_length_;
+    e.analysis_v = (analysis_ends_[q][1] - rec.back().y) / analysis_length_;
+  }
+  analysis_points_.reset();
+  if (cycles_.empty()) return;
+  CycleDiagnostics& diag = cycles_.back();
+  double sum_used = 0.0, sum_withheld = 0.0, desroziers = 0.0;
+  long n_used = 0, n_withheld = 0;
+  for (std::size_t row : analysis_rows_) {
+    const CycleInnovation& e = innovations_[row];
+    if (!std::isfinite(e.analysis_u)) continue;
+    const double a2 = e.analysis_u * e.analysis_u + e.analysis_v * e.analysis_v;
+    if (e.used) {
+      sum_used += a2;
+      desroziers += 0.5 * (e.analysis_u * e.u + e.analysis_v * e.v);
+      ++n_used;
+    } else {
+      sum_withheld += a2;
+      ++n_withheld;
+    }
+  }
+  if (n_used > 0) {
+    diag.analysis_rms_used = std::sqrt(sum_used / n_used);
+    diag.desroziers_observation_variance = desroziers / n_used;
+  }
+  if (n_withheld > 0) diag.analysis_rms_withheld = std::sqrt(sum_withheld / n_withheld);
+  // beta: the realised change d^f - d^a regressed on the predicted one over the history window.
+  const long oldest = diag.time > 0.0
+                          ? static_cast<long>(std::lround((diag.time - start_) / settings_.cycle)) -
+                                static_cast<long>(settings_.history / settings_.cycle)
+                          : -1;
+  std::complex<double> numerator(0.0, 0.0);
+  double denominator = 0.0;
+  for (const CycleInnovation& e : innovations_) {
+    if (!e.used || e.cycle <= oldest || !std::isfinite(e.analysis_u) ||
+        e.predicted == std::complex<double>(0.0, 0.0)) {
+      continue;
+    }
+    const std::complex<double> realised(e.u - e.analysis_u, e.v - e.analysis_v);
+    numerator += std::conj(e.predicted) * realised;
+    denominator += std::norm(e.predicted);
+  }
+  if (denominator > 0.0) {
+    std::complex<double> beta = numerator / denominator;
+    const double size = std::clamp(std::abs(beta), 0.2, 1.5);
+    response_ = std::polar(size, std::arg(beta));
+  }
+}
+
+void CycledAnalysis::analyse(const Model& model) {
+  harvestAnalysisCycle();
+  const double t0 = model.time();
+  const double t1 = std::min(t0 + settings_.cycle, end_);
+  const double length = t1 - t0;  // s
+  const int centres = grid_.centres();
+  const long cycle = static_cast<long>(std::lround((t0 - start_) / settings_.cycle));
+  const double a_current = std::exp(-length / settings_.current_time);
+  const double a_wind = std::exp(-length / settings_.wind_time);
+
+  // z^f = A z^a: the corrections the forecast (and, without observations, the cycle) runs with.
+  Eigen::VectorXcd zf = filter_->z;
+  zf.head(centres) *= a_current;
+  zf.tail(centres) *= a_wind;
+  const auto setFields = [&](const Eigen::VectorXcd& z) {
+    std::vector<std::complex<double>> c(z.data(), z.data() + centres);
+    std::vector<std::complex<double>> w(z.data() + centres, z.data() + 2 * centres);
+    current_->set(c);
+    wind_->set(w);
+  };
+  setFields(zf);
+
+  // The forecast over the cycle, with a passive point at every buoy observed at both ends.
+  if (!forecast_) {
+    forecast_ = std::make_unique<Model>(scene_, inputs_, ModelOptions{.threads = threads_});
+  }
+  std::vector<std::size_t> trajectory_of;
+  std::vector<std::array<double, 4>> ends;  // m, x0, y0, x1, y1 observed
+  for (std::size_t k = 0; k < observations_.trajectories.size(); ++k) {
+    const ObservedTrajectory& t = observations_.trajectories[k];
+    double x0, y0, x1, y1;
+    if (!t.positionAt(t0, settings_.max_gap, x0, y0) ||
+        !t.positionAt(t1, settings_.max_gap, x1, y1)) {
+      continue;
+    }
+    trajectory_of.push_back(k);
+    ends.push_back({x0, y0, x1, y1});
+  }
+  // One forecast over the cycle from the analysis model's state with the fields as set: each
+  // point's model position at t1 (valid false where it left the ice), and with `gamma_sums` the
+  // sums of the wind factor's regression over the forecast's cells at every full step.
+  const ModelState state = model.state();
+  const auto runForecast = [&](std::complex<double>* gamma_numerator, double* gamma_denominator) {
+    forecast_->restore(state);
+    PassivePointTracker tracker(settings_.model_operator);
+    for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
+      tracker.add(
+          {observations_.trajectories[trajectory_of[q]].id, t0, ends[q][0], ends[q][1], {t1}});
+    }
+    tracker.start(t0, forecast_->cells());
+    const VectorField& wind = inputs_->wind();
+    const VectorField& current = inputs_->current();
+    for (double t = t0; t < t1 - 1e-6;) {
+      t = std::min(t + full_step_, t1);
+      forecast_->advanceTo(t, tracker.observer());
+      if (gamma_numerator == nullptr) continue;
+      const IceCells& cells = forecast_->cells();
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        const Eigen::Vector2d w = wind.at(cells.x[i], cells.y[i], t);
+        const Eigen::Vector2d c = current.at(cells.x[i], cells.y[i], t);
+        const std::complex<double> wc(w.x(), w.y()), rel(cells.u[i] - c.x(), cells.v[i] - c.y());
+        *gamma_numerator += std::conj(wc) * rel;
+        *gamma_denominator += std::norm(wc);
+      }
+    }
+    std::vector<TrackedPosition> out(trajectory_of.size());
+    for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
+      const auto& rec = tracker.recorded(q);
+      if (!rec.empty()) out[q] = rec.back();
+    }
+    return out;
+  };
+  // gamma: the forecast's wind factor, regressed over its cells at every full step.
+  std::complex<double> gamma_numerator(0.0, 0.0);
+  double gamma_denominator = 0.0;
+  const std::vector<TrackedPosition> forecast_ends =
+      runForecast(&gamma_numerator, &gamma_denominator);
+  const std::complex<double> gamma =
+      gamma_denominator > 0.0 ? gamma_numerator / gamma_denominator : std::complex<double>(0.0);
+
+  // Innovations (1); the used ones also as the forcing error d + H z^f for the covariance fit.
+  CycleDiagnostics diag;
+  diag.time = t0;
+  diag.wind_response = gamma;
+  diag.response = response_;
+  const std::size_t first = innovations_.size();
+  std::vector<std::size_t> used_rows;
+  std::vector<std::size_t> point_of_row;  // the forecast point of each used row
+  for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
+    if (!forecast_ends[q].valid) continue;
+    const ObservedTrajectory& t = observations_.trajectories[trajectory_of[q]];
+    CycleInnovation d;
+    d.cycle = cycle;
+    d.trajectory = trajectory_of[q];
+    d.used = t.used;
+    d.x = 0.5 * (ends[q][0] + ends[q][2]);
+    d.y = 0.5 * (ends[q][1] + ends[q][3]);
+    d.u = (ends[q][2] - forecast_ends[q].x) / length;
+    d.v = (ends[q][3] - forecast_ends[q].y) / length;
+    innovations_.push_back(d);
+    if (d.used) {
+      used_rows.push_back(innovations_.size() - 1);
+      point_of_row.push_back(q);
+    }
+  }
+  diag.used = static_cast<long>(used_rows.size());
+  diag.withheld = static_cast<long>(innovations_.size() - first) - diag.used;
+  diag.forecast_rms_used = rmsOf(innovations_, first, true);
+  diag.forecast_rms_withheld = rmsOf(innovations_, first, false);
+
+  const std::size_t m = used_rows.size();
+  Eigen::MatrixXcd h(static_cast<Eigen::Index>(m), 2 * centres);
+  Eigen::VectorXcd d(static_cast<Eigen::Index>(m));
+  for (std::size_t r = 0; r < m; ++r) {
+    const CycleInnovation& e = innovations_[used_rows[r]];
+    for (int k = 0; k < centres; ++k) {
+      const double phi = grid_.basis(k, e.x, e.y);
+      h(r, k) = phi;
+      h(r, centres + k) = gamma * phi;
+    }
+    d(r) = {e.u, e.v};
+    const std::complex<double> forcing_error = d(r) + (h.row(r) * zf)(0);
+    forcing_innovations_.push_back(
+        {cycle, e.trajectory, e.x, e.y, forcing_error.real(), forcing_error.imag()});
+  }
+  // Only the last `history` of them.
+  const long oldest = cycle - static_cast<long>(std::floor(settings_.history / settings_.cycle));
+  std::erase_if(forcing_innovations_, [&](const Innovation& e) { return e.cycle <= oldest; });
+
+  // The covariances (innovation_covariance.h) and the split between the fields.
+  InnovationCovarianceSettings fit_settings;
+  fit_settings.min_observation_variance =
+      2.0 * settings_.position_error * settings_.position_error / (length * length);
+  bool analysable = m >= 3 && std::abs(gamma) > 0.0;
+  if (analysable) {
+    try {
+      diag.covariance = fitInnovationCovariance(forcing_innovations_, fit_settings);
+      diag.covariance.bins.clear();
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("analysis at {:.2f} d: no covariances ({}); the corrections carry on",
+                   t0 / 86400, e.what());
+      analysable = false;
+    }
+  }
+  if (analysable && !(diag.covariance.background_variance > 0.0)) analysable = false;
+  // The analysis run's passive points over this cycle, from the same observed positions.
+  analysis_points_ = std::make_unique<PassivePointTracker>(settings_.model_operator);
+  analysis_rows_.clear();
+  analysis_ends_.clear();
+  analysis_length_ = length;
+  for (std::size_t row = first; row < innovations_.size(); ++row) {
+    const CycleInnovation& e = innovations_[row];
+    const ObservedTrajectory& t = observations_.trajectories[e.trajectory];
+    double x0, y0, x1, y1;
+    t.positionAt(t0, settings_.max_gap, x0, y0);
+    t.positionAt(t1, settings_.max_gap, x1, y1);
+    analysis_points_->add({t.id, t0, x0, y0, {t1}});
+    analysis_rows_.push_back(row);
+    analysis_ends_.push_back({x1, y1});
+  }
+  analysis_points_->start(t0, model.cells());
+  if (!analysable) {
+    diag.analysed = false;
+    diag.chi2_per_observation = kNaN;
+    filter_->z = zf;
+    cycles_.push_back(diag);
+    return;
+  }
+  const InnovationCovarianceFit& fit = diag.covariance;
+  double f = settings_.current_fraction;
+  if (f < 0.0) {
+    f = std::isfinite(fit.background_lag_correlation)
+            ? (fit.background_lag_correlation - a_wind) / (a_current - a_wind)
+            : 0.5;
+    f = std::clamp(f, 0.05, 0.95);
+  }
+  diag.current_fraction = f;
+
+  // B: the coefficients' Gaussian correlation, scaled to a unit field variance at the grid's
+  // centre, times each field's variance.
+  // Each term of the fitted covariance (innovation_covariance.h) as a coefficient correlation
+  // scaled to its variance at the grid's centre: the basis adds 2 R^2 to a correlation's squared
+  // length, so the coefficients' length is sqrt(max(L^2 - 2 R^2, (S/2)^2)).
+  const double radius = grid_.radius();
+  Eigen::VectorXd phi(centres);
+  {
+    const double cx = 0.5 * (grid_.x_min + grid_.x_max), cy = 0.5 * (grid_.y_min + grid_.y_max);
+    for (int k = 0; k < centres; ++k) phi(k) = grid_.basis(k, cx, cy);
+  }
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(centres, centres);
+  const auto addGaussian = [&](double variance, double field_length) {
+    if (!(variance > 0.0)) return;
+    const double lc2 = std::max(field_length * field_length - 2.0 * radius * radius,
+                                0.25 * settings_.spacing * settings_.spacing);  // m^2
+    Eigen::MatrixXd term(centres, centres);
+    for (int k = 0; k < centres; ++k) {
+      for (int l = 0; l < centres; ++l) {
+        const double dx = grid_.centreX(k) - grid_.centreX(l);
+        const double dy = grid_.centreY(k) - grid_.centreY(l);
+        term(k, l) = std::exp(-(dx * dx + dy * dy) / (2.0 * lc2));
+      }
+    }
+    g += (variance / fit.background_variance / phi.dot(term * phi)) * term;
+  };
+  addGaussian(fit.short_variance, fit.short_length);
+  addGaussian(fit.background_variance - fit.short_variance - fit.uniform_variance, fit.length);
+  g.array() += fit.uniform_variance / fit.background_variance / std::pow(phi.sum(), 2);
+  Eigen::MatrixXcd b = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
+  b.topLeftCorner(centres, centres) =
+      (f * fit.background_variance) * g.cast<std::complex<double>>();
+  b.bottomRightCorner(centres, centres) =
+      ((1.0 - f) * fit.background_variance / std::norm(gamma)) * g.cast<std::complex<double>>();
+
+  // P^f = A P^a A + lambda Q, Q = (I - A^2) B (P^a of no cycle yet: 0, so that P^f = lambda B).
+  // lambda, the adaptive inflation of the new error, from this cycle's innovations: where they are
+  // larger than H P^f H^* + R says, lambda = (d^* d / 2m - sigma_o^2 - tr(H A P^a A H^*) / m) /
+  // (tr(H Q H^*) / m), in [1, 10]. Inflating Q, not P^f, keeps the variance of a field no buoy
+  // sees bounded by lambda B (an AR(1) process's stationary variance), where a multiplicative
+  // inflation of P^f would let it grow without end.
+  Eigen::VectorXd a(2 * centres);
+  a.head(centres).setConstant(a_current);
+  a.tail(centres).setConstant(a_wind);
+  Eigen::MatrixXcd carried = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
+  Eigen::VectorXd keep = Eigen::VectorXd::Ones(2 * centres);
+  if (filter_->p.size() != 0) {
+    carried = a.asDiagonal() * filter_->p * a.asDiagonal();
+    keep = (1.0 - a.array().square()).sqrt().matrix();
+  }
+  const Eigen::MatrixXcd q = keep.asDiagonal() * b * keep.asDiagonal();
+  // sigma_o^2: Desroziers et al. (2005)'s <d^a . d^f> / 2 over the cycles of the history window
+  // that the analysis run has finished (it needs no shape for the covariance), else the
+  // Hollingsworth-Loennberg nugget; never below the fixes' own error.
+  double observation_variance = fit.observation_variance;
+  {
+    double sum = 0.0;
+    long n = 0;
+    for (const CycleInnovation& e : innovations_) {
+      if (!e.used || e.cycle <= oldest || !std::isfinite(e.analysis_u)) continue;
+      sum += 0.5 * (e.analysis_u * e.u + e.analysis_v * e.v);
+      ++n;
+    }
+    if (n >= 10) {
+      observation_variance =
+          std::clamp(sum / n, fit_settings.min_observation_variance, fit.observation_variance);
+    }
+  }
+  diag.observation_variance = observation_variance;
+  const Eigen::MatrixXcd hb = response_ * h;  // (2) with beta
+  {
+    // Per component (m^2/s^2): a complex innovation holds two.
+    const double md = static_cast<double>(m);
+    const double spread_carried = (hb * carried * hb.adjoint()).trace().real() / md;
+    const double spread_new = (hb * q * hb.adjoint()).trace().real() / md;
+    const double seen = 0.5 * d.squaredNorm() / md - observation_variance - spread_carried;
+    diag.inflation = spread_new > 0.0 ? std::clamp(seen / spread_new, 1.0, 10.0) : 1.0;
+  }
+  Eigen::MatrixXcd pf = carried + diag.inflation * q;
+
+  // The Kalman update.
+  const KalmanUpdate update = kalmanUpdate(pf, hb, observation_variance, d);
+  diag.chi2_per_observation = update.chi2_per_component;
+  filter_->z = zf + update.gain * d;
+  // Outer iterations (Gauss-Newton, the iterated Kalman filter): the forecast again with the
+  // analysed fields gives the model's own response, and z = z^f + K (y - h(z) + H (z - z^f))
+  // takes up what the linear operator (2) missed; the same K and P^a.
+  for (int iteration = 1; iteration < settings_.iterations; ++iteration) {
+    setFields(filter_->z);
+    const std::vector<TrackedPosition> again = runForecast(nullptr, nullptr);
+    Eigen::VectorXcd misfit = hb * (filter_->z - zf);
+    for (std::size_t r = 0; r < m; ++r) {
+      const std::size_t q = point_of_row[r];
+      if (!again[q].valid) {
+        misfit(r) += d(r) - misfit(r);  // no response seen: the linear prediction stands
+        continue;
+      }
+      misfit(r) += std::complex<double>((ends[q][2] - again[q].x) / length,
+                                        (ends[q][3] - again[q].y) / length);
+    }
+    filter_->z = zf + update.gain * misfit;
+  }
+  const Eigen::VectorXcd predicted = h * (filter_->z - zf);
+  for (std::size_t r = 0; r < m; ++r) innovations_[used_rows[r]].predicted = predicted(r);
+  filter_->p = update.posterior;
+  setFields(filter_->z);
+  diag.analysed = true;
+  double sum_current = 0.0, sum_wind = 0.0;
+  for (std::size_t r = 0; r < m; ++r) {
+    const CycleInnovation& e = innovations_[used_rows[r]];
+    sum_current += current_->exactAt(e.x, e.y).squaredNorm();
+    sum_wind += wind_->exactAt(e.x, e.y).squaredNorm();
+  }
+  diag.current_rms = std::sqrt(sum_current / m);
+  diag.wind_rms = std::sqrt(sum_wind / m);
+  cycles_.push_back(diag);
+}
+
+}  // namespace seaice

@@ -1,0 +1,151 @@
+// Identical twins of the cycled analysis (`seaice assimilate --method analysis`, cycled_analysis.h)
+// on the Hunke (2001) box at 80 km. The truth's wind has a known error field added: a Gaussian
+// bump of (3, -2) m/s at the peak, 500 km wide, off the box's centre; the model runs the scene's
+// wind. Synthetic buoys from the truth (a 150 km lattice, hourly fixes, 250 m noise) are split 1/2
+// by id. With the whole background variance given to the wind correction (the error is steady, so
+// its memory cannot tell it from a current error: analysis_current_fraction = 0), the analysis
+// must recover the wind error where the buoys see it, within 20% RMS over the used buoys, and cut
+// the daily-velocity RMS at the withheld buoys by at least 50% against the free run (the issue's
+// twin targets). The truth with a current error instead, analysed as a current correction, must
+// be recovered the same way.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "seaice/assimilation/assimilate.h"
+#include "seaice/assimilation/cycled_analysis.h"
+#include "seaice/assimilation/synthetic_buoys.h"
+#include "seaice/model/engine/model.h"
+#include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/scene/scene.h"
+
+namespace seaice {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kDays = 6.0;
+
+Scene boxScene(const std::vector<std::string>& more = {}) {
+  std::vector<std::string> keys = {"numerics.initial_spacing_km=80", "numerics.coast_spacing_km=40",
+                                   "numerics.sph_length_km=120", "numerics.smoothing_length_km=80",
+                                   "scene.duration_days=6"};
+  keys.insert(keys.end(), more.begin(), more.end());
+  return loadScene(SEAICE_SOURCE_DIR "/experiments/scenes/hunke2001-box.toml", keys);
+}
+
+// The error field: one basis function of a 3 x 3 grid over the box, off centre.
+std::shared_ptr<CycledCorrectionField> errorField(const Scene& scene, std::complex<double> peak) {
+  const double x0 = scene.number("domain.x_min_km") * 1e3,
+               x1 = scene.number("domain.x_max_km") * 1e3;
+  const double y0 = scene.number("domain.y_min_km") * 1e3,
+               y1 = scene.number("domain.y_max_km") * 1e3;
+  CurrentCorrectionGrid grid;
+  grid.x_min = x0;
+  grid.x_max = x1;
+  grid.y_min = y0;
+  grid.y_max = y1;
+  grid.nx = grid.ny = 3;
+  grid.width_factor = 500e3 / (0.5 * (x1 - x0));
+  auto field = std::make_shared<CycledCorrectionField>("truth-error", grid);
+  std::vector<std::complex<double>> c(9, {0.0, 0.0});
+  c[3] = peak;  // the west-centre node
+  field->set(c);
+  return field;
+}
+
+struct Twin {
+  AssimilationResult result;
+  double truth_rms = 0.0, error_rms = 0.0;  // m/s, at the used buoys' last-cycle positions
+};
+
+Twin runTwin(bool wind_error, const std::string& name) {
+  const Scene scene = boxScene();
+  const auto base = ModelInputs::load(scene);
+  const auto error = errorField(
+      scene, wind_error ? std::complex<double>(3.0, -2.0) : std::complex<double>(0.06, -0.04));
+  const auto truth_inputs = wind_error ? ModelInputs::withForcingCorrections(base, error, nullptr)
+                                       : ModelInputs::withForcingCorrections(base, nullptr, error);
+  Model truth(scene, truth_inputs, ModelOptions{.threads = 1});
+  ObservationSet observations =
+      syntheticObservations(truth, kDays * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
+  BuoySelection split;
+  split.split_part = 1;
+  split.split_parts = 2;
+  applySelection(observations, split);
+
+  const Scene model_scene =
+      boxScene({"assimilation.method=analysis",
+                std::string("assimilation.analysis_current_fraction=") + (wind_error ? "0" : "1")});
+  AssimilateOptions options;
+  options.method = "analysis";
+  options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
+  fs::remove_all(options.output);
+  options.days = kDays;
+  options.threads = 1;
+  options.selection = split;
+  Twin twin;
+  twin.result = runAssimilation(model_scene, observations, options, base);
+  // The analysed field against the truth's at the used buoys of the last cycle.
+  const CycledAnalysis& analysis = *twin.result.analysis;
+  const CycledCorrectionField& analysed =
+      wind_error ? analysis.windCorrection() : analysis.currentCorrection();
+  const long last = analysis.innovations().back().cycle;
+  double s_truth = 0.0, s_error = 0.0;
+  long n = 0;
+  for (const CycleInnovation& e : analysis.innovations()) {
+    if (e.cycle != last || !e.used) continue;
+    const Eigen::Vector2d t = error->exactAt(e.x, e.y), a = analysed.exactAt(e.x, e.y);
+    s_truth += t.squaredNorm();
+    s_error += (a - t).squaredNorm();
+    ++n;
+  }
+  twin.truth_rms = std::sqrt(s_truth / n);
+  twin.error_rms = std::sqrt(s_error / n);
+  return twin;
+}
+
+TEST(CycledAnalysisTwin, RecoversAWindErrorAndHalvesTheWithheldError) {
+  const Twin twin = runTwin(true, "wind");
+  const AssimilationResult& r = twin.result;
+  ASSERT_GT(r.free_withheld.count, 40);
+  EXPECT_EQ(r.free_withheld.count, r.nudged_withheld.count);
+  EXPECT_GT(r.free_withheld.rms, 0.01);  // the error matters: 0.004 m/s is the fixes' noise
+  EXPECT_GE(r.reduction_withheld, 0.5) << r.free_withheld.rms << " -> " << r.nudged_withheld.rms;
+  EXPECT_LT(twin.error_rms, 0.2 * twin.truth_rms) << twin.error_rms << " of " << twin.truth_rms;
+  std::printf(
+      "wind twin: withheld RMS free %.4f, analysis %.4f (%.0f%%); wind error %.3f of %.3f "
+      "m/s RMS at the used buoys\n",
+      r.free_withheld.rms, r.nudged_withheld.rms, -100.0 * r.reduction_withheld, twin.error_rms,
+      twin.truth_rms);
+  // assimilation.json says what made it and carries every cycle.
+  std::ifstream in(fs::temp_directory_path() / "seaice_analysis_twin_wind" / "assimilation.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["method"], "analysis");
+  EXPECT_EQ(j["mode"], "filter");
+  EXPECT_DOUBLE_EQ(j["withheld_rms_analysis_m_per_s"].get<double>(), r.nudged_withheld.rms);
+  ASSERT_EQ(j["analysis"]["cycles"].size(), 6u);
+  for (const auto& cycle : j["analysis"]["cycles"]) {
+    EXPECT_TRUE(cycle["analysed"].get<bool>());
+    EXPECT_GT(cycle["chi2_per_observation"].get<double>(), 0.0);
+  }
+}
+
+TEST(CycledAnalysisTwin, RecoversACurrentError) {
+  const Twin twin = runTwin(false, "current");
+  const AssimilationResult& r = twin.result;
+  EXPECT_GT(r.free_withheld.rms, 0.01);
+  EXPECT_GE(r.reduction_withheld, 0.5) << r.free_withheld.rms << " -> " << r.nudged_withheld.rms;
+  EXPECT_LT(twin.error_rms, 0.2 * twin.truth_rms) << twin.error_rms << " of " << twin.truth_rms;
+  std::printf(
+      "current twin: withheld RMS free %.4f, analysis %.4f (%.0f%%); current error %.4f of "
+      "%.4f m/s RMS at the used buoys\n",
+      r.free_withheld.rms, r.nudged_withheld.rms, -100.0 * r.reduction_withheld, twin.error_rms,
+      twin.truth_rms);
+}
+
+}  // namespace
+}  // namespace seaice

@@ -1,0 +1,135 @@
+// The Hollingsworth-Loennberg fit (innovation_covariance.h) recovers the covariance that made its
+// innovations, the Kalman update (cycled_analysis.h) equals the information form, and the
+// analysed correction field's raster equals its exact sum.
+#include "seaice/assimilation/innovation_covariance.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "seaice/assimilation/cycled_analysis.h"
+
+namespace seaice {
+namespace {
+
+// 60 fixed buoys on a 3000 km square, 120 cycles: a two-scale Gaussian field (s_1 = 1e-4 at
+// 150 km, s_2 = 4e-4 at 700 km, per component), AR(1) in time with rho = 0.6, plus white noise of
+// variance 1e-4: what the fit must give back.
+std::vector<Innovation> syntheticInnovations(double rho) {
+  std::mt19937_64 random(20240101);
+  std::uniform_real_distribution<double> where(0.0, 3.0e6);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int buoys = 60, cycles = 120;
+  std::vector<double> x(buoys), y(buoys);
+  for (int i = 0; i < buoys; ++i) {
+    x[i] = where(random);
+    y[i] = where(random);
+  }
+  Eigen::MatrixXd c(buoys, buoys);
+  for (int i = 0; i < buoys; ++i) {
+    for (int j = 0; j < buoys; ++j) {
+      const double r2 = std::pow(x[i] - x[j], 2) + std::pow(y[i] - y[j], 2);
+      c(i, j) = 1e-4 * std::exp(-r2 / (2.0 * 150e3 * 150e3)) +
+                4e-4 * std::exp(-r2 / (2.0 * 700e3 * 700e3));
+    }
+  }
+  c.diagonal().array() += 1e-12;
+  const Eigen::MatrixXd l = c.llt().matrixL();
+  Eigen::VectorXd u = l * Eigen::VectorXd::NullaryExpr(buoys, [&] { return normal(random); });
+  Eigen::VectorXd v = l * Eigen::VectorXd::NullaryExpr(buoys, [&] { return normal(random); });
+  std::vector<Innovation> out;
+  for (int k = 0; k < cycles; ++k) {
+    if (k > 0) {
+      const double keep = std::sqrt(1.0 - rho * rho);
+      u = rho * u +
+          keep * (l * Eigen::VectorXd::NullaryExpr(buoys, [&] { return normal(random); }));
+      v = rho * v +
+          keep * (l * Eigen::VectorXd::NullaryExpr(buoys, [&] { return normal(random); }));
+    }
+    for (int i = 0; i < buoys; ++i) {
+      out.push_back({k, static_cast<std::size_t>(i), x[i], y[i], u(i) + 0.01 * normal(random),
+                     v(i) + 0.01 * normal(random)});
+    }
+  }
+  return out;
+}
+
+TEST(InnovationCovariance, RecoversTheVariancesLengthsAndMemoryOfATwoScaleField) {
+  const std::vector<Innovation> innovations = syntheticInnovations(0.6);
+  InnovationCovarianceSettings settings;
+  settings.bin_width = 50e3;
+  const InnovationCovarianceFit fit = fitInnovationCovariance(innovations, settings);
+  // Sampling error of 120 correlated snapshots of 60 buoys: about 10% on the variances.
+  EXPECT_NEAR(fit.total_variance, 6e-4, 0.15 * 6e-4);
+  EXPECT_NEAR(fit.background_variance, 5e-4, 0.2 * 5e-4);
+  EXPECT_NEAR(fit.observation_variance, 1e-4, 0.5e-4);
+  EXPECT_NEAR(fit.length, 700e3, 0.25 * 700e3);
+  EXPECT_GT(fit.short_variance, 0.3e-4);
+  EXPECT_NEAR(fit.short_length, 150e3, 0.5 * 150e3);
+  EXPECT_NEAR(fit.background_lag_correlation, 0.6, 0.12);
+  EXPECT_EQ(fit.lag_pairs, 60L * 119L);
+  EXPECT_GT(fit.pairs, 100000);
+}
+
+TEST(InnovationCovariance, RefusesTooFewInnovations) {
+  std::vector<Innovation> two = {{0, 0, 0.0, 0.0, 0.1, 0.0}, {0, 1, 1e5, 0.0, 0.1, 0.0}};
+  EXPECT_THROW(fitInnovationCovariance(two), std::invalid_argument);
+  InnovationCovarianceSettings bad;
+  bad.bin_width = -1.0;
+  EXPECT_THROW(fitInnovationCovariance(syntheticInnovations(0.0), bad), std::invalid_argument);
+}
+
+// The gain and posterior of kalmanUpdate against the information form, P^a = (P^-1 + H^* H / R)^-1
+// and K = P^a H^* / R, on a random complex problem (agreement to rounding).
+TEST(KalmanUpdate, EqualsTheInformationForm) {
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 6, m = 4;
+  const auto complexMatrix = [&](int rows, int cols) {
+    return Eigen::MatrixXcd::NullaryExpr(
+        rows, cols, [&] { return std::complex<double>(normal(random), normal(random)); });
+  };
+  const Eigen::MatrixXcd a = complexMatrix(n, n);
+  const Eigen::MatrixXcd prior = a * a.adjoint() + Eigen::MatrixXcd::Identity(n, n);
+  const Eigen::MatrixXcd h = complexMatrix(m, n);
+  const Eigen::VectorXcd d = complexMatrix(m, 1);
+  const double r = 0.3;
+  const KalmanUpdate update = kalmanUpdate(prior, h, r, d);
+  const Eigen::MatrixXcd information = prior.inverse() + h.adjoint() * h / r;
+  const Eigen::MatrixXcd posterior = information.inverse();
+  EXPECT_LT((update.posterior - posterior).norm(), 1e-10 * posterior.norm());
+  EXPECT_LT((update.gain - posterior * h.adjoint() / r).norm(), 1e-10 * update.gain.norm());
+  const Eigen::MatrixXcd s = h * prior * h.adjoint() + r * Eigen::MatrixXcd::Identity(m, m);
+  EXPECT_NEAR(update.chi2_per_component, (d.adjoint() * s.inverse() * d)(0).real() / (2.0 * m),
+              1e-12);
+  EXPECT_THROW(kalmanUpdate(prior, h, 0.0, d), std::invalid_argument);
+}
+
+// The raster of the analysed field against the exact basis sum: within 1% of the field's peak
+// everywhere, and zero far outside.
+TEST(CycledCorrectionField, RasterMatchesTheExactField) {
+  const CurrentCorrectionGrid grid = correctionGridCovering(0.0, 1.0e6, 0.0, 0.6e6, 150e3);
+  CycledCorrectionField field("test", grid);
+  std::vector<std::complex<double>> c(grid.centres());
+  std::mt19937_64 random(3);
+  std::normal_distribution<double> normal(0.0, 0.05);
+  for (auto& value : c) value = {normal(random), normal(random)};
+  field.set(c);
+  double peak = 0.0, worst = 0.0;
+  for (double x = -3e5; x <= 1.3e6; x += 17e3) {
+    for (double y = -3e5; y <= 0.9e6; y += 13e3) {
+      const Eigen::Vector2d exact = field.exactAt(x, y);
+      peak = std::max(peak, exact.norm());
+      worst = std::max(worst, (field.at(x, y, 0.0) - exact).norm());
+    }
+  }
+  EXPECT_LT(worst, 0.01 * peak) << worst << " of " << peak;
+  EXPECT_EQ(field.at(-5e6, 0.0, 0.0), Eigen::Vector2d(0.0, 0.0));
+  EXPECT_THROW(field.set({}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace seaice
