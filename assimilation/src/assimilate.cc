@@ -42,6 +42,11 @@ bool AssimilateOptions::IsValid(std::string* error) const {
     return fail("--method " + method + ": \"nudging\" or \"analysis\"");
   }
   if (threads < 0) return fail("--threads must be >= 1");
+  if (method == "analysis" && !restart_file.empty()) {
+    return fail(
+        "--restart with --method analysis: the analysis's correction fields and their covariance "
+        "are not in a restart file, so the run would not continue as it was");
+  }
   if (!free_restart_file.empty() && restart_file.empty()) {
     return fail("--free-restart needs --restart");
   }
@@ -288,11 +293,6 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   const double start = assimilationStartTime(options);  // s
   const double end = start + days * 86400.0;            // s
   const bool analysis_method = options.method == "analysis";
-  if (!options.restart_file.empty() && analysis_method) {
-    throw std::invalid_argument(
-        "--restart with --method analysis: the analysis's correction fields and their covariance "
-        "are not in a restart file, so the run would not continue as it was");
-  }
   if (!options.restart_file.empty() && nudging.position_relaxation) {
     throw std::invalid_argument(
         "--restart with assimilation.position_relaxation = true: the passive points the position "

@@ -132,4 +132,32 @@ TEST(AssimilateCli, MissingRestartIsRefused) {
   EXPECT_FALSE(fs::exists(out / "assimilation.json"));
 }
 
+// The cycled analysis over two days: both cycles in assimilation.json, its run named "analysis".
+TEST(AssimilateCli, AnalysisWritesItsCycles) {
+  const fs::path out = scratch("analysis");
+  const Result r = run(command("--buoys " + kBuoys + " --output " + out.string() +
+                               " --days 2 --split 1/2 --method analysis"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "assimilation.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["method"], "analysis");
+  EXPECT_EQ(j["mode"], "filter");
+  EXPECT_TRUE(j.contains("withheld_rms_analysis_m_per_s"));
+  EXPECT_FALSE(j.contains("withheld_rms_nudged_m_per_s"));
+  ASSERT_EQ(j["analysis"]["cycles"].size(), 2u);
+  EXPECT_EQ(j["analysis"]["cycles"][1]["time_s"].get<double>(), 86400.0);
+  EXPECT_GT(j["analysis"]["forecast"]["withheld"]["count"].get<int>(), 5);
+  EXPECT_GT(j["daily"][1]["analysis"]["withheld"]["count"].get<int>(), 5);
+  EXPECT_TRUE(fs::exists(out / "free" / "cells.nc"));
+}
+
+TEST(AssimilateCli, AnalysisWithRestartIsRefused) {
+  const fs::path out = scratch("analysis_restart");
+  const Result r = run(command("--buoys " + kBuoys + " --output " + out.string() +
+                               " --days 1 --method analysis --restart " + kScene));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--restart with --method analysis"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "assimilation.json"));
+}
+
 }  // namespace
