@@ -1,4 +1,4 @@
-// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
+// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging|analysis]
 //  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
 //  [--restart FILE [--free-restart FILE]]`: parses and calls
 // runAssimilation (assimilation/assimilate.h), which does the work.
@@ -23,8 +23,9 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "assimilate",
-      "nudge the scene toward observed buoys; writes the nudged run (DIR), the free run "
-      "(DIR/free), observations.nc, gridded_daily.nc and assimilation.json");
+      "assimilate observed buoys (nudging, or the cycled analysis of wind and current "
+      "corrections); writes the assimilating run (DIR), the free run (DIR/free), observations.nc, "
+      "gridded_daily.nc and assimilation.json");
   cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
   cmd->add_option("--buoys", args->buoys, "buoys: IABP CSV directory, CSV or trajectory .nc")
       ->required();
@@ -65,7 +66,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       if (!options.IsValid(&error)) throw std::invalid_argument(error);
       const Scene scene = loadScene(args->scene, args->sets);
       const AssimilationResult result = runAssimilation(scene, options);
-      std::cout << "outputs in " << args->output << " (nudged), " << args->output
+      std::cout << "outputs in " << args->output << " (" << args->method << "), " << args->output
                 << "/free (free run); withheld daily-velocity RMS " << result.free_withheld.rms
                 << " -> " << result.nudged_withheld.rms << " m/s\n";
       exit_code = 0;

@@ -12,6 +12,7 @@ void addClimatologyCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
 void addAssimilateCommand(CLI::App& app, int& exit_code);
+void addForecastCommand(CLI::App& app, int& exit_code);  // forecast_command.cc
 void addSweepCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION

@@ -514,9 +514,9 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   writeFileAtomically(dir / "assimilation.json", j.dump(2) + "\n");
   spdlog::info(
       "assimilate: daily-velocity RMS at the {} withheld buoys {:.4f} m/s free, {:.4f} m/s "
-      "nudged ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; the used buoys interpolated "
+      "{} ({:+.1f}%), at the {} used {:.4f} -> {:.4f} m/s; the used buoys interpolated "
       "{:.4f}, free + interpolated innovations {:.4f} m/s; {:.1f} s",
-      result.withheld, result.free_withheld.rms, result.nudged_withheld.rms,
+      result.withheld, result.free_withheld.rms, result.nudged_withheld.rms, assimilated,
       -100.0 * result.reduction_withheld, result.used, result.free_used.rms, result.nudged_used.rms,
       result.withheld_rms_interpolation, result.withheld_rms_free_plus_innovations,
       result.wall_seconds);

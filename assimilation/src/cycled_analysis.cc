@@ -151,6 +151,20 @@ void CycledAnalysis::observe(const SubstepView& view) {
   if (analysis_points_) analysis_points_->observe(view);
 }
 
+void CycledAnalysis::setForecastCorrections(int cycles_ahead) {
+  const int centres = grid_.centres();
+  const double n = std::max(0, cycles_ahead);
+  const double a_current = std::exp(-n * settings_.cycle / settings_.current_time);
+  const double a_wind = std::exp(-n * settings_.cycle / settings_.wind_time);
+  std::vector<std::complex<double>> c(centres), w(centres);
+  for (int k = 0; k < centres; ++k) {
+    c[k] = a_current * filter_->z(k);
+    w[k] = a_wind * filter_->z(centres + k);
+  }
+  current_->set(c);
+  wind_->set(w);
+}
+
 void CycledAnalysis::finish() {
   harvestAnalysisCycle();
   forecast_.reset();

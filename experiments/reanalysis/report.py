@@ -99,6 +99,25 @@ def main():
             f"{mean([x['current_fraction'] for x in c]):.2f} | "
             f"{mean([x['inflation'] for x in c]):.2f} | {mean([x['response'] for x in c]):.2f} | "
             f"{mean([x['chi2_per_observation'] for x in c]):.2f} | {wall_an:.0f} / {wall_nu:.0f} |")
+    lines += ["", "Forecasts from the analysis (`seaice forecast`, issued at every analysis time "
+              "after the first; observed minus predicted displacement per day at the withheld "
+              "half, RMS m/s, the same buoy-days in a row):", "",
+              "| split | lead (days) | buoy-days | forecast | persistence | free run | climatology "
+              "| forecast / persistence | forecast / free run |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for part in (1, 2):
+        path = os.path.join(a.out, f"forecast-{part}", "forecast.json")
+        if not os.path.exists(path):
+            continue
+        for e in load(path)["leads"]:
+            clim = e["rms_climatology_m_per_s"]
+            lines.append(
+                f"| {part}/2 | {e['lead_days']} | {e['buoy_days']} | "
+                f"**{e['rms_forecast_m_per_s']:.4f}** | {e['rms_persistence_m_per_s']:.4f} | "
+                f"{e['rms_free_m_per_s']:.4f} | "
+                f"{'n/a' if clim is None else f'{clim:.4f}'} | "
+                f"{e['rms_forecast_m_per_s'] / e['rms_persistence_m_per_s']:.2f} | "
+                f"{e['rms_forecast_m_per_s'] / e['rms_free_m_per_s']:.2f} |")
     lines += ["", "Commands:", "", "```"]
     with open(a.commands) as f:
         lines += [l.rstrip() for l in f if l.strip()]

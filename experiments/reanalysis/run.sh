@@ -7,21 +7,25 @@
 #   seaice assimilate --method analysis --split K/2   (OUT/analysis-K, free run in .../free)
 #   seaice assimilate --method nudging  --split K/2   (OUT/nudging-K)
 #
-# and report.py's table from their assimilation.json: the daily-velocity RMS at the withheld half
+#   seaice forecast --lead-days LEADS --split K/2     (OUT/forecast-K: forecasts of 1 to LEADS days
+#                                                      from the analysis at every day)
+#
+# and report.py's table from their assimilation.json and forecast.json: the daily-velocity RMS at the withheld half
 # of the free run, the nudged run and the analysis, the analysis's one-cycle forecast (observed
 # minus forecast displacement over each day, from the previous day's analysis: the filter's
 # forecast), the two interpolation baselines on the same buoy-days, per month and over the run,
-# and the analysis's covariance diagnostics.
+# the analysis's covariance diagnostics, and the forecasts' RMS per lead against persistence, the
+# free run and climatology (the same buoy-days per lead).
 #
 # From the repository root, after building. On the project's 2-core machine at load 2 the 30 days
-# take about 80 s; the season (DAYS=366) about 20 minutes.
+# take about 4 minutes.
 #
 #   experiments/reanalysis/run.sh
 #   DAYS=2 OUT=runs/tmp-analysis REPORT=runs/tmp-analysis/analysis.md experiments/reanalysis/run.sh
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/analysis), REPORT (default docs/assimilation/analysis.md), THREADS (OpenMP threads
-# of each of the two models of one `seaice assimilate`, default 1), DAYS (default 30).
+# of each model, default 1), DAYS (default 30), LEADS (default 3).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
@@ -29,6 +33,7 @@ OUT=${OUT:-runs/analysis}
 REPORT=${REPORT:-docs/assimilation/analysis.md}
 THREADS=${THREADS:-1}
 DAYS=${DAYS:-30}
+LEADS=${LEADS:-3}
 SCENE=experiments/scenes/arctic-2024.toml
 case "$DAYS" in
   '' | *[!0-9]* | 0) echo "run.sh: DAYS must be a whole number of days >= 1, not '$DAYS'" >&2
@@ -44,6 +49,10 @@ for part in 1 2; do
     "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" --split "$part/2" \
       --method "$method" --threads "$THREADS" --output "$OUT/$method-$part"
   done
+  echo "$SEAICE forecast $SCENE --buoys $BUOYS --days $DAYS --lead-days $LEADS --split $part/2" \
+    "--threads $THREADS --output $OUT/forecast-$part" >> "$OUT/commands.txt"
+  "$SEAICE" forecast "$SCENE" --buoys "$BUOYS" --days "$DAYS" --lead-days "$LEADS" \
+    --split "$part/2" --threads "$THREADS" --quiet --output "$OUT/forecast-$part"
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/reanalysis/report.py --out "$OUT" --report "$REPORT" --days "$DAYS" \

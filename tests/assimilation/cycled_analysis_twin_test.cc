@@ -17,6 +17,7 @@
 
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/cycled_analysis.h"
+#include "seaice/assimilation/forecast.h"
 #include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/engine/model_inputs.h"
@@ -55,6 +56,21 @@ std::shared_ptr<CycledCorrectionField> errorField(const Scene& scene, std::compl
   c[3] = peak;  // the west-centre node
   field->set(c);
   return field;
+}
+
+// The truth with the current error, its synthetic buoys split 1/2.
+ObservationSet currentErrorObservations(const Scene& scene,
+                                        const std::shared_ptr<const ModelInputs>& base) {
+  const auto error = errorField(scene, std::complex<double>(0.06, -0.04));
+  Model truth(scene, ModelInputs::withForcingCorrections(base, nullptr, error),
+              ModelOptions{.threads = 1});
+  ObservationSet observations =
+      syntheticObservations(truth, kDays * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
+  BuoySelection split;
+  split.split_part = 1;
+  split.split_parts = 2;
+  applySelection(observations, split);
+  return observations;
 }
 
 struct Twin {
@@ -145,6 +161,43 @@ TEST(CycledAnalysisTwin, RecoversACurrentError) {
       "%.4f m/s RMS at the used buoys\n",
       r.free_withheld.rms, r.nudged_withheld.rms, -100.0 * r.reduction_withheld, twin.error_rms,
       twin.truth_rms);
+}
+
+// Forecasts from the analysis of the current-error twin (forecast.h): the error is steady, so the
+// analysed current carries over and every lead beats the free run by far; persistence of a
+// rotating wind's drift does worse than both. The table's rows score the same buoy-days.
+TEST(CycledAnalysisTwin, ForecastsBeatTheFreeRunAndPersistence) {
+  const Scene scene = boxScene({"assimilation.analysis_current_fraction=1"});
+  const auto base = ModelInputs::load(scene);
+  const ObservationSet observations = currentErrorObservations(scene, base);
+  ForecastOptions options;
+  options.output = (fs::temp_directory_path() / "seaice_analysis_twin_forecast").string();
+  fs::remove_all(options.output);
+  options.days = 4.0;
+  options.lead_days = 2;
+  options.threads = 1;
+  options.figure = false;
+  const ForecastResult r = runForecasts(scene, observations, options, base);
+  ASSERT_EQ(r.leads.size(), 2u);
+  EXPECT_TRUE(r.scored_withheld);
+  for (const LeadScore& lead : r.leads) {
+    EXPECT_GT(lead.buoy_days, 40) << lead.lead_days;
+    EXPECT_LT(lead.rms_forecast, 0.5 * lead.rms_free) << lead.lead_days;
+    EXPECT_LT(lead.rms_forecast, lead.rms_persistence) << lead.lead_days;
+    EXPECT_FALSE(std::isfinite(lead.rms_climatology));  // an idealized plane has none
+    std::printf("lead %d: %ld buoy-days, forecast %.4f, persistence %.4f, free %.4f m/s\n",
+                lead.lead_days, lead.buoy_days, lead.rms_forecast, lead.rms_persistence,
+                lead.rms_free);
+  }
+  std::ifstream in(fs::path(options.output) / "forecast.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["leads"].size(), 2u);
+  EXPECT_EQ(j["leads"][1]["lead_days"], 2);
+  EXPECT_DOUBLE_EQ(j["leads"][0]["rms_forecast_m_per_s"].get<double>(), r.leads[0].rms_forecast);
+  EXPECT_TRUE(j["leads"][0]["rms_climatology_m_per_s"].is_null());
+  EXPECT_EQ(j["scored_at"], "withheld");
+  EXPECT_EQ(j["analysis"]["cycles"].size(), 4u);
+  EXPECT_TRUE(fs::exists(fs::path(options.output) / "report.md"));
 }
 
 }  // namespace

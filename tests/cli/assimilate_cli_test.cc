@@ -160,4 +160,31 @@ TEST(AssimilateCli, AnalysisWithRestartIsRefused) {
   EXPECT_FALSE(fs::exists(out / "assimilation.json"));
 }
 
+// `seaice forecast` over three days of the real scene: one lead day, every baseline (climatology
+// included: a map-projected scene), report.md; a bad --lead-days is refused before anything runs.
+TEST(ForecastCli, ThreeDaysWriteOneLead) {
+  const fs::path out = scratch("forecast");
+  const Result r = run("forecast " + kScene + " --buoys " + kBuoys + " --output " + out.string() +
+                       " --days 3 --lead-days 1 --split 1/2 --no-figure -q --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "forecast.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["leads"].size(), 1u);
+  EXPECT_GT(j["leads"][0]["buoy_days"].get<int>(), 5);
+  for (const char* key : {"rms_forecast_m_per_s", "rms_persistence_m_per_s", "rms_free_m_per_s",
+                          "rms_climatology_m_per_s"}) {
+    EXPECT_GT(j["leads"][0][key].get<double>(), 0.0) << key;
+  }
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+}
+
+TEST(ForecastCli, BadLeadDaysAreRefused) {
+  const fs::path out = scratch("forecast_bad");
+  const Result r = run("forecast " + kScene + " --buoys " + kBuoys + " --output " + out.string() +
+                       " --days 2 --lead-days 0 -q");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--lead-days"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "forecast.json"));
+}
+
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging]
+// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging|analysis]
 //  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
 //  [--restart FILE [--free-restart FILE]]`
 // (docs/assimilation.md, nudging).

@@ -183,6 +183,10 @@ class CycledAnalysis {
   // The analysis at `model`'s time (an analysis time): the forecast over the cycle, its
   // innovations, the Kalman update; afterwards the correction fields hold z^a for the cycle.
   void analyse(const Model& model);
+  // Sets the correction fields to the last analysis propagated `cycles_ahead` cycles, A^n z^a
+  // (A of one full cycle): what a forecast from the analysis runs with on its n-th day. The next
+  // analyse() sets them again.
+  void setForecastCorrections(int cycles_ahead);
   // The analysis run's substeps (its passive points from each cycle's observed positions): give it
   // to the analysis run's observer, besides any other.
   void observe(const SubstepView& view);
