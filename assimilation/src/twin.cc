@@ -331,6 +331,8 @@ TwinResult runTwinExperiment(const Scene& scene, const TwinSettings& settings) {
     result.nudging_withheld_buoy_days = a.nudged_withheld.count;
     result.nudging_used = a.used;
     result.nudging_withheld = a.withheld;
+    result.nudging_rms_interpolation = a.withheld_rms_interpolation;
+    result.nudging_rms_free_plus_innovations = a.withheld_rms_free_plus_innovations;
   }
   return result;
 }
@@ -401,14 +403,22 @@ nlohmann::json twinJson(const TwinResult& result, const TwinSettings& settings) 
                      {"rank_tolerance", settings.estimation.rank_tolerance},
                      {"threads", settings.estimation.threads}};
   // The nudging twin: daily-velocity RMS at the withheld synthetic buoys (split 2/2 of the ids)
-  // of the start model, free and nudged toward the used half (split 1/2).
+  // of the start model, free and nudged toward the used half (split 1/2), and the statistical
+  // baselines on the same buoy-days.
   if (result.nudged) {
+    const auto number = [](double v) {
+      return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+    };
     out["nudging"] = {{"rms_free_m_per_s", result.nudging_rms_free},
                       {"rms_nudged_m_per_s", result.nudging_rms_nudged},
                       {"reduction", result.nudging_reduction},
                       {"withheld_buoy_days", result.nudging_withheld_buoy_days},
                       {"used_buoys", result.nudging_used},
                       {"withheld_buoys", result.nudging_withheld},
+                      {"baselines",
+                       {{"interpolation_rms_m_per_s", number(result.nudging_rms_interpolation)},
+                        {"free_plus_interpolated_innovations_rms_m_per_s",
+                         number(result.nudging_rms_free_plus_innovations)}}},
                       {"run_directory", settings.nudging_output}};
   } else {
     out["nudging"] = {{"rms_free_m_per_s", nullptr}, {"rms_nudged_m_per_s", nullptr}};

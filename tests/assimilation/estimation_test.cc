@@ -256,8 +256,16 @@ TEST(EstimationTwin, FastTwinRecoversDragAndTurningAngle) {
   EXPECT_GE(result.nudging_reduction, 0.30)
       << result.nudging_rms_free << " -> " << result.nudging_rms_nudged;
   EXPECT_DOUBLE_EQ(json["nudging"]["rms_nudged_m_per_s"].get<double>(), result.nudging_rms_nudged);
+  // The statistical baselines on the same withheld buoy-days, from the used half alone.
+  EXPECT_GT(result.nudging_rms_interpolation, 0.0);
+  EXPECT_GT(result.nudging_rms_free_plus_innovations, 0.0);
+  EXPECT_DOUBLE_EQ(
+      json["nudging"]["baselines"]["free_plus_interpolated_innovations_rms_m_per_s"].get<double>(),
+      result.nudging_rms_free_plus_innovations);
   std::cout << "fast twin nudging: withheld RMS " << result.nudging_rms_free << " -> "
-            << result.nudging_rms_nudged << " m/s\n";
+            << result.nudging_rms_nudged << " m/s; interpolation "
+            << result.nudging_rms_interpolation << ", free + interpolated innovations "
+            << result.nudging_rms_free_plus_innovations << " m/s\n";
   std::cout << "fast twin: C_a " << e.parameters[0].estimate << " +- " << e.parameters[0].std_error
             << " (clustered " << e.parameters[0].std_error_clustered << ", bootstrap "
             << e.parameters[0].bootstrap_std_error << "), alpha " << e.parameters[1].estimate

@@ -5,6 +5,7 @@
 // perturbed parameters and must recover the truth. The truth, the start and the estimation run on
 // one ModelInputs: they differ only in parameters.
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,6 +89,9 @@ struct TwinResult {
   double nudging_reduction = 0.0;   // 1 - nudged / free
   long nudging_withheld_buoy_days = 0;
   std::size_t nudging_used = 0, nudging_withheld = 0;
+  // The statistical baselines on the same withheld buoy-days (assimilate.h; NaN: none).
+  double nudging_rms_interpolation = std::numeric_limits<double>::quiet_NaN();          // m/s
+  double nudging_rms_free_plus_innovations = std::numeric_limits<double>::quiet_NaN();  // m/s
 };
 
 // Runs the twin on `scene`. Throws std::invalid_argument (bad settings, keys) or SceneError.
