@@ -12,7 +12,8 @@ void addClimatologyCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
 void addAssimilateCommand(CLI::App& app, int& exit_code);
-void addForecastCommand(CLI::App& app, int& exit_code);  // forecast_command.cc
+void addForecastCommand(CLI::App& app, int& exit_code);    // forecast_command.cc
+void addReanalysisCommand(CLI::App& app, int& exit_code);  // reanalysis_command.cc
 void addSweepCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION

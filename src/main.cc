@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
 #ifdef SEAICE_HAVE_ASSIMILATION
   seaice::cli::addAssimilateCommand(app, exit_code);
   seaice::cli::addForecastCommand(app, exit_code);
+  seaice::cli::addReanalysisCommand(app, exit_code);
   seaice::cli::addSweepCommand(app, exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION

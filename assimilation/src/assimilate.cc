@@ -4,8 +4,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <map>
@@ -27,6 +29,7 @@
 #include "seaice/observations/model_run.h"
 #include "seaice/observations/positions.h"
 #include "seaice/observations/statistics.h"
+#include "seaice/observations/time.h"
 
 namespace seaice {
 
@@ -163,19 +166,31 @@ nlohmann::ordered_json withheldBaselines(const std::vector<ScoredDay>& scored,
   }
   if (withheld.empty()) return nullptr;
   nlohmann::ordered_json out;
+  // Per calendar month (YYYY-MM): the squared errors of both baselines and the buoy-days.
+  std::map<std::string, std::array<double, 3>> monthly;
+  const auto monthOf = [](long epoch_day) {
+    const auto civil = civilFromUnix(static_cast<double>(epoch_day) * 86400.0);
+    char text[8];
+    std::snprintf(text, sizeof text, "%04d-%02d", civil.year % 10000, civil.month % 100);
+    return std::string(text);
+  };
   try {
     for (const auto quantity :
          {InterpolatedQuantity::kVelocity, InterpolatedQuantity::kInnovation}) {
       const InterpolationFit fit = fitInterpolation(used, quantity);
       std::size_t without = 0;
       const auto predicted = interpolateAt(withheld, used, quantity, fit, &without);
+      const bool velocity = quantity == InterpolatedQuantity::kVelocity;
       double sum2 = 0.0;  // m^2/s^2
       for (std::size_t i = 0; i < withheld.size(); ++i) {
-        sum2 += std::pow(withheld[i].u - predicted[i][0], 2) +
-                std::pow(withheld[i].v - predicted[i][1], 2);
+        const double e2 = std::pow(withheld[i].u - predicted[i][0], 2) +
+                          std::pow(withheld[i].v - predicted[i][1], 2);
+        sum2 += e2;
+        auto& month = monthly[monthOf(withheld[i].day)];
+        month[velocity ? 0 : 1] += e2;
+        if (velocity) month[2] += 1.0;
       }
       const double rms = std::sqrt(sum2 / static_cast<double>(withheld.size()));
-      const bool velocity = quantity == InterpolatedQuantity::kVelocity;
       (velocity ? result.withheld_rms_interpolation : result.withheld_rms_free_plus_innovations) =
           rms;
       out[velocity ? "interpolation" : "free_plus_interpolated_innovations"] = {
@@ -189,6 +204,14 @@ nlohmann::ordered_json withheldBaselines(const std::vector<ScoredDay>& scored,
   } catch (const std::invalid_argument& e) {
     spdlog::warn("assimilate: no interpolation baselines: {}", e.what());
     return nullptr;
+  }
+  out["monthly"] = nlohmann::ordered_json::array();
+  for (const auto& [month, sums] : monthly) {
+    out["monthly"].push_back(
+        {{"month", month},
+         {"buoy_days", static_cast<long>(sums[2])},
+         {"interpolation_rms_m_per_s", std::sqrt(sums[0] / sums[2])},
+         {"free_plus_interpolated_innovations_rms_m_per_s", std::sqrt(sums[1] / sums[2])}});
   }
   out["method"] =
       "optimal interpolation of the used buoys' daily velocities, and of the free run's "

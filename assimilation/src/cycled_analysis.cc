@@ -19,6 +19,10 @@ namespace seaice {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Desroziers' R is kept above this share of the Hollingsworth-Loennberg nugget: where the analysis
+// fits the used buoys closely, <d^a . d^f> falls, R with it, and the fit tightens further (the
+// estimate's known feedback); a quarter of the nugget (half its sd) stops it there.
+constexpr double kDesroziersFloor = 0.25;
 
 double rmsOf(const std::vector<CycleInnovation>& all, std::size_t first, bool used) {
   double sum = 0.0;
@@ -44,6 +48,7 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   if (current_fraction > 1.0) return fail("the current fraction must be at most 1");
   if (!(history >= cycle)) return fail("the covariance history must hold at least one cycle");
   if (iterations < 1) return fail("at least one iteration");
+  if (!(current_sd_max > 0.0) || !(wind_sd_max > 0.0)) return fail("the sd caps must be > 0");
   if (!(max_gap > 0.0) || !(position_error > 0.0)) return fail("gap and error must be > 0");
   return true;
 }
@@ -58,6 +63,8 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   s.current_fraction = scene.number("assimilation.analysis_current_fraction");
   s.history = scene.number("assimilation.analysis_history_days") * 86400.0;
   s.iterations = static_cast<int>(scene.number("assimilation.analysis_iterations"));
+  s.current_sd_max = scene.number("assimilation.analysis_current_sd_max_m_per_s");
+  s.wind_sd_max = scene.number("assimilation.analysis_wind_sd_max_m_per_s");
   s.max_gap = scene.number("assimilation.max_gap_hours") * 3600.0;
   s.position_error = scene.number("assimilation.position_error_m");
   s.model_operator = NudgingSettings::fromScene(scene).model_operator;
@@ -355,7 +362,10 @@ void CycledAnalysis::analyse(const Model& model) {
   std::erase_if(forcing_innovations_, [&](const Innovation& e) { return e.cycle <= oldest; });
 
   // The covariances (innovation_covariance.h) and the split between the fields.
+  // The shortest length fitted is the basis's spacing: a shorter error is one the corrections
+  // cannot hold, so it belongs to the nugget (R), not to B.
   InnovationCovarianceSettings fit_settings;
+  fit_settings.min_length = settings_.spacing;
   fit_settings.min_observation_variance =
       2.0 * settings_.position_error * settings_.position_error / (length * length);
   bool analysable = m >= 3 && std::abs(gamma) > 0.0;
@@ -433,10 +443,13 @@ void CycledAnalysis::analyse(const Model& model) {
   addGaussian(fit.background_variance - fit.short_variance - fit.uniform_variance, fit.length);
   g.array() += fit.uniform_variance / fit.background_variance / std::pow(phi.sum(), 2);
   Eigen::MatrixXcd b = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
-  b.topLeftCorner(centres, centres) =
-      (f * fit.background_variance) * g.cast<std::complex<double>>();
-  b.bottomRightCorner(centres, centres) =
-      ((1.0 - f) * fit.background_variance / std::norm(gamma)) * g.cast<std::complex<double>>();
+  // Each field's variance, at most its largest plausible one.
+  const double current_variance =
+      std::min(f * fit.background_variance, std::pow(settings_.current_sd_max, 2));  // m^2/s^2
+  const double wind_variance = std::min((1.0 - f) * fit.background_variance / std::norm(gamma),
+                                        std::pow(settings_.wind_sd_max, 2));  // m^2/s^2
+  b.topLeftCorner(centres, centres) = current_variance * g.cast<std::complex<double>>();
+  b.bottomRightCorner(centres, centres) = wind_variance * g.cast<std::complex<double>>();
 
   // P^f = A P^a A + lambda Q, Q = (I - A^2) B (P^a of no cycle yet: 0, so that P^f = lambda B).
   // lambda, the adaptive inflation of the new error, from this cycle's innovations: where they are
@@ -467,8 +480,10 @@ void CycledAnalysis::analyse(const Model& model) {
       ++n;
     }
     if (n >= 10) {
-      observation_variance =
-          std::clamp(sum / n, fit_settings.min_observation_variance, fit.observation_variance);
+      observation_variance = std::clamp(sum / n,
+                                        std::max(fit_settings.min_observation_variance,
+                                                 kDesroziersFloor * fit.observation_variance),
+                                        fit.observation_variance);
     }
   }
   diag.observation_variance = observation_variance;

@@ -118,6 +118,20 @@ def main():
                 f"{'n/a' if clim is None else f'{clim:.4f}'} | "
                 f"{e['rms_forecast_m_per_s'] / e['rms_persistence_m_per_s']:.2f} | "
                 f"{e['rms_forecast_m_per_s'] / e['rms_free_m_per_s']:.2f} |")
+    path = os.path.join(a.out, "reanalysis", "reanalysis.json")
+    if os.path.exists(path):
+        r = load(path)
+        lines += ["", f"The cross-validated product (`seaice reanalysis --folds {r['folds_count']}`): "
+                  "each fold withheld by one analysis and scored there, RMS m/s:", "",
+                  "| fold | used | withheld | buoy-days | analysis | free run | interpolation | "
+                  "free run + interpolated innovations |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        fmt = lambda v: "n/a" if v is None else f"{v:.4f}"
+        for f in r["folds"] + [dict(r["pooled"], fold="all", used="", withheld="")]:
+            lines.append(f"| {f['fold']} | {f['used']} | {f['withheld']} | {f['buoy_days']} | "
+                         f"**{fmt(f['rms_withheld_m_per_s'])}** | {fmt(f['rms_free_m_per_s'])} | "
+                         f"{fmt(f['rms_interpolation_m_per_s'])} | "
+                         f"{fmt(f['rms_free_plus_oi_m_per_s'])} |")
+        lines.append(f"\nWall time {r['wall_seconds']:.0f} s, {r['runs_at_once']} runs at a time.")
     lines += ["", "Commands:", "", "```"]
     with open(a.commands) as f:
         lines += [l.rstrip() for l in f if l.strip()]

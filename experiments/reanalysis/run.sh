@@ -10,7 +10,9 @@
 #   seaice forecast --lead-days LEADS --split K/2     (OUT/forecast-K: forecasts of 1 to LEADS days
 #                                                      from the analysis at every day)
 #
-# and report.py's table from their assimilation.json and forecast.json: the daily-velocity RMS at the withheld half
+# then `seaice reanalysis --folds FOLDS` (OUT/reanalysis: the analysis with every buoy, and FOLDS
+# analyses each withholding one fold of the buoys), and report.py's tables from their
+# assimilation.json, forecast.json and reanalysis.json: the daily-velocity RMS at the withheld half
 # of the free run, the nudged run and the analysis, the analysis's one-cycle forecast (observed
 # minus forecast displacement over each day, from the previous day's analysis: the filter's
 # forecast), the two interpolation baselines on the same buoy-days, per month and over the run,
@@ -18,14 +20,15 @@
 # free run and climatology (the same buoy-days per lead).
 #
 # From the repository root, after building. On the project's 2-core machine at load 2 the 30 days
-# take about 4 minutes.
+# take about 8 minutes.
 #
 #   experiments/reanalysis/run.sh
 #   DAYS=2 OUT=runs/tmp-analysis REPORT=runs/tmp-analysis/analysis.md experiments/reanalysis/run.sh
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/analysis), REPORT (default docs/assimilation/analysis.md), THREADS (OpenMP threads
-# of each model, default 1), DAYS (default 30), LEADS (default 3).
+# of each model, default 1), DAYS (default 30), LEADS (default 3), FOLDS (default 5; 0 skips the
+# reanalysis).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
@@ -34,6 +37,7 @@ REPORT=${REPORT:-docs/assimilation/analysis.md}
 THREADS=${THREADS:-1}
 DAYS=${DAYS:-30}
 LEADS=${LEADS:-3}
+FOLDS=${FOLDS:-5}
 SCENE=experiments/scenes/arctic-2024.toml
 case "$DAYS" in
   '' | *[!0-9]* | 0) echo "run.sh: DAYS must be a whole number of days >= 1, not '$DAYS'" >&2
@@ -54,6 +58,12 @@ for part in 1 2; do
   "$SEAICE" forecast "$SCENE" --buoys "$BUOYS" --days "$DAYS" --lead-days "$LEADS" \
     --split "$part/2" --threads "$THREADS" --quiet --output "$OUT/forecast-$part"
 done
+if [ "$FOLDS" != 0 ]; then
+  echo "$SEAICE reanalysis $SCENE --buoys $BUOYS --days $DAYS --folds $FOLDS --threads 2" \
+    "--output $OUT/reanalysis" >> "$OUT/commands.txt"
+  "$SEAICE" reanalysis "$SCENE" --buoys "$BUOYS" --days "$DAYS" --folds "$FOLDS" --threads 2 \
+    --quiet --output "$OUT/reanalysis"
+fi
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/reanalysis/report.py --out "$OUT" --report "$REPORT" --days "$DAYS" \
   --load "$load_before" "$load_after" --commands "$OUT/commands.txt"

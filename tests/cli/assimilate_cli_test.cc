@@ -187,4 +187,49 @@ TEST(ForecastCli, BadLeadDaysAreRefused) {
   EXPECT_FALSE(fs::exists(out / "forecast.json"));
 }
 
+// `seaice reanalysis` over two days with two folds: the product (every buoy used) is a run
+// directory, each fold withholds its half, and together the folds score every buoy once.
+TEST(ReanalysisCli, TwoFoldsScoreEveryBuoyOnce) {
+  const fs::path out = scratch("reanalysis");
+  const Result r = run("reanalysis " + kScene + " --buoys " + kBuoys + " --output " + out.string() +
+                       " --days 2 --folds 2 -q --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f :
+       {"cells.nc", "summary.json", "assimilation.json", "gridded_daily.nc", "free/cells.nc",
+        "report.md", "folds/1/assimilation.json", "folds/2/assimilation.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream in(out / "reanalysis.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["mode"], "filter");
+  ASSERT_EQ(j["folds"].size(), 2u);
+  std::ifstream product_in(out / "assimilation.json");
+  const auto product = nlohmann::json::parse(product_in);
+  EXPECT_EQ(product["observations"]["withheld_count"].get<long>(), 0);
+  long withheld = 0, buoy_days = 0;
+  for (const auto& fold : j["folds"]) {
+    withheld += fold["withheld"].get<long>();
+    buoy_days += fold["buoy_days"].get<long>();
+    for (const char* key : {"rms_withheld_m_per_s", "rms_free_m_per_s", "rms_interpolation_m_per_s",
+                            "rms_free_plus_oi_m_per_s"}) {
+      EXPECT_GT(fold[key].get<double>(), 0.0) << key;
+    }
+  }
+  EXPECT_EQ(withheld, product["observations"]["used_count"].get<long>());
+  EXPECT_EQ(j["pooled"]["buoy_days"].get<long>(), buoy_days);
+  ASSERT_EQ(j["monthly"].size(), 1u);
+  EXPECT_EQ(j["monthly"][0]["month"], "2024-01");
+}
+
+TEST(ReanalysisCli, SmootherAndOneFoldAreRefused) {
+  for (const std::string& bad : {std::string("--mode smoother"), std::string("--folds 1")}) {
+    const fs::path out = scratch("reanalysis_bad");
+    const Result r = run("reanalysis " + kScene + " --buoys " + kBuoys + " --output " +
+                         out.string() + " --days 2 -q " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "reanalysis.json"));
+  }
+}
+
 }  // namespace

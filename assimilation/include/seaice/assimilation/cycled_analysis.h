@@ -45,10 +45,11 @@
 // correlation rho_b of their correlated part. rho_b splits sigma_b^2 between the fields: a mixture
 // of the two AR(1) processes has rho_b = f a_w + (1 - f) a_a, so the persistent (current) share
 // is f = (rho_b - a_a) / (a_w - a_a) (clipped to [0.05, 0.95]; analysis_current_fraction >= 0
-// sets it instead). Then B = diag(f sigma_b^2 G, (1 - f) sigma_b^2 / |gamma|^2 G), G the
-// coefficients' Gaussian correlation with length L_c = sqrt(max(L^2 - 2 R^2, (S/2)^2)) (the basis
-// adds 2 R^2 to the field's squared length), scaled so that a field at the grid's centre has unit
-// variance.
+// sets it instead). Then B = diag(f sigma_b^2 G, (1 - f) sigma_b^2 / |gamma|^2 G), each variance
+// at most analysis_current_sd_max / analysis_wind_sd_max squared, G the coefficients' Gaussian
+// correlation with length L_c = sqrt(max(L^2 - 2 R^2, (S/2)^2)) (the basis adds 2 R^2 to the
+// field's squared length), scaled so that a field at the grid's centre has unit variance. The
+// fit's shortest length is S: a shorter error is one the corrections cannot hold (nugget, R).
 //
 // Analysis (the Kalman filter on the coefficients): S = H P^f H^* + sigma_o^2 I,
 //   K = P^f H^* S^{-1},  z^a = z^f + K d,  P^a = P^f - K H P^f.
@@ -85,6 +86,8 @@ struct CycledAnalysisSettings {
   double current_fraction = -1.0;              // f; < 0: from the innovations' lag correlation
   double history = 30.0 * 86400.0;             // s, innovations the covariance fit uses
   int iterations = 2;                          // outer iterations of the update (1: linear)
+  double current_sd_max = 0.2;                 // m/s, the current correction's largest prior sd
+  double wind_sd_max = 5.0;                    // m/s, the wind correction's
   double max_gap = 6.0 * 3600.0;               // s, longest gap between fixes bridged
   double position_error = 250.0;               // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
   ObservationOperatorSettings model_operator;  // the passive points' SPH operator

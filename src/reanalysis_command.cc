@@ -1,0 +1,74 @@
+// `seaice reanalysis SCENE.toml --buoys PATH --output DIR [--days D] [--folds K]
+//  [--mode filter|smoother] [--exclude-buoys FILE|LIST] [--set k=v]... [--threads N]`: parses
+// and calls runReanalysis (assimilation/reanalysis.h), which does the work.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "commands.h"
+#include "seaice/assimilation/reanalysis.h"
+#include "seaice/model/scene/scene.h"
+
+namespace seaice::cli {
+
+void addReanalysisCommand(CLI::App& app, int& exit_code) {
+  struct Args {
+    std::string scene, buoys, output, mode = "filter", exclude;
+    double days = -1.0;
+    int folds = 5, threads = 0;
+    bool quiet = false;
+    std::vector<std::string> sets;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "reanalysis",
+      "the cycled analysis with every buoy (DIR, a run directory) and K cross-validation analyses "
+      "each withholding one fold (DIR/folds/k); writes DIR/reanalysis.json and DIR/report.md");
+  cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
+  cmd->add_option("--buoys", args->buoys, "buoys: IABP CSV directory, CSV or trajectory .nc")
+      ->required();
+  cmd->add_option("--output,-o", args->output, "output directory")->required();
+  cmd->add_option("--days", args->days, "length in days (default: the scene's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--folds", args->folds, "cross-validation folds K (0: the product alone)");
+  cmd->add_option("--mode", args->mode, "filter (smoother: not built yet)");
+  cmd->add_option("--exclude-buoys", args->exclude,
+                  "buoys never used, scored: a file of ids or a comma-separated list");
+  cmd->add_option("--threads", args->threads,
+                  "threads in all (default: the machine's cores): ceil(N/2) runs at a time")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
+  cmd->callback([args, &exit_code] {
+    try {
+      ReanalysisOptions options;
+      options.buoys = args->buoys;
+      options.output = args->output;
+      options.days = args->days;
+      options.folds = args->folds;
+      options.mode = args->mode;
+      options.threads = args->threads;
+      options.quiet = args->quiet;
+      if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
+      std::string error;
+      if (!options.IsValid(&error)) throw std::invalid_argument(error);
+      const Scene scene = loadScene(args->scene, args->sets);
+      const ReanalysisResult result = runReanalysis(scene, options);
+      std::cout << "reanalysis in " << args->output << "; withheld RMS over the folds "
+                << result.pooled.rms_withheld << " m/s (free run " << result.pooled.rms_free
+                << ")\n";
+      exit_code = 0;
+    } catch (const SceneError& e) {
+      spdlog::error("scene refused: {}", e.what());
+      exit_code = 2;
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("reanalysis: {}", e.what());
+      exit_code = 2;
+    } catch (const std::exception& e) {
+      spdlog::error("reanalysis failed: {}", e.what());
+      exit_code = 1;
+    }
+  });
+}
+
+}  // namespace seaice::cli
