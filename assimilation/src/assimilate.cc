@@ -489,7 +489,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   obs["used_count"] = observations.usedCount();
   obs["withheld_count"] = observations.withheldCount();
   obs["split"] = options.selection.split_parts > 0
-                     ? std::to_string(options.selection.split_part) + "/" +
+                     ? std::string(options.selection.withhold_part ? "all but " : "") +
+                           std::to_string(options.selection.split_part) + "/" +
                            std::to_string(options.selection.split_parts)
                      : "";
   obs["excluded"] = options.selection.exclude;

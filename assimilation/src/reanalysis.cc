@@ -104,6 +104,7 @@ ReanalysisResult runReanalysis(const Scene& scene, const ReanalysisOptions& opti
       job.options.output = (dir / "folds" / std::to_string(k)).string();
       job.options.selection.split_part = k;
       job.options.selection.split_parts = options.folds;
+      job.options.selection.withhold_part = true;
     }
     applySelection(job.observations, job.options.selection);
     jobs.push_back(std::move(job));

@@ -47,7 +47,7 @@ int splitPartOf(const std::string& id, int parts) {
 
 bool BuoySelection::uses(const std::string& id) const {
   if (std::find(exclude.begin(), exclude.end(), id) != exclude.end()) return false;
-  if (split_parts > 0) return splitPartOf(id, split_parts) == split_part;
+  if (split_parts > 0) return (splitPartOf(id, split_parts) == split_part) != withhold_part;
   return true;
 }
 

@@ -35,6 +35,25 @@ TEST(BuoySelection, SplitIsTheFnv1aHashOfTheIdAndComplementary) {
   EXPECT_FALSE(first.uses(first.exclude[0]));
 }
 
+// A cross-validation fold withholds one part of K and uses the others: each id is withheld by
+// exactly one of the K folds.
+TEST(BuoySelection, FoldsWithholdOnePartEach) {
+  const int parts = 5;
+  for (int k = 0; k < 100; ++k) {
+    const std::string id = "30023406" + std::to_string(2000 + k);
+    int withheld_by = 0;
+    for (int fold = 1; fold <= parts; ++fold) {
+      BuoySelection selection;
+      selection.split_part = fold;
+      selection.split_parts = parts;
+      selection.withhold_part = true;
+      withheld_by += selection.uses(id) ? 0 : 1;
+      EXPECT_EQ(selection.uses(id), splitPartOf(id, parts) != fold) << id;
+    }
+    EXPECT_EQ(withheld_by, 1) << id;
+  }
+}
+
 TEST(BuoySelection, ParsesListsFilesAndRefusesBadSplits) {
   EXPECT_EQ(parseBuoyList("a, b,c"), (std::vector<std::string>{"a", "b", "c"}));
   const auto path = std::filesystem::temp_directory_path() / "seaice_buoy_list_test.txt";

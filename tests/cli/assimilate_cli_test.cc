@@ -208,6 +208,9 @@ TEST(ReanalysisCli, TwoFoldsScoreEveryBuoyOnce) {
   EXPECT_EQ(product["observations"]["withheld_count"].get<long>(), 0);
   long withheld = 0, buoy_days = 0;
   for (const auto& fold : j["folds"]) {
+    // A fold withholds one part of two: fewer withheld than used is not what it must be, the
+    // halves are near equal.
+    EXPECT_GT(fold["used"].get<long>(), 0);
     withheld += fold["withheld"].get<long>();
     buoy_days += fold["buoy_days"].get<long>();
     for (const char* key : {"rms_withheld_m_per_s", "rms_free_m_per_s", "rms_interpolation_m_per_s",

@@ -12,11 +12,13 @@
 namespace seaice {
 
 // The buoys a command uses: `exclude` never, `split_part` of `split_parts` (1-based; 0/0 =
-// no split) only.
+// no split) only; or, with `withhold_part`, every part but `split_part` (a cross-validation
+// fold: `seaice reanalysis` withholds one part of K).
 struct BuoySelection {
   std::vector<std::string> exclude;
   int split_part = 0;
   int split_parts = 0;
+  bool withhold_part = false;
   bool IsValid(std::string* error) const;
   // True when the id is used (not excluded, in the split part); false when withheld.
   bool uses(const std::string& id) const;
