@@ -12,6 +12,8 @@
 #include <string>
 
 #include "cli_shell.h"
+#include "seaice/model/geometry/projection.h"
+#include "seaice/model/io/netcdf_file.h"
 
 namespace {
 
@@ -57,6 +59,26 @@ TEST(AssimilateCli, OneDayWritesEveryOutput) {
   EXPECT_EQ(j["daily"].size(), 1u);
   EXPECT_GT(j["innovations"]["free"]["withheld"]["count"].get<int>(), 5);
   EXPECT_TRUE(j["settings"].contains("assimilation.time_scale_hours"));
+  // gridded_daily.nc carries the CF grid mapping of the plane and 2-D lat/lon (what `cdo sinfo`
+  // and xarray need to place it): the first grid point's lat/lon is the projection's inverse.
+  {
+    const seaice::netcdf::File grid((out / "gridded_daily.nc").string(),
+                                    seaice::netcdf::Mode::kRead);
+    const auto crs = grid.requireVariable("crs");
+    EXPECT_EQ(crs.text("grid_mapping_name").value_or(""), "polar_stereographic");
+    EXPECT_EQ(crs.numbers("straight_vertical_longitude_from_pole"), std::vector<double>{-45.0});
+    EXPECT_EQ(grid.requireVariable("u").text("coordinates").value_or(""), "lat lon");
+    const auto x = grid.requireVariable("x").read<double>();
+    const auto y = grid.requireVariable("y").read<double>();
+    const auto lat = grid.requireVariable("lat").read<double>();
+    const auto lon = grid.requireVariable("lon").read<double>();
+    ASSERT_EQ(lat.size(), x.size() * y.size());
+    const seaice::LonLat first = seaice::MapProjection("EPSG:3413").inverse({x[0], y[0]});
+    EXPECT_NEAR(lat[0], first.lat_deg, 1e-9);
+    EXPECT_NEAR(lon[0], first.lon_deg, 1e-9);
+    const seaice::LonLat last = seaice::MapProjection("EPSG:3413").inverse({x.back(), y.back()});
+    EXPECT_NEAR(lat.back(), last.lat_deg, 1e-9);
+  }
   // The nudged scene is written with its [assimilation] settings.
   std::ifstream scene(out / "scene.toml");
   const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());

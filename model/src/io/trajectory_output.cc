@@ -8,6 +8,8 @@
 // the other way round (the Oceananigans convention of the design).
 #include "seaice/model/io/trajectory_output.h"
 
+#include "seaice/model/io/cf_grid_mapping.h"
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -262,19 +264,7 @@ struct TrajectoryWriter::Impl {
     // The value of a grid-mapping variable carries no meaning; fill it with 0 so that files do not
     // hold whatever the unwritten scalar happened to contain.
     crs.setFill(0);
-    crs.putText("grid_mapping_name", "polar_stereographic");
-    crs.putText("long_name", "NSIDC sea ice polar stereographic north (EPSG:3413)");
-    crs.putText("crs_wkt_id", "EPSG:3413");
-    const std::pair<const char*, double> parameters[] = {
-        {"straight_vertical_longitude_from_pole", -45.0},
-        {"latitude_of_projection_origin", 90.0},
-        {"standard_parallel", 70.0},
-        {"false_easting", 0.0},
-        {"false_northing", 0.0},
-        {"semi_major_axis", 6378137.0},
-        {"inverse_flattening", 298.257223563},
-    };
-    for (const auto& [name, value] : parameters) crs.put(name, value);
+    putCfGridMapping(crs, "EPSG:3413");
   }
 
   void requireSize(std::size_t size, std::size_t n, const char* name) const {

@@ -55,7 +55,8 @@ GridSpec gridCovering(double x_min, double x_max, double y_min, double y_max, do
 
 // Reads RUN_DIR/cells.nc, grids every UTC day that cells cover, and writes PATH (CF-1.8: x, y in
 // m, time in days since the scene's start date at 12 UTC of each day, u, v, divergence, shear,
-// vorticity, cell_count on (time, y, x); the scene's CRS as grid mapping), via PATH.tmp. The grid
+// vorticity, cell_count on (time, y, x); the scene's CRS as CF grid mapping, cf_grid_mapping.h,
+// and on a map 2-D lat/lon as the fields' auxiliary coordinates), via PATH.tmp. The grid
 // covers the cells of all days at `spacing`. Throws std::runtime_error naming the file.
 void writeGriddedDaily(const std::string& run_directory, const std::string& path,
                        const Scene& scene, double spacing, const GriddingSettings& settings);
