@@ -79,6 +79,20 @@ TEST(AssimilateCli, OneDayWritesEveryOutput) {
     const seaice::LonLat last = seaice::MapProjection("EPSG:3413").inverse({x.back(), y.back()});
     EXPECT_NEAR(lat.back(), last.lat_deg, 1e-9);
   }
+  // ... and Debian's cdo and xarray (scripts/packages.txt) read it so: cdo finds the mapping, and
+  // xarray the 2-D lat/lon as coordinates of u.
+  const std::string grid = (out / "gridded_daily.nc").string();
+  const Result cdo = seaice::testing::shell("cdo sinfo " + grid + " 2>&1");
+  ASSERT_EQ(cdo.exit_code, 0) << cdo.output;
+  EXPECT_NE(cdo.output.find("mapping : polar_stereographic"), std::string::npos) << cdo.output;
+  EXPECT_NE(cdo.output.find("curvilinear"), std::string::npos) << cdo.output;
+  const Result xr = seaice::testing::shell(
+      "/usr/bin/python3 -c \"import xarray; d = xarray.open_dataset('" + grid +
+      "'); print(sorted(d.u.coords), d.u.dims, float(d.lat.max()))\" 2>&1");
+  ASSERT_EQ(xr.exit_code, 0) << xr.output;
+  EXPECT_NE(xr.output.find("['lat', 'lon', 'time', 'x', 'y'] ('time', 'y', 'x')"),
+            std::string::npos)
+      << xr.output;
   // The nudged scene is written with its [assimilation] settings.
   std::ifstream scene(out / "scene.toml");
   const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());
