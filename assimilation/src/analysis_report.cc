@@ -59,6 +59,8 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
     e["current_correction_rms_m_per_s"] = c.current_rms;
     e["wind_correction_rms_m_per_s"] = c.wind_rms;
     e["inflation"] = c.inflation;
+    e["outer_misfit_rms_m_per_s"] = c.outer_misfit_rms;
+    e["outer_iterations_worse"] = c.outer_iterations_worse;
     e["response"] = std::abs(c.response);
     e["response_turning_deg"] = -std::arg(c.response) * 180.0 / M_PI;
     e["analysis_rms_used_m_per_s"] = number(c.analysis_rms_used);
@@ -69,6 +71,9 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
     cycles.push_back(e);
   }
   j["cycles"] = cycles;
+  int worse = 0;
+  for (const CycleDiagnostics& c : analysis.cycles()) worse += c.outer_iterations_worse;
+  j["outer_iterations_worse"] = worse;
   return j;
 }
 

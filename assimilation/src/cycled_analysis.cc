@@ -505,18 +505,33 @@ void CycledAnalysis::analyse(const Model& model) {
   // Outer iterations (Gauss-Newton, the iterated Kalman filter): the forecast again with the
   // analysed fields gives the model's own response, and z = z^f + K (y - h(z) + H (z - z^f))
   // takes up what the linear operator (2) missed; the same K and P^a.
+  // The observation misfit y - h(z) of each iterate (RMS at the used buoys) is reported; one that
+  // grows is warned about and counted (the linearisation failed there).
+  diag.outer_misfit_rms.push_back(std::sqrt(d.squaredNorm() / static_cast<double>(m)));
   for (int iteration = 1; iteration < settings_.iterations; ++iteration) {
     setFields(filter_->z);
     const std::vector<TrackedPosition> again = runForecast(nullptr, nullptr);
     Eigen::VectorXcd misfit = hb * (filter_->z - zf);
+    double remaining = 0.0;  // m^2/s^2
     for (std::size_t r = 0; r < m; ++r) {
       const std::size_t q = point_of_row[r];
       if (!again[q].valid) {
         misfit(r) += d(r) - misfit(r);  // no response seen: the linear prediction stands
+        remaining += std::norm(d(r));
         continue;
       }
-      misfit(r) += std::complex<double>((ends[q][2] - again[q].x) / length,
-                                        (ends[q][3] - again[q].y) / length);
+      const std::complex<double> left((ends[q][2] - again[q].x) / length,
+                                      (ends[q][3] - again[q].y) / length);
+      misfit(r) += left;
+      remaining += std::norm(left);
+    }
+    diag.outer_misfit_rms.push_back(std::sqrt(remaining / static_cast<double>(m)));
+    if (diag.outer_misfit_rms.back() > diag.outer_misfit_rms.front()) {
+      ++diag.outer_iterations_worse;
+      spdlog::warn(
+          "analysis at {:.2f} d: outer iteration {} left a misfit of {:.4f} m/s at the used buoys, "
+          "more than the forecast's {:.4f}",
+          t0 / 86400.0, iteration, diag.outer_misfit_rms.back(), diag.outer_misfit_rms.front());
     }
     filter_->z = zf + update.gain * misfit;
   }

@@ -147,7 +147,12 @@ TEST(CycledAnalysisTwin, RecoversAWindErrorAndHalvesTheWithheldError) {
   for (const auto& cycle : j["analysis"]["cycles"]) {
     EXPECT_TRUE(cycle["analysed"].get<bool>());
     EXPECT_GT(cycle["chi2_per_observation"].get<double>(), 0.0);
+    // The outer iteration reduces the misfit at the used buoys below the forecast's.
+    const auto& misfit = cycle["outer_misfit_rms_m_per_s"];
+    ASSERT_EQ(misfit.size(), 2u);
+    EXPECT_LT(misfit[1].get<double>(), misfit[0].get<double>());
   }
+  EXPECT_EQ(j["analysis"]["outer_iterations_worse"].get<int>(), 0);
 }
 
 TEST(CycledAnalysisTwin, RecoversACurrentError) {

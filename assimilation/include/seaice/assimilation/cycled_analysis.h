@@ -134,7 +134,11 @@ struct CycleDiagnostics {
   double current_rms = 0.0, wind_rms = 0.0;  // m/s, the analysed fields' RMS at the used buoys
   std::complex<double> response{1.0, 0.0};   // beta in (2) this cycle's analysis used
   double inflation = 1.0;                    // lambda, Q's inflation
-  double observation_variance = 0.0;         // m^2/s^2 per component, the R this cycle used
+  // The RMS of y - h(z) at the used buoys for the forecast (z^f) and after each outer iteration's
+  // forecast with the iterate (m/s); iterations whose misfit exceeds the forecast's are counted.
+  std::vector<double> outer_misfit_rms;
+  int outer_iterations_worse = 0;
+  double observation_variance = 0.0;  // m^2/s^2 per component, the R this cycle used
   // Observed minus analysis displacement over the cycle (the analysis run's passive points), RMS
   // (m/s; NaN: none or not yet known), and Desroziers et al. (2005)'s observation variance
   // <d^a . d^f> / 2 per component at the used buoys (m^2/s^2; NaN: none).
