@@ -35,7 +35,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--exclude-buoys", args->exclude,
                   "buoys never used, scored: a file of ids or a comma-separated list");
   cmd->add_option("--threads", args->threads,
-                  "threads in all (default: the machine's cores): ceil(N/2) runs at a time")
+                  "threads in all (default: the machine's cores): N analyses at a time")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -49,6 +50,12 @@ bool AssimilateOptions::IsValid(std::string* error) const {
     return fail(
         "--restart with --method analysis: the analysis's correction fields and their covariance "
         "are not in a restart file, so the run would not continue as it was");
+  }
+  if (!free_run.empty()) {
+    if (!restart_file.empty()) return fail("a shared free run cannot be continued from --restart");
+    if (!fs::is_regular_file(fs::path(free_run) / "summary.json")) {
+      return fail("free run " + free_run + ": not a complete run (no summary.json)");
+    }
   }
   if (!free_restart_file.empty() && restart_file.empty()) {
     return fail("--free-restart needs --restart");
@@ -334,10 +341,13 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   }
   if (!inputs) inputs = ModelInputs::load(scene);
 
-  const fs::path dir(options.output), free_dir = dir / "free";
+  // The free run: run here into DIR/free, or one given (options.free_run) scored as it is.
+  const bool own_free_run = options.free_run.empty();
+  const fs::path dir(options.output);
+  const fs::path free_dir = own_free_run ? dir / "free" : fs::path(options.free_run);
   std::error_code ec;
-  fs::create_directories(free_dir, ec);
-  if (ec) throw std::runtime_error(free_dir.string() + ": cannot create: " + ec.message());
+  fs::create_directories(own_free_run ? free_dir : dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
   fs::remove(dir / "assimilation.json", ec);  // never a complete-looking stale directory
 
   PassivePointTracker nudged_points =
@@ -386,7 +396,8 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     return run;
   };
   const std::unique_ptr<Simulation> nudged_run = simulation(dir, nudged_points, true);
-  const std::unique_ptr<Simulation> free_run = simulation(free_dir, free_points, false);
+  const std::unique_ptr<Simulation> free_run =
+      own_free_run ? simulation(free_dir, free_points, false) : nullptr;
 
   spdlog::info("assimilate: {} buoys used, {} withheld; nudged run in {}, free run in {}",
                observations.usedCount(), observations.withheldCount(), dir.string(),
@@ -394,6 +405,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   const auto model_start = std::chrono::steady_clock::now();
   std::exception_ptr free_failure;
   std::thread free_thread([&] {
+    if (!free_run) return;
     try {
       free_run->run();
     } catch (...) {
@@ -417,14 +429,17 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   const MapProjection* projection = inputs->projection();
   const std::vector<ModelCounterpart> nudged_positions =
       modelCounterparts(observations, nudged_points);
-  const std::vector<ModelCounterpart> free_positions = modelCounterparts(observations, free_points);
+  const std::vector<ModelCounterpart> free_positions =
+      own_free_run ? modelCounterparts(observations, free_points) : std::vector<ModelCounterpart>{};
   writeObservationsNetcdf((dir / "observations.nc").string(), observations, nudged_positions, scene,
                           projection);
-  writeObservationsNetcdf((free_dir / "observations.nc").string(), observations, free_positions,
-                          scene, projection);
+  if (own_free_run) {
+    writeObservationsNetcdf((free_dir / "observations.nc").string(), observations, free_positions,
+                            scene, projection);
+  }
   if (days >= 1.0) {
     writeSceneGriddedDaily(dir.string(), scene);
-    writeSceneGriddedDaily(free_dir.string(), scene);
+    if (own_free_run) writeSceneGriddedDaily(free_dir.string(), scene);
   }
 
   // Innovation statistics, per day and over the run, at the used and the withheld buoys.
@@ -452,8 +467,12 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   result.reduction_withheld = result.free_withheld.rms > 0.0
                                   ? 1.0 - result.nudged_withheld.rms / result.free_withheld.rms
                                   : 0.0;
-  result.position_rms_free_used = finalPositionRms(observations, free_positions, true);
-  result.position_rms_free_withheld = finalPositionRms(observations, free_positions, false);
+  // A shared free run carried no passive points of these observations: no final positions.
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  result.position_rms_free_used =
+      own_free_run ? finalPositionRms(observations, free_positions, true) : unknown;
+  result.position_rms_free_withheld =
+      own_free_run ? finalPositionRms(observations, free_positions, false) : unknown;
   result.position_rms_nudged_used = finalPositionRms(observations, nudged_positions, true);
   result.position_rms_nudged_withheld = finalPositionRms(observations, nudged_positions, false);
   result.used = observations.usedCount();

@@ -23,6 +23,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // fits the used buoys closely, <d^a . d^f> falls, R with it, and the fit tightens further (the
 // estimate's known feedback); a quarter of the nugget (half its sd) stops it there.
 constexpr double kDesroziersFloor = 0.25;
+constexpr double kNuggetFloor = 0.1;  // of C(0), the least share of R in the innovations
 
 double rmsOf(const std::vector<CycleInnovation>& all, std::size_t first, bool used) {
   double sum = 0.0;
@@ -368,6 +369,22 @@ void CycledAnalysis::analyse(const Model& model) {
   fit_settings.min_length = settings_.spacing;
   fit_settings.min_observation_variance =
       2.0 * settings_.position_error * settings_.position_error / (length * length);
+  // ... and at least a tenth of the innovations' variance: a fit that extrapolates the background
+  // to all of C(0) leaves no observation error, and with R at the fixes' own error the update
+  // fits every buoy exactly with corrections of tens of m/s (measured over the season with 127
+  // used buoys, July: withheld RMS 0.26 m/s against the free run's 0.08).
+  {
+    double c0 = 0.0;
+    long n = 0;
+    for (const Innovation& e : forcing_innovations_) {
+      c0 += 0.5 * (e.u * e.u + e.v * e.v);
+      ++n;
+    }
+    if (n > 0) {
+      fit_settings.min_observation_variance =
+          std::max(fit_settings.min_observation_variance, kNuggetFloor * c0 / n);
+    }
+  }
   bool analysable = m >= 3 && std::abs(gamma) > 0.0;
   if (analysable) {
     try {
@@ -527,11 +544,14 @@ void CycledAnalysis::analyse(const Model& model) {
     }
     diag.outer_misfit_rms.push_back(std::sqrt(remaining / static_cast<double>(m)));
     if (diag.outer_misfit_rms.back() > diag.outer_misfit_rms.front()) {
+      // The linearisation failed: keep the previous iterate, stop iterating.
       ++diag.outer_iterations_worse;
       spdlog::warn(
           "analysis at {:.2f} d: outer iteration {} left a misfit of {:.4f} m/s at the used buoys, "
-          "more than the forecast's {:.4f}",
+          "more than the forecast's {:.4f}; the previous iterate is kept",
           t0 / 86400.0, iteration, diag.outer_misfit_rms.back(), diag.outer_misfit_rms.front());
+      if (iteration == 1) filter_->z = zf;  // the linear update made it worse than none
+      break;
     }
     filter_->z = zf + update.gain * misfit;
   }

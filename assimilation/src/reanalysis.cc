@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "seaice/assimilation/assimilate.h"
+#include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/engine/simulation.h"
 #include "seaice/model/io/atomic_file.h"
@@ -111,7 +112,20 @@ ReanalysisResult runReanalysis(const Scene& scene, const ReanalysisOptions& opti
   }
   int threads = options.threads;
   if (threads == 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int at_once = std::max(1, (threads + 1) / 2);
+  const int at_once = threads;  // each analysis is one model on one thread (the free run shared)
+  // The free run is the same for every job: run once into DIR/free (the product's), first, and
+  // scored by all.
+  {
+    SimulationOptions free;
+    free.output_dir = (dir / "free").string();
+    free.days = options.days;
+    free.threads = threads;
+    free.quiet = true;
+    free.inputs = inputs;
+    runSimulation(scene, free);
+    writeSceneGriddedDaily(free.output_dir, scene);
+  }
+  for (Job& job : jobs) job.options.free_run = (dir / "free").string();
   std::vector<AssimilationResult> results(jobs.size());
   std::vector<std::exception_ptr> failures(jobs.size());
   std::atomic<std::size_t> next{0};

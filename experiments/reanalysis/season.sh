@@ -2,24 +2,24 @@
 # The cross-validated reanalysis over the 2024 season (docs/assimilation.md, "The cross-validated
 # product"; report docs/assimilation/season.md): `seaice reanalysis` of
 # experiments/scenes/arctic-2024.toml (its 244 days from 2024-01-01) with the hourly IABP buoys,
-# FOLDS folds (2: each half of the buoys withheld once), THREADS threads in all (4: two runs at a
-# time, each a free and an analysis model), then its report.md with the commit and the load.
+# FOLDS folds (5: each fifth of the buoys withheld once), THREADS threads in all (2: the shared
+# free run on two, then two analyses at a time), then its report.md with the commit and the load.
 #
-# From the repository root, after building; about 15 minutes on the project's 2 cores.
+# From the repository root, after building; about 17 minutes on the project's 2 cores.
 #
 #   experiments/reanalysis/season.sh
 #   DAYS=4 OUT=runs/tmp-season REPORT=runs/tmp-season/season.md experiments/reanalysis/season.sh
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
-# (default runs/season), REPORT (default docs/assimilation/season.md), FOLDS (2), THREADS (4),
+# (default runs/season), REPORT (default docs/assimilation/season.md), FOLDS (5), THREADS (2),
 # DAYS (default: the scene's).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
 OUT=${OUT:-runs/season}
 REPORT=${REPORT:-docs/assimilation/season.md}
-FOLDS=${FOLDS:-2}
-THREADS=${THREADS:-4}
+FOLDS=${FOLDS:-5}
+THREADS=${THREADS:-2}
 SCENE=experiments/scenes/arctic-2024.toml
 days=""
 [ -n "${DAYS:-}" ] && days="--days $DAYS"

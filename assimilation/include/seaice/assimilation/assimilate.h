@@ -53,6 +53,11 @@ struct AssimilateOptions {
   // position relaxation (TRAM), which depends on them, is refused with a restart.
   std::string restart_file;
   std::string free_restart_file;
+  // A complete free run of the same scene and inputs (a `seaice run` directory) to score against
+  // instead of running one (`seaice reanalysis` shares one between its folds). DIR/free is then
+  // not written, and the free run's final passive-point positions are not known (NaN). Not with
+  // --restart.
+  std::string free_run;
   bool IsValid(std::string* error) const;
 };
 

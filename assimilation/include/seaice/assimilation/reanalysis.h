@@ -8,9 +8,11 @@
 // `seaice run` contract (cells.nc, summary.json, restarts; `seaice validate --run DIR` scores it
 // at any buoys), the free run in DIR/free, observations.nc, gridded_daily.nc and
 // assimilation.json; and K more analyses, each withholding one fold of the buoys (the
-// deterministic K-way split by id, `--split k/K`) and scored on it, in DIR/folds/k. The K + 1
-// runs go side by side: ceil(N / 2) at a time, each of them a free and an analysis model on one
-// thread (N = --threads, default the machine's cores). Then DIR/reanalysis.json, last: per fold
+// deterministic K-way split by id, `--split k/K`) and scored on it, in DIR/folds/k. The free run
+// is the same for all: it runs once, first, into DIR/free (N threads), and every analysis is
+// scored against it (AssimilateOptions::free_run; DIR/free has no observations.nc then). The K + 1
+// analyses go side by side, N at a time on one thread each (N = --threads, default the machine's
+// cores). Then DIR/reanalysis.json, last: per fold
 // (`folds[]`: fold, used, withheld, buoy_days, rms_withheld_m_per_s, rms_free_m_per_s,
 // rms_interpolation_m_per_s, rms_free_plus_oi_m_per_s), pooled over the folds (every buoy scored
 // once, by the analysis that did not use it) in all and per month against the free run and the
