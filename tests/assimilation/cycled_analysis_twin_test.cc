@@ -58,18 +58,24 @@ std::shared_ptr<CycledCorrectionField> errorField(const Scene& scene, std::compl
   return field;
 }
 
-// The truth with the current error, its synthetic buoys split 1/2.
-ObservationSet currentErrorObservations(const Scene& scene,
-                                        const std::shared_ptr<const ModelInputs>& base) {
-  const auto error = errorField(scene, std::complex<double>(0.06, -0.04));
-  Model truth(scene, ModelInputs::withForcingCorrections(base, nullptr, error),
-              ModelOptions{.threads = 1});
-  ObservationSet observations =
-      syntheticObservations(truth, kDays * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
+// The split the twins use: part 1 of 2 of the synthetic buoys' ids used, the rest withheld.
+BuoySelection halfSplit() {
   BuoySelection split;
   split.split_part = 1;
   split.split_parts = 2;
-  applySelection(observations, split);
+  return split;
+}
+
+// The synthetic buoys of a truth whose wind (or current) has `error` added, split by halfSplit().
+ObservationSet truthObservations(const Scene& scene, const std::shared_ptr<const ModelInputs>& base,
+                                 const std::shared_ptr<CycledCorrectionField>& error,
+                                 bool wind_error) {
+  const auto truth_inputs = wind_error ? ModelInputs::withForcingCorrections(base, error, nullptr)
+                                       : ModelInputs::withForcingCorrections(base, nullptr, error);
+  Model truth(scene, truth_inputs, ModelOptions{.threads = 1});
+  ObservationSet observations =
+      syntheticObservations(truth, kDays * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
+  applySelection(observations, halfSplit());
   return observations;
 }
 
@@ -83,15 +89,7 @@ Twin runTwin(bool wind_error, const std::string& name) {
   const auto base = ModelInputs::load(scene);
   const auto error = errorField(
       scene, wind_error ? std::complex<double>(3.0, -2.0) : std::complex<double>(0.06, -0.04));
-  const auto truth_inputs = wind_error ? ModelInputs::withForcingCorrections(base, error, nullptr)
-                                       : ModelInputs::withForcingCorrections(base, nullptr, error);
-  Model truth(scene, truth_inputs, ModelOptions{.threads = 1});
-  ObservationSet observations =
-      syntheticObservations(truth, kDays * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
-  BuoySelection split;
-  split.split_part = 1;
-  split.split_parts = 2;
-  applySelection(observations, split);
+  const ObservationSet observations = truthObservations(scene, base, error, wind_error);
 
   const Scene model_scene =
       boxScene({"assimilation.method=analysis",
@@ -102,7 +100,7 @@ Twin runTwin(bool wind_error, const std::string& name) {
   fs::remove_all(options.output);
   options.days = kDays;
   options.threads = 1;
-  options.selection = split;
+  options.selection = halfSplit();
   Twin twin;
   twin.result = runAssimilation(model_scene, observations, options, base);
   // The analysed field against the truth's at the used buoys of the last cycle.
@@ -174,7 +172,8 @@ TEST(CycledAnalysisTwin, RecoversACurrentError) {
 TEST(CycledAnalysisTwin, ForecastsBeatTheFreeRunAndPersistence) {
   const Scene scene = boxScene({"assimilation.analysis_current_fraction=1"});
   const auto base = ModelInputs::load(scene);
-  const ObservationSet observations = currentErrorObservations(scene, base);
+  const ObservationSet observations =
+      truthObservations(scene, base, errorField(scene, std::complex<double>(0.06, -0.04)), false);
   ForecastOptions options;
   options.output = (fs::temp_directory_path() / "seaice_analysis_twin_forecast").string();
   fs::remove_all(options.output);
