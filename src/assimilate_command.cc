@@ -1,4 +1,5 @@
-// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging|analysis]
+// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D]
+//  [--method nudging|analysis|letkf [--members N]]
 //  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
 //  [--restart FILE [--free-restart FILE]]`: parses and calls
 // runAssimilation (assimilation/assimilate.h), which does the work.
@@ -17,15 +18,16 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
     std::string scene, buoys, output, method = "nudging", mode, exclude, split, restart,
                                       free_restart;
     double days = -1.0;
-    int threads = 0;
+    int threads = 0, members = 0;
     bool quiet = false;
     std::vector<std::string> sets;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "assimilate",
-      "assimilate observed buoys (nudging, or the cycled analysis of wind and current "
-      "corrections); writes the assimilating run (DIR), the free run (DIR/free), observations.nc, "
+      "assimilate observed buoys (nudging, the cycled analysis of wind and current corrections, "
+      "or the ensemble filter); writes the assimilating run (DIR), the free run (DIR/free), "
+      "observations.nc, "
       "gridded_daily.nc and assimilation.json");
   cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
   cmd->add_option("--buoys", args->buoys, "buoys: IABP CSV directory, CSV or trajectory .nc")
@@ -34,8 +36,11 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--days", args->days, "length of the run in days (default: the scene's)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--method", args->method,
-                  "assimilation method: nudging, or analysis (cycled Kalman analysis of wind and "
-                  "current corrections)");
+                  "assimilation method: nudging, analysis (cycled Kalman analysis of wind and "
+                  "current corrections) or letkf (the ensemble filter of [ensemble])");
+  cmd->add_option("--members", args->members,
+                  "with --method letkf: ensemble members (default: the scene's ensemble.members)")
+      ->check(CLI::Range(2, 1000));
   cmd->add_option("--mode", args->mode,
                   "with --method analysis: filter (observations up to each cycle) or smoother "
                   "(Ceres over windows with the later ones too; default: the scene's "
@@ -62,6 +67,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       options.days = args->days;
       options.method = args->method;
       options.threads = args->threads;
+      options.members = args->members;
       options.quiet = args->quiet;
       options.restart_file = args->restart;
       options.free_restart_file = args->free_restart;

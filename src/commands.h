@@ -19,6 +19,7 @@ void addSweepCommand(CLI::App& app, int& exit_code);
 #ifdef SEAICE_HAVE_ASSIMILATION
 void addEstimateCommand(CLI::App& app, int& exit_code);  // estimate_command.cc
 void addTwinCommand(CLI::App& app, int& exit_code);      // estimate_command.cc
+void addEnsembleTwinCommand(CLI::App& app, int& exit_code);  // ensemble_twin_command.cc
 #endif
 
 }  // namespace seaice::cli

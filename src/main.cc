@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
 #ifdef SEAICE_HAVE_ASSIMILATION
   seaice::cli::addEstimateCommand(app, exit_code);
   seaice::cli::addTwinCommand(app, exit_code);
+  seaice::cli::addEnsembleTwinCommand(app, exit_code);
 #endif
   CLI11_PARSE(app, argc, argv);
   return exit_code;

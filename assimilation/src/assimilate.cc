@@ -19,6 +19,7 @@
 #include "analysis_report.h"
 #include "assimilation_scores.h"
 #include "seaice/assimilation/cycled_analysis.h"
+#include "seaice/assimilation/ensemble_analysis.h"
 #include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/observations_output.h"
 #include "seaice/assimilation/passive_points.h"
@@ -43,14 +44,16 @@ bool AssimilateOptions::IsValid(std::string* error) const {
     return false;
   };
   if (output.empty()) return fail("no output directory given");
-  if (method != "nudging" && method != "analysis") {
-    return fail("--method " + method + ": \"nudging\" or \"analysis\"");
+  if (method != "nudging" && method != "analysis" && method != "letkf") {
+    return fail("--method " + method + ": \"nudging\", \"analysis\" or \"letkf\"");
   }
   if (threads < 0) return fail("--threads must be >= 1");
-  if (method == "analysis" && !restart_file.empty()) {
-    return fail(
-        "--restart with --method analysis: the analysis's correction fields and their covariance "
-        "are not in a restart file, so the run would not continue as it was");
+  if (members < 0 || (members > 0 && members < 2)) return fail("--members must be >= 2");
+  if (members > 0 && method != "letkf") return fail("--members needs --method letkf");
+  if ((method == "analysis" || method == "letkf") && !restart_file.empty()) {
+    return fail("--restart with --method " + method +
+                ": the analysis's correction fields and their covariance (or ensemble) are not in "
+                "a restart file, so the run would not continue as it was");
   }
   if (!free_run.empty()) {
     if (!restart_file.empty()) return fail("a shared free run cannot be continued from --restart");
@@ -167,6 +170,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   // corrections that runs a forecast at the start of every cycle (cycled_analysis.h).
   std::shared_ptr<BuoyNudging> relaxation;
   std::shared_ptr<CycledAnalysis> analysis;
+  std::shared_ptr<EnsembleAnalysis> ensemble;  // --method letkf (ensemble_analysis.h)
   // The smoother (window_smoother.h): the filter's run goes to DIR/filter, and the product in DIR
   // is a run with the smoothed corrections.
   bool smoother = false;
@@ -175,6 +179,13 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     smoother = settings.mode == "smoother";
     analysis = std::make_shared<CycledAnalysis>(scene, observations, inputs, settings, start, end,
                                                 threads);
+  } else if (options.method == "letkf") {
+    EnsembleSettings settings = EnsembleSettings::fromScene(scene);
+    if (options.members > 0) settings.members = options.members;
+    // The members take every core while the mean run waits for them; the free run runs beside.
+    ensemble = std::make_shared<EnsembleAnalysis>(
+        scene, observations, inputs, settings, start, end,
+        std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
   } else {
     relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
   }
@@ -188,7 +199,9 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     s.days = days;
     s.threads = threads;
     s.quiet = options.quiet;
-    s.inputs = nudged && analysis ? analysis->inputs() : inputs;
+    s.inputs = nudged && analysis   ? analysis->inputs()
+               : nudged && ensemble ? ensemble->inputs()
+                                    : inputs;
     s.restart_file = nudged ? options.restart_file : free_restart;
     auto run = std::make_unique<Simulation>(scene, s);
     points.start(run->model().time(), run->model().cells());
@@ -208,6 +221,14 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
         if (analysis.isAnalysisTime(model.time())) analysis.analyse(model);
       });
     }
+    if (nudged && ensemble) {
+      // The ensemble-mean run takes the analysis mean of the parameters for each cycle.
+      run->onStep([&ensemble = *ensemble, simulation = run.get()](const Model& model) {
+        if (!ensemble.isAnalysisTime(model.time())) return;
+        ensemble.analyse(model);
+        simulation->model().setPhysicsParameters(ensemble.meanParameters());
+      });
+    }
     if (nudged && analysis) {
       run->onSubstep([&points, &analysis = *analysis](const SubstepView& view) {
         points.observe(view);
@@ -224,7 +245,10 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
 
   spdlog::info("assimilate: {} buoys used, {} withheld; {} run in {}, free run in {}",
                observations.usedCount(), observations.withheldCount(),
-               analysis ? "analysis" : "nudged", filter_dir.string(), free_dir.string());
+               analysis   ? "analysis"
+               : ensemble ? "ensemble-mean"
+                          : "nudged",
+               filter_dir.string(), free_dir.string());
   const auto model_start = std::chrono::steady_clock::now();
   std::exception_ptr free_failure;
   std::thread free_thread([&] {
@@ -238,6 +262,10 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   std::exception_ptr nudged_failure;
   try {
     if (analysis) analysis->analyse(nudged_run->model());  // the first cycle's
+    if (ensemble) {
+      ensemble->analyse(nudged_run->model());
+      nudged_run->model().setPhysicsParameters(ensemble->meanParameters());
+    }
     nudged_run->run();
     if (analysis) analysis->finish();
     if (smoother) {
@@ -319,13 +347,14 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   result.withheld = observations.withheldCount();
   result.model_wall_seconds = model_wall;
   result.analysis = analysis;
+  result.ensemble = ensemble;
   const nlohmann::ordered_json baselines = withheldBaselines(scored, observations, result);
 
   // The assimilating run's name in the keys: "nudged" or "analysis".
-  const std::string assimilated = analysis ? "analysis" : "nudged";
+  const std::string assimilated = analysis || ensemble ? "analysis" : "nudged";
   nlohmann::ordered_json j;
   j["method"] = options.method;
-  j["mode"] = analysis ? (smoother ? "smoother" : "filter") : "nudging";
+  j["mode"] = analysis || ensemble ? (smoother ? "smoother" : "filter") : "nudging";
   j["scene"] = scene.info.name;
   j["scene_file"] = scene.source_path;
   j["buoys"] = options.buoys;
@@ -379,6 +408,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   j["skill"] = skill;
   j["baselines"] = baselines;
   if (analysis) j["analysis"] = cycledAnalysisJson(*analysis);
+  if (ensemble) j["ensemble"] = ensembleJson(*ensemble);
   if (smoother) {
     // The filter's run on its own buoy-days, beside the smoothed product.
     std::vector<const VelocityPair*> used, withheld;

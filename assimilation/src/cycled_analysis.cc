@@ -83,6 +83,49 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   return s;
 }
 
+CurrentCorrectionGrid analysisCorrectionGrid(const ObservationSet& observations, double start,
+                                             double end, double spacing, double width_factor) {
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
+         y_max = -x_min;
+  for (const ObservedTrajectory& t : observations.trajectories) {
+    if (!t.used) continue;
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (t.time[j] < start || t.time[j] > end) continue;
+      x_min = std::min(x_min, t.x[j]);
+      x_max = std::max(x_max, t.x[j]);
+      y_min = std::min(y_min, t.y[j]);
+      y_max = std::max(y_max, t.y[j]);
+    }
+  }
+  if (!(x_max >= x_min)) throw std::invalid_argument("cycled analysis: no used buoy in the run");
+  CurrentCorrectionGrid prior;
+  prior.width_factor = width_factor;
+  return correctionGridCovering(x_min - spacing, x_max + spacing, y_min - spacing, y_max + spacing,
+                                spacing, prior);
+}
+
+CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid, double spacing,
+                                              double field_length) {
+  const int centres = grid.centres();
+  const double radius = grid.radius();
+  const double lc2 = std::max(field_length * field_length - 2.0 * radius * radius,
+                              0.25 * spacing * spacing);  // m^2
+  CoefficientCorrelation out;
+  out.term.resize(centres, centres);
+  for (int k = 0; k < centres; ++k) {
+    for (int l = 0; l < centres; ++l) {
+      const double dx = grid.centreX(k) - grid.centreX(l);
+      const double dy = grid.centreY(k) - grid.centreY(l);
+      out.term(k, l) = std::exp(-(dx * dx + dy * dy) / (2.0 * lc2));
+    }
+  }
+  const double cx = 0.5 * (grid.x_min + grid.x_max), cy = 0.5 * (grid.y_min + grid.y_max);
+  Eigen::VectorXd phi(centres);
+  for (int k = 0; k < centres; ++k) phi(k) = grid.basis(k, cx, cy);
+  out.centre_variance = phi.dot(out.term * phi);
+  return out;
+}
+
 struct CycledAnalysis::Filter {
   Eigen::VectorXcd z;  // m/s, [current coefficients; wind coefficients], z^a of the last cycle
   Eigen::MatrixXcd p;  // m^2/s^2 per component, its covariance (empty before the first cycle)
@@ -110,24 +153,8 @@ CycledAnalysis::CycledAnalysis(const Scene& scene, const ObservationSet& observa
         " is no whole number of full steps (numerics.full_step_days = " +
         std::to_string(full_step_ / 86400.0) + ")");
   }
-  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
-         y_max = -x_min;
-  for (const ObservedTrajectory& t : observations_.trajectories) {
-    if (!t.used) continue;
-    for (std::size_t j = 0; j < t.size(); ++j) {
-      if (t.time[j] < start_ || t.time[j] > end_) continue;
-      x_min = std::min(x_min, t.x[j]);
-      x_max = std::max(x_max, t.x[j]);
-      y_min = std::min(y_min, t.y[j]);
-      y_max = std::max(y_max, t.y[j]);
-    }
-  }
-  if (!(x_max >= x_min)) throw std::invalid_argument("cycled analysis: no used buoy in the run");
-  CurrentCorrectionGrid prior;
-  prior.width_factor = settings_.width_factor;
-  grid_ = correctionGridCovering(x_min - settings_.spacing, x_max + settings_.spacing,
-                                 y_min - settings_.spacing, y_max + settings_.spacing,
-                                 settings_.spacing, prior);
+  grid_ = analysisCorrectionGrid(observations_, start_, end_, settings_.spacing,
+                                 settings_.width_factor);
   current_ = std::make_shared<CycledCorrectionField>("analysed-current-correction", grid_);
   wind_ = std::make_shared<CycledCorrectionField>("analysed-wind-correction", grid_);
   inputs_ = ModelInputs::withForcingCorrections(base, wind_, current_);
@@ -386,7 +413,6 @@ void CycledAnalysis::analyse(const Model& model) {
   // Each term of the fitted covariance (innovation_covariance.h) as a coefficient correlation
   // scaled to its variance at the grid's centre: the basis adds 2 R^2 to a correlation's squared
   // length, so the coefficients' length is sqrt(max(L^2 - 2 R^2, (S/2)^2)).
-  const double radius = grid_.radius();
   Eigen::VectorXd phi(centres);
   {
     const double cx = 0.5 * (grid_.x_min + grid_.x_max), cy = 0.5 * (grid_.y_min + grid_.y_max);
@@ -395,17 +421,8 @@ void CycledAnalysis::analyse(const Model& model) {
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(centres, centres);
   const auto addGaussian = [&](double variance, double field_length) {
     if (!(variance > 0.0)) return;
-    const double lc2 = std::max(field_length * field_length - 2.0 * radius * radius,
-                                0.25 * settings_.spacing * settings_.spacing);  // m^2
-    Eigen::MatrixXd term(centres, centres);
-    for (int k = 0; k < centres; ++k) {
-      for (int l = 0; l < centres; ++l) {
-        const double dx = grid_.centreX(k) - grid_.centreX(l);
-        const double dy = grid_.centreY(k) - grid_.centreY(l);
-        term(k, l) = std::exp(-(dx * dx + dy * dy) / (2.0 * lc2));
-      }
-    }
-    g += (variance / fit.background_variance / phi.dot(term * phi)) * term;
+    const CoefficientCorrelation c = coefficientCorrelation(grid_, settings_.spacing, field_length);
+    g += (variance / fit.background_variance / c.centre_variance) * c.term;
   };
   addGaussian(fit.short_variance, fit.short_length);
   const Eigen::MatrixXd g_short = g;  // the short-scale term alone (for the smoother's priors)

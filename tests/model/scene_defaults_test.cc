@@ -135,14 +135,16 @@ TEST(SceneSchema, KeysWithoutAFieldAreTheDocumentedOnes) {
   const Scene parsed = parseScene("", "defaults");
   const auto fields = sceneFieldValues(parsed);
   // Resolved from several keys (scene.cc): the initial ice box and the analytic frame. The
-  // [assimilation] settings are read by name (Scene::number) by the assimilation layer.
+  // [assimilation] and [ensemble] settings are read by name (Scene::number) by the assimilation
+  // layer.
   const std::set<std::string> resolved = {"initial.ice_x_min_km",   "initial.ice_x_max_km",
                                           "initial.ice_y_min_km",   "initial.ice_y_max_km",
                                           "forcing.frame_x_min_km", "forcing.frame_y_min_km",
                                           "forcing.frame_side_km"};
   for (const auto& [key, value] : parsed.values) {
     if (fields.count(key)) continue;
-    EXPECT_TRUE(resolved.count(key) || key.rfind("assimilation.", 0) == 0)
+    EXPECT_TRUE(resolved.count(key) || key.rfind("assimilation.", 0) == 0 ||
+                key.rfind("ensemble.", 0) == 0)
         << key << " sets no field of the Scene and is not documented as read by name";
   }
 }

@@ -20,6 +20,7 @@ Model::Model(const Scene& scene, ModelOptions options)
 Model::Model(const Scene& scene, std::shared_ptr<const ModelInputs> inputs, ModelOptions options)
     : scene_(scene), threads_(resolvedThreadCount(options.threads)), inputs_(std::move(inputs)) {
   buildProcesses();
+  buildGates();
   substep_ = scene_.numerics.initial_substep;
   const auto& coast = inputs_->coastalCellPositions();
   coast_.x.clear();
@@ -43,6 +44,7 @@ Model::Model(const Scene& scene, const RestartState& r, ModelOptions options)
       threads_(resolvedThreadCount(options.threads)),
       inputs_(ModelInputs::load(scene)) {
   buildProcesses();
+  buildGates();
   restore(r);
 }
 
@@ -56,12 +58,6 @@ void Model::buildProcesses() {
   current_ = &inputs_->current();
   rheology_ = makeRheology(scene_.physics);
   coriolis_ = makeCoriolis(scene_.physics, projection_);
-  for (const auto& gate : scene_.gates) {
-    if (!projection_) throw SceneError("[[gates]] need a map-projected domain");
-    gate_segments_.emplace_back(projection_->forward(gate.lon1, gate.lat1),
-                                projection_->forward(gate.lon2, gate.lat2));
-    gate_transports_.push_back({gate.name, 0.0, 0.0});
-  }
   ThermodynamicsOptions thermo;
   thermo.new_ice_thickness = scene_.physics.new_ice_thickness;
   thermo.table_path = scene_.physics.growth_table_file;
@@ -74,6 +70,15 @@ void Model::buildProcesses() {
   if (scene_.physics.ice_fields == "held-in-place") {
     const int start_month = std::stoi(scene_.info.start_date.substr(5, 2));
     held_state_ = makeInitialState(scene_, piomas_, start_month);
+  }
+}
+
+void Model::buildGates() {
+  for (const auto& gate : scene_.gates) {
+    if (!projection_) throw SceneError("[[gates]] need a map-projected domain");
+    gate_segments_.emplace_back(projection_->forward(gate.lon1, gate.lat1),
+                                projection_->forward(gate.lon2, gate.lat2));
+    gate_transports_.push_back({gate.name, 0.0, 0.0});
   }
 }
 

@@ -13,10 +13,10 @@ std::vector<KeySpec> assimilationKeys() {
        std::string("nudging"),
        0,
        0,
-       {"nudging", "analysis"},
+       {"nudging", "analysis", "letkf"},
        "",
        "sequential assimilation method (nudging: relaxation toward the buoys; analysis: cycled "
-       "Kalman analysis of forcing corrections)"},
+       "Kalman analysis of forcing corrections; letkf: the ensemble filter of [ensemble])"},
       {"assimilation.nudging_form",
        std::string("innovation"),
        0,

@@ -59,8 +59,8 @@ std::vector<KeySpec> outputKeys() {
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> keys = [] {
     std::vector<KeySpec> all;
-    for (auto&& section :
-         {physicsKeys(), numericsKeys(), setupKeys(), assimilationKeys(), outputKeys()}) {
+    for (auto&& section : {physicsKeys(), numericsKeys(), setupKeys(), assimilationKeys(),
+                           ensembleKeys(), outputKeys()}) {
       all.insert(all.end(), section.begin(), section.end());
     }
     return withDefaults(std::move(all));

@@ -86,6 +86,7 @@ std::vector<KeySpec> physicsKeys();       // [scene], [physics]
 std::vector<KeySpec> numericsKeys();      // [numerics], [cells]
 std::vector<KeySpec> setupKeys();         // [initial], [forcing], [domain]
 std::vector<KeySpec> assimilationKeys();  // [assimilation]
+std::vector<KeySpec> ensembleKeys();      // [ensemble]
 
 // The value of `spec`'s field in `scene`, in the key's units (a double rounded to 12 significant
 // digits when a unit factor applies, so that 30 deg reads back as 30, not 29.999999999999996).

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "seaice/assimilation/cycled_analysis.h"
+#include "seaice/assimilation/ensemble_analysis.h"
 #include "seaice/assimilation/nudging.h"
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/model/engine/model_inputs.h"
@@ -39,7 +40,8 @@ struct AssimilateOptions {
   std::string buoys;   // buoy source (IABP CSV directory, CSV, trajectory .nc); for the CLI
   std::string output;  // DIR
   double days = -1.0;  // day; < 0: the scene's duration
-  std::string method = "nudging";
+  std::string method = "nudging";  // "nudging", "analysis" or "letkf"
+  int members = 0;  // --members (letkf): ensemble members; 0: the scene's ensemble.members
   BuoySelection selection;
   int threads = 0;    // OpenMP threads of each model (0: half the cores each, at least 1)
   bool quiet = true;  // no progress lines
@@ -87,6 +89,8 @@ struct AssimilationResult {
   // --method analysis: the analysis after the run (its cycles, innovations and the corrections of
   // the last cycle); null for nudging.
   std::shared_ptr<const CycledAnalysis> analysis;
+  // --method letkf: the ensemble filter after the run; null otherwise.
+  std::shared_ptr<const EnsembleAnalysis> ensemble;
 };
 
 // The time (s since the scene start) the run starts at: 0, or the restart file's time (throws

@@ -125,6 +125,23 @@ class CycledCorrectionField final : public VectorField {
   std::vector<std::complex<double>> raster_;  // m/s, row-major, nx_ * ny_
 };
 
+// The corrections' grid of an analysis: centres `spacing` apart (width factor R / S) covering the
+// used buoys' positions in [start, end] (s) with a margin of one spacing. Throws
+// std::invalid_argument when no used buoy has a fix there.
+CurrentCorrectionGrid analysisCorrectionGrid(const ObservationSet& observations, double start,
+                                             double end, double spacing, double width_factor);
+
+// The Gaussian correlation of the grid's coefficients that makes a field of correlation length
+// `field_length` (m): the basis adds 2 R^2 to a correlation's squared length, so the coefficients'
+// length is sqrt(max(L^2 - 2 R^2, (S/2)^2)) with S the grid's `spacing`. `term` divided by
+// `centre_variance` gives a field of unit variance at the grid's centre (phi^T term phi there).
+struct CoefficientCorrelation {
+  Eigen::MatrixXd term;
+  double centre_variance = 1.0;
+};
+CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid, double spacing,
+                                              double field_length);
+
 // One cycle's analysis, as assimilation.json reports it.
 struct CycleDiagnostics {
   double time = 0.0;            // s since the scene start, t_k

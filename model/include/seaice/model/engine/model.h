@@ -114,6 +114,14 @@ class Model {
   // relaxation is not part of the state: restarts and restore() keep whatever is set.
   void setVelocityRelaxation(std::shared_ptr<const VelocityRelaxation> relaxation);
 
+  // Sets estimable physics parameters (estimable_parameters.h: keys "physics.*", values in the
+  // keys' units) anew from the next step on, the state unchanged: the processes are built again
+  // from the scene with these values, as a model built with them and restored to this state would
+  // be (bit for bit). What an ensemble filter's parameter analysis and its mean run use between
+  // cycles. Call between steps only. Throws SceneError naming the key for a key that is not an
+  // estimable physics parameter or a value out of its range; the model is then unchanged.
+  void setPhysicsParameters(const SceneOverrides& values);
+
   int threads() const { return threads_; }
   const std::shared_ptr<const ModelInputs>& inputs() const { return inputs_; }
 
@@ -138,7 +146,8 @@ class Model {
   RestartState restartState() const;
 
  private:
-  void buildProcesses();
+  void buildProcesses();  // the processes and solvers of scene_ (not its gates)
+  void buildGates();
   void advanceOneFullStep();  // step() without the rollback
   // Call after every accepted substep (or outer step of a stress solver without substeps): passes
   // the cells to the observer of the running advanceTo(), if any. Either from the integrator's

@@ -1,0 +1,620 @@
+// The ensemble filter (ensemble_analysis.h).
+#include "seaice/assimilation/ensemble_analysis.h"
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "seaice/assimilation/letkf.h"
+#include "seaice/assimilation/member_runner.h"
+#include "seaice/assimilation/passive_points.h"
+#include "seaice/model/engine/model_inputs.h"
+
+namespace seaice {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// SplitMix64 (Steele, Lea and Flood 2014): decorrelates the seeds of neighbouring members and
+// cycles before they seed MT19937.
+std::uint64_t splitMix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// GSL's MT19937 for one (seed, member, cycle, stream): the same numbers wherever and whenever it
+// is drawn.
+struct Stream {
+  gsl_rng* rng;
+  Stream(std::uint64_t seed, std::uint64_t member, long cycle, int stream)
+      : rng(gsl_rng_alloc(gsl_rng_mt19937)) {
+    std::uint64_t s = splitMix(seed);
+    s = splitMix(s ^ member);
+    s = splitMix(s ^ static_cast<std::uint64_t>(cycle + 2));
+    s = splitMix(s ^ static_cast<std::uint64_t>(stream));
+    gsl_rng_set(rng, static_cast<unsigned long>(s));
+  }
+  ~Stream() { gsl_rng_free(rng); }
+  Stream(const Stream&) = delete;
+  Stream& operator=(const Stream&) = delete;
+  double normal() { return gsl_ran_gaussian_ziggurat(rng, 1.0); }
+};
+
+std::vector<std::string> splitKeys(const std::string& list) {
+  std::vector<std::string> keys;
+  std::stringstream in(list);
+  std::string key;
+  while (std::getline(in, key, ',')) {
+    const auto first = key.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    keys.push_back(key.substr(first, key.find_last_not_of(" \t") - first + 1));
+  }
+  return keys;
+}
+
+double sampleSd(const Eigen::VectorXd& v) {
+  const double k = static_cast<double>(v.size());
+  return std::sqrt((v.array() - v.mean()).square().sum() / (k - 1.0));
+}
+
+// A buoy observed at both ends of the cycle: its observed positions.
+struct ObservedCycle {
+  std::size_t trajectory = 0;
+  bool used = true;
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;  // m
+};
+
+}  // namespace
+
+struct EnsembleAnalysis::Member {
+  Eigen::VectorXcd z;     // m/s, [current; wind] coefficients
+  Eigen::VectorXd theta;  // estimation space
+  std::shared_ptr<CycledCorrectionField> current, wind;
+  std::unique_ptr<Model> model;
+  ModelState start;  // at t_k
+
+  void setFields(int centres) {
+    current->set(std::vector<std::complex<double>>(z.data(), z.data() + centres));
+    wind->set(std::vector<std::complex<double>>(z.data() + centres, z.data() + 2 * centres));
+  }
+  // The model over [t0, t1] from its state (from `start` when `restart`), with a passive point from
+  // each buoy's observed t0 position; each point's displacement per time (m/s, u and v; NaN where
+  // it left the ice).
+  std::vector<double> runCycle(const std::vector<ObservedCycle>& buoys,
+                               const ObservationSet& observations,
+                               const ObservationOperatorSettings& op, double t0, double t1,
+                               bool restart) {
+    if (restart) {
+      model->restore(start);
+    } else {
+      model->copyStateTo(start);
+    }
+    PassivePointTracker tracker(op);
+    for (const ObservedCycle& b : buoys) {
+      tracker.add({observations.trajectories[b.trajectory].id, t0, b.x0, b.y0, {t1}});
+    }
+    tracker.start(t0, model->cells());
+    model->advanceTo(t1, tracker.observer());
+    std::vector<double> out(2 * buoys.size(), kNaN);
+    for (std::size_t q = 0; q < buoys.size(); ++q) {
+      const auto& rec = tracker.recorded(q);
+      if (rec.empty() || !rec.back().valid) continue;
+      out[2 * q] = (rec.back().x - buoys[q].x0) / (t1 - t0);
+      out[2 * q + 1] = (rec.back().y - buoys[q].y0) / (t1 - t0);
+    }
+    return out;
+  }
+};
+
+bool EnsembleSettings::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = "ensemble: " + m;
+    return false;
+  };
+  if (members < 2) return fail("at least 2 members");
+  if (!(wind_sd >= 0.0) || !(current_sd >= 0.0)) return fail("perturbation sds must be >= 0");
+  if (!(perturbation_length > 0.0)) return fail("the perturbation length must be > 0");
+  if (!(thickness_sd_fraction >= 0.0 && thickness_sd_fraction < 1.0)) {
+    return fail("the thickness sd fraction must be in [0, 1)");
+  }
+  if (!(localisation >= 0.0)) return fail("the localisation must be >= 0");
+  if (!(inflation >= 1.0)) return fail("the inflation must be >= 1");
+  if (!(relaxation >= 0.0 && relaxation <= 1.0) ||
+      !(parameter_relaxation >= 0.0 && parameter_relaxation <= 1.0)) {
+    return fail("the relaxations must be in [0, 1]");
+  }
+  if (!(observation_sd > 0.0)) return fail("the observation sd must be > 0");
+  if (!(spinup >= 0.0)) return fail("the spin-up must be >= 0");
+  if (parameter_analysis != "local-mean" && parameter_analysis != "global") {
+    return fail("parameter analysis " + parameter_analysis + ": local-mean or global");
+  }
+  for (const std::string& key : parameters) {
+    if (key.rfind("physics.", 0) != 0) return fail(key + " is no physics parameter");
+  }
+  return cycling.IsValid(error);
+}
+
+EnsembleSettings EnsembleSettings::fromScene(const Scene& scene) {
+  EnsembleSettings s;
+  s.members = static_cast<int>(std::lround(scene.number("ensemble.members")));
+  s.seed = static_cast<std::uint64_t>(std::llround(scene.number("ensemble.seed")));
+  s.parameters = splitKeys(scene.text("ensemble.parameters"));
+  s.wind_sd = scene.number("ensemble.wind_sd_m_per_s");
+  s.current_sd = scene.number("ensemble.current_sd_m_per_s");
+  s.perturbation_length = scene.number("ensemble.perturbation_length_km") * 1e3;
+  s.thickness_sd_fraction = scene.number("ensemble.thickness_sd_fraction");
+  s.localisation = scene.number("ensemble.localisation_km") * 1e3;
+  s.inflation = scene.number("ensemble.inflation");
+  s.relaxation = scene.number("ensemble.relaxation_to_prior_spread");
+  s.parameter_relaxation = scene.number("ensemble.parameter_relaxation_to_prior_spread");
+  s.parameter_analysis = scene.text("ensemble.parameter_analysis");
+  s.observation_sd = scene.number("ensemble.observation_sd_m_per_s");
+  s.spinup = scene.number("ensemble.diagnostics_spinup_days") * 86400.0;
+  s.cycling = CycledAnalysisSettings::fromScene(scene);
+  return s;
+}
+
+EnsembleAnalysis::EnsembleAnalysis(const Scene& scene, const ObservationSet& observations,
+                                   std::shared_ptr<const ModelInputs> base,
+                                   const EnsembleSettings& settings, double start, double end,
+                                   int threads)
+    : scene_(scene),
+      observations_(observations),
+      settings_(settings),
+      start_(start),
+      end_(end),
+      threads_(std::max(1, threads)),
+      base_(std::move(base)) {
+  std::string error;
+  if (!settings_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!base_) throw std::invalid_argument("ensemble: no model inputs");
+  full_step_ = scene.number("numerics.full_step_days") * 86400.0;
+  const double steps = settings_.cycling.cycle / full_step_;
+  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1.0) {
+    throw std::invalid_argument(
+        "assimilation.analysis_cycle_hours = " + std::to_string(settings_.cycling.cycle / 3600.0) +
+        " is no whole number of full steps (numerics.full_step_days = " +
+        std::to_string(full_step_ / 86400.0) + ")");
+  }
+  for (const std::string& key : settings_.parameters) {
+    parameters_.push_back(estimableParameter(key));  // SceneError naming a key that is not
+    centre_.push_back(scene.number(key));
+    const EstimableParameter& p = parameters_.back();
+    if (centre_.back() < p.lower || centre_.back() > p.upper) {
+      throw SceneError(key + " = " + std::to_string(centre_.back()) +
+                       " lies outside its estimation bounds [" + std::to_string(p.lower) + ", " +
+                       std::to_string(p.upper) + "]");
+    }
+    mean_theta_.push_back(p.toEstimationSpace(centre_.back()));
+  }
+  grid_ = analysisCorrectionGrid(observations_, start_, end_, settings_.cycling.spacing,
+                                 settings_.cycling.width_factor);
+  // L with L L^T the unit-field coefficient correlation, from its eigenvectors (a Gaussian
+  // correlation of close centres is singular to rounding: its negative eigenvalues are cut).
+  const CoefficientCorrelation correlation =
+      coefficientCorrelation(grid_, settings_.cycling.spacing, settings_.perturbation_length);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation.term /
+                                                             correlation.centre_variance);
+  draw_factor_ = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  mean_current_ =
+      std::make_shared<CycledCorrectionField>("ensemble-mean-current-correction", grid_);
+  mean_wind_ = std::make_shared<CycledCorrectionField>("ensemble-mean-wind-correction", grid_);
+  inputs_ = ModelInputs::withForcingCorrections(base_, mean_wind_, mean_current_);
+  rank_used_.assign(static_cast<std::size_t>(settings_.members) + 1, 0);
+  rank_withheld_ = rank_used_;
+}
+
+EnsembleAnalysis::~EnsembleAnalysis() = default;
+
+bool EnsembleAnalysis::isAnalysisTime(double time) const {
+  if (time < start_ - 1e-6 || time >= end_ - 1e-6) return false;
+  const double k = (time - start_) / settings_.cycling.cycle;
+  return std::abs(k - std::round(k)) * settings_.cycling.cycle < 1.0;
+}
+
+Eigen::VectorXcd EnsembleAnalysis::draw(std::size_t member, long cycle, int stream,
+                                        double sigma) const {
+  Stream rng(settings_.seed, member, cycle, stream);
+  const Eigen::Index n = draw_factor_.rows();
+  Eigen::VectorXd re(n), im(n);
+  for (Eigen::Index k = 0; k < n; ++k) re(k) = rng.normal();
+  for (Eigen::Index k = 0; k < n; ++k) im(k) = rng.normal();
+  Eigen::VectorXcd out(n);
+  out.real() = sigma * (draw_factor_ * re);
+  out.imag() = sigma * (draw_factor_ * im);
+  return out;
+}
+
+SceneOverrides EnsembleAnalysis::overridesOf(const Eigen::VectorXd& theta) const {
+  SceneOverrides out;
+  for (std::size_t j = 0; j < parameters_.size(); ++j) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g",
+                  parameters_[j].fromEstimationSpace(theta(static_cast<Eigen::Index>(j))));
+    out.emplace_back(parameters_[j].key, text);
+  }
+  return out;
+}
+
+SceneOverrides EnsembleAnalysis::meanParameters() const {
+  return overridesOf(Eigen::Map<const Eigen::VectorXd>(
+      mean_theta_.data(), static_cast<Eigen::Index>(mean_theta_.size())));
+}
+
+void EnsembleAnalysis::createMembers(const Model& mean_run) {
+  const int k = settings_.members;
+  const int centres = grid_.centres();
+  const std::size_t np = parameters_.size();
+  members_.clear();
+  for (int i = 0; i < k; ++i) members_.push_back(std::make_unique<Member>());
+  // Parameters from the priors, recentred on the scene's values; the fields stationary, recentred
+  // on zero (so that the ensemble mean starts as the scene's model).
+  for (int i = 0; i < k; ++i) {
+    Member& m = *members_[i];
+    m.theta.resize(static_cast<Eigen::Index>(np));
+    Stream rng(settings_.seed, static_cast<std::uint64_t>(i), -1, 3);
+    for (std::size_t j = 0; j < np; ++j) {
+      m.theta(static_cast<Eigen::Index>(j)) =
+          mean_theta_[j] + parameters_[j].prior_sd * rng.normal();
+    }
+    m.z.resize(2 * centres);
+    m.z.head(centres) = draw(static_cast<std::size_t>(i), -1, 0, settings_.current_sd);
+    m.z.tail(centres) = draw(static_cast<std::size_t>(i), -1, 1, settings_.wind_sd);
+  }
+  Eigen::VectorXcd z_mean = Eigen::VectorXcd::Zero(2 * centres);
+  Eigen::VectorXd theta_mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np));
+  for (const auto& m : members_) {
+    z_mean += m->z / static_cast<double>(k);
+    theta_mean += m->theta / static_cast<double>(k);
+  }
+  const ModelState initial = mean_run.state();
+  for (int i = 0; i < k; ++i) {
+    Member& m = *members_[i];
+    m.z -= z_mean;
+    for (std::size_t j = 0; j < np; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      const EstimableParameter& p = parameters_[j];
+      m.theta(jj) = std::clamp(m.theta(jj) - theta_mean(jj) + mean_theta_[j],
+                               p.toEstimationSpace(p.lower), p.toEstimationSpace(p.upper));
+    }
+    m.current = std::make_shared<CycledCorrectionField>("ensemble-current-perturbation", grid_);
+    m.wind = std::make_shared<CycledCorrectionField>("ensemble-wind-perturbation", grid_);
+    const auto inputs = ModelInputs::withForcingCorrections(base_, m.wind, m.current);
+    m.model = std::make_unique<Model>(withOverrides(scene_, overridesOf(m.theta)), inputs,
+                                      ModelOptions{.threads = 1});
+    ModelState state = initial;
+    if (settings_.thickness_sd_fraction > 0.0) {
+      // The initial thickness times 1 + f eps(x, y), at least a tenth of it: volume scaled at the
+      // cells' ice area, the run's starting volume with it (so that the budget closes).
+      const Eigen::VectorXcd eps = draw(static_cast<std::size_t>(i), -1, 2, 1.0);
+      double change = 0.0;  // m^3
+      for (std::size_t c = 0; c < state.cells.size(); ++c) {
+        double e = 0.0;
+        for (int q = 0; q < centres; ++q) {
+          e += eps(q).real() * grid_.basis(q, state.cells.x[c], state.cells.y[c]);
+        }
+        const double factor = std::max(0.1, 1.0 + settings_.thickness_sd_fraction * e);
+        change += (factor - 1.0) * state.cells.ice_volume[c];
+        state.cells.ice_volume[c] *= factor;
+      }
+      state.ice_volume_start += change;
+    }
+    m.model->restore(state);
+  }
+}
+
+double EnsembleAnalysis::spreadSkillRatio(bool used, bool ensemble_only) const {
+  double spread2 = 0.0, error2 = 0.0;
+  long n = 0;
+  const double r2 = ensemble_only ? 0.0 : 2.0 * settings_.observation_sd * settings_.observation_sd;
+  for (const EnsembleCycle& c : cycles_) {
+    if (c.time < start_ + settings_.spinup - 1.0) continue;
+    const EnsembleScores& s = used ? c.forecast_used : c.forecast_withheld;
+    if (s.count == 0) continue;
+    spread2 += s.count * (s.spread * s.spread + r2);
+    error2 += s.count * s.rmse * s.rmse;
+    n += s.count;
+  }
+  return n > 0 && error2 > 0.0 ? std::sqrt(spread2 / error2) : kNaN;
+}
+
+void EnsembleAnalysis::analyse(const Model& mean_run) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double t0 = mean_run.time();
+  const double t1 = std::min(t0 + settings_.cycling.cycle, end_);
+  const double length = t1 - t0;  // s
+  const long cycle = std::lround((t0 - start_) / settings_.cycling.cycle);
+  const int k = settings_.members;
+  const int centres = grid_.centres();
+  const std::size_t np = parameters_.size();
+  if (members_.empty()) {
+    createMembers(mean_run);
+  } else {
+    // The forecast step: z^f = A z^a + sqrt(1 - A^2) sigma L xi; the parameters persist.
+    const double a_current = std::exp(-length / settings_.cycling.current_time);
+    const double a_wind = std::exp(-length / settings_.cycling.wind_time);
+    for (int i = 0; i < k; ++i) {
+      Member& m = *members_[i];
+      const auto ii = static_cast<std::size_t>(i);
+      m.z.head(centres) =
+          a_current * m.z.head(centres) +
+          std::sqrt(1.0 - a_current * a_current) * draw(ii, cycle, 0, settings_.current_sd);
+      m.z.tail(centres) = a_wind * m.z.tail(centres) +
+                          std::sqrt(1.0 - a_wind * a_wind) * draw(ii, cycle, 1, settings_.wind_sd);
+    }
+  }
+
+  // The buoys observed at both ends of the cycle.
+  std::vector<ObservedCycle> buoys;
+  for (std::size_t q = 0; q < observations_.trajectories.size(); ++q) {
+    const ObservedTrajectory& t = observations_.trajectories[q];
+    ObservedCycle b;
+    b.trajectory = q;
+    b.used = t.used;
+    if (!t.positionAt(t0, settings_.cycling.max_gap, b.x0, b.y0) ||
+        !t.positionAt(t1, settings_.cycling.max_gap, b.x1, b.y1)) {
+      continue;
+    }
+    buoys.push_back(b);
+  }
+
+  // Every member's run over the cycle, side by side (each member's own objects only).
+  const MemberRunner runner(MemberRunnerOptions{.threads = threads_, .use_mpi = false});
+  const auto runMembers = [&](bool rerun) {
+    const std::vector<MemberResult> results =
+        runner.run(static_cast<std::size_t>(k), [&](std::size_t i) {
+          Member& m = *members_[i];
+          if (rerun) m.model->setPhysicsParameters(overridesOf(m.theta));
+          m.setFields(centres);
+          return packDoubles(
+              m.runCycle(buoys, observations_, settings_.cycling.model_operator, t0, t1, rerun));
+        });
+    Eigen::MatrixXd values(static_cast<Eigen::Index>(2 * buoys.size()), k);
+    for (int i = 0; i < k; ++i) {
+      if (!results[i].ok) {
+        throw std::runtime_error("ensemble member " + std::to_string(i) + " at " +
+                                 std::to_string(t0 / 86400.0) + " d: " + results[i].error);
+      }
+      const std::vector<double> v = unpackDoubles(results[i].payload);
+      values.col(i) = Eigen::Map<const Eigen::VectorXd>(v.data(), values.rows());
+    }
+    return values;
+  };
+  const Eigen::MatrixXd forecast = runMembers(false);
+
+  // Buoys every member followed; their observations.
+  std::vector<std::size_t> rows;  // into buoys
+  for (std::size_t q = 0; q < buoys.size(); ++q) {
+    if (forecast.row(2 * q).allFinite() && forecast.row(2 * q + 1).allFinite()) rows.push_back(q);
+  }
+  const auto observed = [&](std::size_t q, int component) {
+    const ObservedCycle& b = buoys[q];
+    return component == 0 ? (b.x1 - b.x0) / length : (b.y1 - b.y0) / length;
+  };
+  const auto scores = [&](const Eigen::MatrixXd& values, bool used) {
+    EnsembleScores s;
+    double e2 = 0.0, v2 = 0.0;
+    for (const std::size_t q : rows) {
+      if (buoys[q].used != used) continue;
+      if (!values.row(2 * q).allFinite() || !values.row(2 * q + 1).allFinite()) continue;
+      for (int c = 0; c < 2; ++c) {
+        const Eigen::VectorXd y = values.row(2 * q + c).transpose();
+        e2 += std::pow(y.mean() - observed(q, c), 2);
+        v2 += std::pow(sampleSd(y), 2);
+      }
+      ++s.count;
+    }
+    if (s.count > 0) {
+      s.rmse = std::sqrt(e2 / s.count);
+      s.spread = std::sqrt(v2 / s.count);
+    }
+    return s;
+  };
+  EnsembleCycle diag;
+  diag.time = t0;
+  diag.forecast_used = scores(forecast, true);
+  diag.forecast_withheld = scores(forecast, false);
+  {
+    // Rank histograms: the observation among the members' values plus observation-error draws.
+    Stream rng(settings_.seed, static_cast<std::uint64_t>(k), cycle, 4);
+    for (const std::size_t q : rows) {
+      for (int c = 0; c < 2; ++c) {
+        long rank = 0;
+        for (int i = 0; i < k; ++i) {
+          const double y = forecast(static_cast<Eigen::Index>(2 * q + c), i) +
+                           settings_.observation_sd * rng.normal();
+          if (y < observed(q, c)) ++rank;
+        }
+        ++(buoys[q].used ? rank_used_ : rank_withheld_)[static_cast<std::size_t>(rank)];
+      }
+    }
+  }
+  const auto parameterStats = [&](std::vector<double>& mean, std::vector<double>& sd) {
+    mean.assign(np, 0.0);
+    sd.assign(np, 0.0);
+    for (std::size_t j = 0; j < np; ++j) {
+      Eigen::VectorXd v(k);
+      for (int i = 0; i < k; ++i) {
+        v(i) = parameters_[j].fromEstimationSpace(members_[i]->theta(static_cast<Eigen::Index>(j)));
+      }
+      mean[j] = v.mean();
+      sd[j] = sampleSd(v);
+    }
+  };
+  parameterStats(diag.parameter_forecast_mean, diag.parameter_forecast_sd);
+
+  // The analysis at the used buoys.
+  std::vector<std::size_t> used_rows;
+  for (const std::size_t q : rows) {
+    if (buoys[q].used) used_rows.push_back(q);
+  }
+  const auto m = static_cast<Eigen::Index>(2 * used_rows.size());
+  Eigen::MatrixXd y_perturbations(m, k);
+  Eigen::VectorXd departure(m);
+  std::vector<std::array<double, 2>> where(used_rows.size());  // m, each buoy's position
+  for (std::size_t r = 0; r < used_rows.size(); ++r) {
+    const std::size_t q = used_rows[r];
+    for (int c = 0; c < 2; ++c) {
+      const auto row = static_cast<Eigen::Index>(2 * r + c);
+      const Eigen::VectorXd y = forecast.row(static_cast<Eigen::Index>(2 * q + c)).transpose();
+      y_perturbations.row(row) = (y.array() - y.mean()).matrix().transpose();
+      departure(row) = observed(q, c) - y.mean();
+    }
+    where[r] = {0.5 * (buoys[q].x0 + buoys[q].x1), 0.5 * (buoys[q].y0 + buoys[q].y1)};
+  }
+  diag.analysed = m > 0;
+  if (diag.analysed) {
+    const double inverse_variance = 1.0 / (settings_.observation_sd * settings_.observation_sd);
+    const Eigen::MatrixXd global =
+        letkfTransform(y_perturbations, departure, Eigen::VectorXd::Constant(m, inverse_variance),
+                       settings_.inflation);
+    const auto transformed = [&](const Eigen::VectorXd& f, const Eigen::MatrixXd& t, double alpha) {
+      return relaxToPriorSpread(f, applyTransform(f, t), alpha);
+    };
+    // The fields: each centre's four real coefficients by its local transform.
+    Eigen::MatrixXd local_sum = Eigen::MatrixXd::Zero(k, k);  // over the regions with observations
+    for (int c = 0; c < centres; ++c) {
+      Eigen::MatrixXd local = global;
+      if (settings_.localisation > 0.0) {
+        Eigen::VectorXd weights(m);
+        bool any = false;
+        for (std::size_t r = 0; r < used_rows.size(); ++r) {
+          const double w = gaspariCohn(
+              std::hypot(where[r][0] - grid_.centreX(c), where[r][1] - grid_.centreY(c)),
+              settings_.localisation);
+          weights(static_cast<Eigen::Index>(2 * r)) =
+              weights(static_cast<Eigen::Index>(2 * r + 1)) = w * inverse_variance;
+          any = any || w > 0.0;
+        }
+        local = letkfTransform(y_perturbations, departure, weights, settings_.inflation);
+        if (any) {
+          ++diag.local_regions;
+          local_sum += local;
+        }
+      } else {
+        ++diag.local_regions;
+        local_sum += local;
+      }
+      for (const int index : {c, centres + c}) {
+        Eigen::VectorXd re(k), im(k);
+        for (int i = 0; i < k; ++i) {
+          re(i) = members_[i]->z(index).real();
+          im(i) = members_[i]->z(index).imag();
+        }
+        const Eigen::VectorXd re_a = transformed(re, local, settings_.relaxation);
+        const Eigen::VectorXd im_a = transformed(im, local, settings_.relaxation);
+        for (int i = 0; i < k; ++i) members_[i]->z(index) = {re_a(i), im_a(i)};
+      }
+    }
+    // The parameters, within their bounds: by the mean of the local transforms (the average of
+    // the local analyses of each parameter, Kang et al. 2011's spatially averaged estimate: each
+    // region sees the parameter only through nearby observations, so distant observations' chance
+    // correlations with it do not move it), or by one global transform.
+    const Eigen::MatrixXd parameter_transform =
+        settings_.parameter_analysis == "global" || diag.local_regions == 0
+            ? global
+            : Eigen::MatrixXd(local_sum / diag.local_regions);
+    for (std::size_t j = 0; j < np; ++j) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      Eigen::VectorXd f(k);
+      for (int i = 0; i < k; ++i) f(i) = members_[i]->theta(jj);
+      const Eigen::VectorXd a = transformed(f, parameter_transform, settings_.parameter_relaxation);
+      const EstimableParameter& p = parameters_[j];
+      for (int i = 0; i < k; ++i) {
+        members_[i]->theta(jj) =
+            std::clamp(a(i), p.toEstimationSpace(p.lower), p.toEstimationSpace(p.upper));
+      }
+    }
+  }
+  // The ensemble means for the mean run.
+  Eigen::VectorXcd z_mean = Eigen::VectorXcd::Zero(2 * centres);
+  for (const auto& member : members_) z_mean += member->z / static_cast<double>(k);
+  mean_current_->set(std::vector<std::complex<double>>(z_mean.data(), z_mean.data() + centres));
+  mean_wind_->set(
+      std::vector<std::complex<double>>(z_mean.data() + centres, z_mean.data() + 2 * centres));
+  for (std::size_t j = 0; j < np; ++j) {
+    double sum = 0.0;
+    for (const auto& member : members_) sum += member->theta(static_cast<Eigen::Index>(j));
+    mean_theta_[j] = sum / k;
+  }
+  parameterStats(diag.parameter_mean, diag.parameter_sd);
+  for (int i = 0; i < k; ++i) {
+    std::vector<double> values(np);
+    for (std::size_t j = 0; j < np; ++j) {
+      values[j] =
+          parameters_[j].fromEstimationSpace(members_[i]->theta(static_cast<Eigen::Index>(j)));
+    }
+    diag.member_parameters.push_back(std::move(values));
+  }
+  // The analysed corrections at the used buoys: the mean's size and the members' spread.
+  {
+    double current2 = 0.0, wind2 = 0.0, current_var = 0.0, wind_var = 0.0;
+    for (std::size_t r = 0; r < used_rows.size(); ++r) {
+      current2 += mean_current_->exactAt(where[r][0], where[r][1]).squaredNorm();
+      wind2 += mean_wind_->exactAt(where[r][0], where[r][1]).squaredNorm();
+      Eigen::VectorXd cu(k), cv(k), wu(k), wv(k);
+      for (int i = 0; i < k; ++i) {
+        // The members' fields hold their forecast coefficients until the rerun sets them: the
+        // analysed ones are evaluated from z directly.
+        Eigen::Vector2d c = Eigen::Vector2d::Zero(), w = Eigen::Vector2d::Zero();
+        for (int q = 0; q < centres; ++q) {
+          const double phi = grid_.basis(q, where[r][0], where[r][1]);
+          c += phi * Eigen::Vector2d(members_[i]->z(q).real(), members_[i]->z(q).imag());
+          w += phi * Eigen::Vector2d(members_[i]->z(centres + q).real(),
+                                     members_[i]->z(centres + q).imag());
+        }
+        cu(i) = c.x();
+        cv(i) = c.y();
+        wu(i) = w.x();
+        wv(i) = w.y();
+      }
+      current_var += std::pow(sampleSd(cu), 2) + std::pow(sampleSd(cv), 2);
+      wind_var += std::pow(sampleSd(wu), 2) + std::pow(sampleSd(wv), 2);
+    }
+    if (!used_rows.empty()) {
+      const double n = static_cast<double>(used_rows.size());
+      diag.current_rms = std::sqrt(current2 / n);
+      diag.wind_rms = std::sqrt(wind2 / n);
+      diag.current_spread = std::sqrt(current_var / n);
+      diag.wind_spread = std::sqrt(wind_var / n);
+    }
+  }
+
+  // The members run the cycle again with their analyses: the analysis ensemble.
+  const Eigen::MatrixXd analysis = runMembers(true);
+  diag.analysis_used = scores(analysis, true);
+  diag.analysis_withheld = scores(analysis, false);
+  {
+    double sum = 0.0;
+    long n = 0;
+    for (const std::size_t q : used_rows) {
+      if (!analysis.row(2 * q).allFinite() || !analysis.row(2 * q + 1).allFinite()) continue;
+      for (int c = 0; c < 2; ++c) {
+        const auto row = static_cast<Eigen::Index>(2 * q + c);
+        sum += (observed(q, c) - analysis.row(row).mean()) *
+               (observed(q, c) - forecast.row(row).mean());
+      }
+      ++n;
+    }
+    if (n > 0) diag.desroziers_observation_sd = std::sqrt(std::max(0.0, sum / (2.0 * n)));
+  }
+  diag.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  spdlog::debug("ensemble at {:.2f} d: forecast RMSE {:.4f} spread {:.4f} (used)", t0 / 86400.0,
+                diag.forecast_used.rmse, diag.forecast_used.spread);
+  cycles_.push_back(std::move(diag));
+}
+
+}  // namespace seaice
