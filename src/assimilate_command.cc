@@ -39,8 +39,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
                   "assimilation method: nudging, analysis (cycled Kalman analysis of wind and "
                   "current corrections) or letkf (the ensemble filter of [ensemble])");
   cmd->add_option("--members", args->members,
-                  "with --method letkf: ensemble members (default: the scene's ensemble.members)")
-      ->check(CLI::Range(2, 1000));
+                  "with --method letkf: ensemble members (default: the scene's ensemble.members)");
   cmd->add_option("--mode", args->mode,
                   "with --method analysis: filter (observations up to each cycle) or smoother "
                   "(Ceres over windows with the later ones too; default: the scene's "

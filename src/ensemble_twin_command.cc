@@ -36,8 +36,7 @@ void addEnsembleTwinCommand(CLI::App& app, int& exit_code) {
                   "error model); 0 (default): none");
   cmd->add_option("--days", args->days, "length in days (default: the scene's)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--members", args->members, "members (default: the scene's ensemble.members)")
-      ->check(CLI::Range(2, 1000));
+  cmd->add_option("--members", args->members, "members (default: the scene's ensemble.members)");
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->callback([args, &exit_code] {
     try {

@@ -1,5 +1,6 @@
 // `seaice reanalysis SCENE.toml --buoys PATH --output DIR [--days D] [--folds K]
-//  [--region-folds R] [--region-block-km S] [--mode filter|smoother] [--exclude-buoys FILE|LIST]
+//  [--region-folds R] [--region-block-km S] [--mode filter|smoother]
+//  [--method analysis|letkf [--members N]] [--exclude-buoys FILE|LIST]
 //  [--set k=v]... [--threads N]`: parses
 // and calls runReanalysis (assimilation/reanalysis.h), which does the work.
 #include <spdlog/spdlog.h>
@@ -14,9 +15,9 @@ namespace seaice::cli {
 
 void addReanalysisCommand(CLI::App& app, int& exit_code) {
   struct Args {
-    std::string scene, buoys, output, mode = "filter", exclude;
+    std::string scene, buoys, output, mode = "filter", method = "analysis", exclude;
     double days = -1.0;
-    int folds = 5, region_folds = 2, threads = 0;
+    int folds = 5, region_folds = 2, threads = 0, members = 0;
     double region_block_km = 500.0;
     bool quiet = false;
     std::vector<std::string> sets;
@@ -41,6 +42,10 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--mode", args->mode,
                   "filter (default: the observations up to each cycle) or smoother (Ceres over "
                   "windows, with the observations after each cycle too)");
+  cmd->add_option("--method", args->method,
+                  "analysis (default: the cycled analysis) or letkf (the ensemble filter)");
+  cmd->add_option("--members", args->members,
+                  "with --method letkf: members (default: the scene's ensemble.members)");
   cmd->add_option("--exclude-buoys", args->exclude,
                   "buoys never used, scored: a file of ids or a comma-separated list");
   cmd->add_option("--threads", args->threads,
@@ -58,6 +63,8 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
       options.region_folds = args->region_folds;
       options.region_block_size = args->region_block_km * 1e3;
       options.mode = args->mode;
+      options.method = args->method;
+      options.members = args->members;
       options.threads = args->threads;
       options.quiet = args->quiet;
       if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);

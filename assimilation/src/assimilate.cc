@@ -21,6 +21,7 @@
 #include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/ensemble_analysis.h"
 #include "seaice/assimilation/gridded_daily.h"
+#include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/observations_output.h"
 #include "seaice/assimilation/passive_points.h"
 #include "seaice/model/engine/model.h"
@@ -118,9 +119,26 @@ AssimilationResult runAssimilation(const Scene& scene, const AssimilateOptions& 
 }
 
 AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& observations,
-                                   const AssimilateOptions& options,
+                                   const AssimilateOptions& given,
                                    std::shared_ptr<const ModelInputs> inputs) {
   const auto wall_start = std::chrono::steady_clock::now();
+  // Under mpirun the ensemble's members are spread over the ranks, and every rank runs the rest
+  // the same way (the free and mean runs call the members' collective runs at the same times);
+  // rank 0 writes DIR, every other rank a scratch copy in DIR/.rank-R that it removes at the end.
+  AssimilateOptions options = given;
+  struct Scratch {
+    fs::path path;
+    ~Scratch() {
+      std::error_code ignored;
+      if (!path.empty()) fs::remove_all(path, ignored);
+    }
+  } scratch;
+  if (options.method == "letkf" && options.member_mpi && MpiSession::active() &&
+      MpiSession::rank() > 0) {
+    scratch.path = fs::path(options.output) / (".rank-" + std::to_string(MpiSession::rank()));
+    options.output = scratch.path.string();
+    options.quiet = true;
+  }
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const NudgingSettings nudging = NudgingSettings::fromScene(scene);
@@ -182,10 +200,13 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   } else if (options.method == "letkf") {
     EnsembleSettings settings = EnsembleSettings::fromScene(scene);
     if (options.members > 0) settings.members = options.members;
+    settings.use_mpi = options.member_mpi;
     // The members take every core while the mean run waits for them; the free run runs beside.
     ensemble = std::make_shared<EnsembleAnalysis>(
         scene, observations, inputs, settings, start, end,
-        std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
+        options.member_threads > 0
+            ? options.member_threads
+            : std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
   } else {
     relaxation = std::make_shared<BuoyNudging>(observations, nudging, &nudged_points);
   }
@@ -306,7 +327,11 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     const long start_epoch_day = static_cast<long>(daysFromDateString(scene.info.start_date));
     const VelocityErrorMaps errors =
         analysis ? analysis->errorMaps(start_epoch_day) : VelocityErrorMaps{};
-    writeSceneGriddedDaily(dir.string(), scene, analysis ? &errors : nullptr);
+    // The ensemble writes its members' mean and sd of every field beside the mean run's.
+    const EnsembleDailyFields members =
+        ensemble ? ensemble->memberDailyFields() : EnsembleDailyFields{};
+    writeSceneGriddedDaily(dir.string(), scene, analysis ? &errors : nullptr,
+                           ensemble ? &members : nullptr);
     if (own_free_run) writeSceneGriddedDaily(free_dir.string(), scene);
   }
 

@@ -83,6 +83,18 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   return s;
 }
 
+double cycleFullStep(const Scene& scene, double cycle) {
+  const double full_step = scene.number("numerics.full_step_days") * 86400.0;  // s
+  const double steps = cycle / full_step;
+  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1.0) {
+    throw std::invalid_argument(
+        "assimilation.analysis_cycle_hours = " + std::to_string(cycle / 3600.0) +
+        " is no whole number of full steps (numerics.full_step_days = " +
+        std::to_string(full_step / 86400.0) + ")");
+  }
+  return full_step;
+}
+
 CurrentCorrectionGrid analysisCorrectionGrid(const ObservationSet& observations, double start,
                                              double end, double spacing, double width_factor) {
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
@@ -145,14 +157,7 @@ CycledAnalysis::CycledAnalysis(const Scene& scene, const ObservationSet& observa
   std::string error;
   if (!settings_.IsValid(&error)) throw std::invalid_argument(error);
   if (!base) throw std::invalid_argument("cycled analysis: no model inputs");
-  full_step_ = scene.number("numerics.full_step_days") * 86400.0;
-  const double steps = settings_.cycle / full_step_;
-  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1.0) {
-    throw std::invalid_argument(
-        "assimilation.analysis_cycle_hours = " + std::to_string(settings_.cycle / 3600.0) +
-        " is no whole number of full steps (numerics.full_step_days = " +
-        std::to_string(full_step_ / 86400.0) + ")");
-  }
+  full_step_ = cycleFullStep(scene, settings_.cycle);
   grid_ = analysisCorrectionGrid(observations_, start_, end_, settings_.spacing,
                                  settings_.width_factor);
   current_ = std::make_shared<CycledCorrectionField>("analysed-current-correction", grid_);

@@ -1,8 +1,6 @@
 // The ensemble filter (ensemble_analysis.h).
 #include "seaice/assimilation/ensemble_analysis.h"
 
-#include <gsl/gsl_randist.h>
-#include <gsl/gsl_rng.h>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Eigenvalues>
@@ -13,44 +11,23 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
+#include "ensemble_member.h"
 #include "seaice/assimilation/letkf.h"
 #include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/passive_points.h"
 #include "seaice/model/engine/model_inputs.h"
+#include "seaice/model/io/time_utils.h"
 
 namespace seaice {
 
 namespace {
 
+using ensemble::ObservedCycle;
+using ensemble::Stream;
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// SplitMix64 (Steele, Lea and Flood 2014): decorrelates the seeds of neighbouring members and
-// cycles before they seed MT19937.
-std::uint64_t splitMix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// GSL's MT19937 for one (seed, member, cycle, stream): the same numbers wherever and whenever it
-// is drawn.
-struct Stream {
-  gsl_rng* rng;
-  Stream(std::uint64_t seed, std::uint64_t member, long cycle, int stream)
-      : rng(gsl_rng_alloc(gsl_rng_mt19937)) {
-    std::uint64_t s = splitMix(seed);
-    s = splitMix(s ^ member);
-    s = splitMix(s ^ static_cast<std::uint64_t>(cycle + 2));
-    s = splitMix(s ^ static_cast<std::uint64_t>(stream));
-    gsl_rng_set(rng, static_cast<unsigned long>(s));
-  }
-  ~Stream() { gsl_rng_free(rng); }
-  Stream(const Stream&) = delete;
-  Stream& operator=(const Stream&) = delete;
-  double normal() { return gsl_ran_gaussian_ziggurat(rng, 1.0); }
-};
 
 std::vector<std::string> splitKeys(const std::string& list) {
   std::vector<std::string> keys;
@@ -69,54 +46,7 @@ double sampleSd(const Eigen::VectorXd& v) {
   return std::sqrt((v.array() - v.mean()).square().sum() / (k - 1.0));
 }
 
-// A buoy observed at both ends of the cycle: its observed positions.
-struct ObservedCycle {
-  std::size_t trajectory = 0;
-  bool used = true;
-  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;  // m
-};
-
 }  // namespace
-
-struct EnsembleAnalysis::Member {
-  Eigen::VectorXcd z;     // m/s, [current; wind] coefficients
-  Eigen::VectorXd theta;  // estimation space
-  std::shared_ptr<CycledCorrectionField> current, wind;
-  std::unique_ptr<Model> model;
-  ModelState start;  // at t_k
-
-  void setFields(int centres) {
-    current->set(std::vector<std::complex<double>>(z.data(), z.data() + centres));
-    wind->set(std::vector<std::complex<double>>(z.data() + centres, z.data() + 2 * centres));
-  }
-  // The model over [t0, t1] from its state (from `start` when `restart`), with a passive point from
-  // each buoy's observed t0 position; each point's displacement per time (m/s, u and v; NaN where
-  // it left the ice).
-  std::vector<double> runCycle(const std::vector<ObservedCycle>& buoys,
-                               const ObservationSet& observations,
-                               const ObservationOperatorSettings& op, double t0, double t1,
-                               bool restart) {
-    if (restart) {
-      model->restore(start);
-    } else {
-      model->copyStateTo(start);
-    }
-    PassivePointTracker tracker(op);
-    for (const ObservedCycle& b : buoys) {
-      tracker.add({observations.trajectories[b.trajectory].id, t0, b.x0, b.y0, {t1}});
-    }
-    tracker.start(t0, model->cells());
-    model->advanceTo(t1, tracker.observer());
-    std::vector<double> out(2 * buoys.size(), kNaN);
-    for (std::size_t q = 0; q < buoys.size(); ++q) {
-      const auto& rec = tracker.recorded(q);
-      if (rec.empty() || !rec.back().valid) continue;
-      out[2 * q] = (rec.back().x - buoys[q].x0) / (t1 - t0);
-      out[2 * q + 1] = (rec.back().y - buoys[q].y0) / (t1 - t0);
-    }
-    return out;
-  }
-};
 
 bool EnsembleSettings::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -137,6 +67,9 @@ bool EnsembleSettings::IsValid(std::string* error) const {
   }
   if (!(observation_sd > 0.0)) return fail("the observation sd must be > 0");
   if (!(spinup >= 0.0)) return fail("the spin-up must be >= 0");
+  if (!(parameter_sd_floor >= 0.0 && parameter_sd_floor < 1.0)) {
+    return fail("the parameters' sd floor must be in [0, 1)");
+  }
   if (parameter_analysis != "local-mean" && parameter_analysis != "global") {
     return fail("parameter analysis " + parameter_analysis + ": local-mean or global");
   }
@@ -160,6 +93,7 @@ EnsembleSettings EnsembleSettings::fromScene(const Scene& scene) {
   s.relaxation = scene.number("ensemble.relaxation_to_prior_spread");
   s.parameter_relaxation = scene.number("ensemble.parameter_relaxation_to_prior_spread");
   s.parameter_analysis = scene.text("ensemble.parameter_analysis");
+  s.parameter_sd_floor = scene.number("ensemble.parameter_sd_floor");
   s.observation_sd = scene.number("ensemble.observation_sd_m_per_s");
   s.spinup = scene.number("ensemble.diagnostics_spinup_days") * 86400.0;
   s.cycling = CycledAnalysisSettings::fromScene(scene);
@@ -180,14 +114,8 @@ EnsembleAnalysis::EnsembleAnalysis(const Scene& scene, const ObservationSet& obs
   std::string error;
   if (!settings_.IsValid(&error)) throw std::invalid_argument(error);
   if (!base_) throw std::invalid_argument("ensemble: no model inputs");
-  full_step_ = scene.number("numerics.full_step_days") * 86400.0;
-  const double steps = settings_.cycling.cycle / full_step_;
-  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1.0) {
-    throw std::invalid_argument(
-        "assimilation.analysis_cycle_hours = " + std::to_string(settings_.cycling.cycle / 3600.0) +
-        " is no whole number of full steps (numerics.full_step_days = " +
-        std::to_string(full_step_ / 86400.0) + ")");
-  }
+  full_step_ = cycleFullStep(scene, settings_.cycling.cycle);
+  start_epoch_day_ = static_cast<long>(daysFromDateString(scene.info.start_date));
   for (const std::string& key : settings_.parameters) {
     parameters_.push_back(estimableParameter(key));  // SceneError naming a key that is not
     centre_.push_back(scene.number(key));
@@ -224,97 +152,6 @@ bool EnsembleAnalysis::isAnalysisTime(double time) const {
   return std::abs(k - std::round(k)) * settings_.cycling.cycle < 1.0;
 }
 
-Eigen::VectorXcd EnsembleAnalysis::draw(std::size_t member, long cycle, int stream,
-                                        double sigma) const {
-  Stream rng(settings_.seed, member, cycle, stream);
-  const Eigen::Index n = draw_factor_.rows();
-  Eigen::VectorXd re(n), im(n);
-  for (Eigen::Index k = 0; k < n; ++k) re(k) = rng.normal();
-  for (Eigen::Index k = 0; k < n; ++k) im(k) = rng.normal();
-  Eigen::VectorXcd out(n);
-  out.real() = sigma * (draw_factor_ * re);
-  out.imag() = sigma * (draw_factor_ * im);
-  return out;
-}
-
-SceneOverrides EnsembleAnalysis::overridesOf(const Eigen::VectorXd& theta) const {
-  SceneOverrides out;
-  for (std::size_t j = 0; j < parameters_.size(); ++j) {
-    char text[40];
-    std::snprintf(text, sizeof text, "%.17g",
-                  parameters_[j].fromEstimationSpace(theta(static_cast<Eigen::Index>(j))));
-    out.emplace_back(parameters_[j].key, text);
-  }
-  return out;
-}
-
-SceneOverrides EnsembleAnalysis::meanParameters() const {
-  return overridesOf(Eigen::Map<const Eigen::VectorXd>(
-      mean_theta_.data(), static_cast<Eigen::Index>(mean_theta_.size())));
-}
-
-void EnsembleAnalysis::createMembers(const Model& mean_run) {
-  const int k = settings_.members;
-  const int centres = grid_.centres();
-  const std::size_t np = parameters_.size();
-  members_.clear();
-  for (int i = 0; i < k; ++i) members_.push_back(std::make_unique<Member>());
-  // Parameters from the priors, recentred on the scene's values; the fields stationary, recentred
-  // on zero (so that the ensemble mean starts as the scene's model).
-  for (int i = 0; i < k; ++i) {
-    Member& m = *members_[i];
-    m.theta.resize(static_cast<Eigen::Index>(np));
-    Stream rng(settings_.seed, static_cast<std::uint64_t>(i), -1, 3);
-    for (std::size_t j = 0; j < np; ++j) {
-      m.theta(static_cast<Eigen::Index>(j)) =
-          mean_theta_[j] + parameters_[j].prior_sd * rng.normal();
-    }
-    m.z.resize(2 * centres);
-    m.z.head(centres) = draw(static_cast<std::size_t>(i), -1, 0, settings_.current_sd);
-    m.z.tail(centres) = draw(static_cast<std::size_t>(i), -1, 1, settings_.wind_sd);
-  }
-  Eigen::VectorXcd z_mean = Eigen::VectorXcd::Zero(2 * centres);
-  Eigen::VectorXd theta_mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np));
-  for (const auto& m : members_) {
-    z_mean += m->z / static_cast<double>(k);
-    theta_mean += m->theta / static_cast<double>(k);
-  }
-  const ModelState initial = mean_run.state();
-  for (int i = 0; i < k; ++i) {
-    Member& m = *members_[i];
-    m.z -= z_mean;
-    for (std::size_t j = 0; j < np; ++j) {
-      const auto jj = static_cast<Eigen::Index>(j);
-      const EstimableParameter& p = parameters_[j];
-      m.theta(jj) = std::clamp(m.theta(jj) - theta_mean(jj) + mean_theta_[j],
-                               p.toEstimationSpace(p.lower), p.toEstimationSpace(p.upper));
-    }
-    m.current = std::make_shared<CycledCorrectionField>("ensemble-current-perturbation", grid_);
-    m.wind = std::make_shared<CycledCorrectionField>("ensemble-wind-perturbation", grid_);
-    const auto inputs = ModelInputs::withForcingCorrections(base_, m.wind, m.current);
-    m.model = std::make_unique<Model>(withOverrides(scene_, overridesOf(m.theta)), inputs,
-                                      ModelOptions{.threads = 1});
-    ModelState state = initial;
-    if (settings_.thickness_sd_fraction > 0.0) {
-      // The initial thickness times 1 + f eps(x, y), at least a tenth of it: volume scaled at the
-      // cells' ice area, the run's starting volume with it (so that the budget closes).
-      const Eigen::VectorXcd eps = draw(static_cast<std::size_t>(i), -1, 2, 1.0);
-      double change = 0.0;  // m^3
-      for (std::size_t c = 0; c < state.cells.size(); ++c) {
-        double e = 0.0;
-        for (int q = 0; q < centres; ++q) {
-          e += eps(q).real() * grid_.basis(q, state.cells.x[c], state.cells.y[c]);
-        }
-        const double factor = std::max(0.1, 1.0 + settings_.thickness_sd_fraction * e);
-        change += (factor - 1.0) * state.cells.ice_volume[c];
-        state.cells.ice_volume[c] *= factor;
-      }
-      state.ice_volume_start += change;
-    }
-    m.model->restore(state);
-  }
-}
-
 double EnsembleAnalysis::spreadSkillRatio(bool used, bool ensemble_only) const {
   double spread2 = 0.0, error2 = 0.0;
   long n = 0;
@@ -330,12 +167,96 @@ double EnsembleAnalysis::spreadSkillRatio(bool used, bool ensemble_only) const {
   return n > 0 && error2 > 0.0 ? std::sqrt(spread2 / error2) : kNaN;
 }
 
+// The LETKF's update of every member's coefficients and parameters (ensemble_analysis.h,
+// "Analysis"): each basis centre's local transform, the parameters' mean of them (or the global
+// one), the relaxation to prior spread, the parameters' bounds.
+void EnsembleAnalysis::updateMembers(const Eigen::MatrixXd& y_perturbations,
+                                     const Eigen::VectorXd& departure,
+                                     const std::vector<std::array<double, 2>>& where,
+                                     EnsembleCycle& diag) {
+  const int k = settings_.members;
+  const int centres = grid_.centres();
+  const std::size_t np = parameters_.size();
+  const Eigen::Index m = departure.size();
+  const double inverse_variance = 1.0 / (settings_.observation_sd * settings_.observation_sd);
+  const Eigen::MatrixXd global =
+      letkfTransform(y_perturbations, departure, Eigen::VectorXd::Constant(m, inverse_variance),
+                     settings_.inflation);
+  const auto transformed = [&](const Eigen::VectorXd& f, const Eigen::MatrixXd& t, double alpha) {
+    return relaxToPriorSpread(f, applyTransform(f, t), alpha);
+  };
+  // The fields: each centre's four real coefficients by its local transform.
+  Eigen::MatrixXd local_sum = Eigen::MatrixXd::Zero(k, k);  // over the regions with observations
+  for (int c = 0; c < centres; ++c) {
+    Eigen::MatrixXd local = global;
+    if (settings_.localisation > 0.0) {
+      Eigen::VectorXd weights(m);
+      bool any = false;
+      for (std::size_t r = 0; r < where.size(); ++r) {
+        const double w =
+            gaspariCohn(std::hypot(where[r][0] - grid_.centreX(c), where[r][1] - grid_.centreY(c)),
+                        settings_.localisation);
+        weights(static_cast<Eigen::Index>(2 * r)) = weights(static_cast<Eigen::Index>(2 * r + 1)) =
+            w * inverse_variance;
+        any = any || w > 0.0;
+      }
+      local = letkfTransform(y_perturbations, departure, weights, settings_.inflation);
+      if (any) {
+        ++diag.local_regions;
+        local_sum += local;
+      }
+    } else {
+      ++diag.local_regions;
+      local_sum += local;
+    }
+    for (const int index : {c, centres + c}) {
+      Eigen::VectorXd re(k), im(k);
+      for (int i = 0; i < k; ++i) {
+        re(i) = members_[i]->z(index).real();
+        im(i) = members_[i]->z(index).imag();
+      }
+      const Eigen::VectorXd re_a = transformed(re, local, settings_.relaxation);
+      const Eigen::VectorXd im_a = transformed(im, local, settings_.relaxation);
+      for (int i = 0; i < k; ++i) members_[i]->z(index) = {re_a(i), im_a(i)};
+    }
+  }
+  // The parameters, within their bounds: by the mean of the local transforms (the average of
+  // the local analyses of each parameter, Kang et al. 2011's spatially averaged estimate: each
+  // region sees the parameter only through nearby observations, so distant observations' chance
+  // correlations with it do not move it), or by one global transform.
+  const Eigen::MatrixXd parameter_transform =
+      settings_.parameter_analysis == "global" || diag.local_regions == 0
+          ? global
+          : Eigen::MatrixXd(local_sum / diag.local_regions);
+  for (std::size_t j = 0; j < np; ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    Eigen::VectorXd f(k);
+    for (int i = 0; i < k; ++i) f(i) = members_[i]->theta(jj);
+    Eigen::VectorXd a = transformed(f, parameter_transform, settings_.parameter_relaxation);
+    const EstimableParameter& p = parameters_[j];
+    // A persistent parameter's spread shrinks every cycle, and over a season to nothing (measured:
+    // C_a's sd 0.02% after 244 cycles, its error several percent): below a floor, a share of its
+    // prior sd, the perturbations are scaled up to it (Aksoy et al. 2006's minimum spread).
+    const double floor = settings_.parameter_sd_floor * p.prior_sd;
+    const double sd = std::sqrt((a.array() - a.mean()).square().sum() / (k - 1.0));
+    if (sd > 0.0 && sd < floor) a = ((a.array() - a.mean()) * (floor / sd) + a.mean()).matrix();
+    for (int i = 0; i < k; ++i) {
+      members_[i]->theta(jj) =
+          std::clamp(a(i), p.toEstimationSpace(p.lower), p.toEstimationSpace(p.upper));
+    }
+  }
+}
+
 void EnsembleAnalysis::analyse(const Model& mean_run) {
   const auto wall_start = std::chrono::steady_clock::now();
   const double t0 = mean_run.time();
   const double t1 = std::min(t0 + settings_.cycling.cycle, end_);
   const double length = t1 - t0;  // s
   const long cycle = std::lround((t0 - start_) / settings_.cycling.cycle);
+  // The UTC day the cycle is, when it is one (the members' daily fields for gridded_daily.nc).
+  const bool whole_day =
+      std::abs(length - 86400.0) < 1.0 && std::abs(std::remainder(t0, 86400.0)) < 1.0;
+  const long day = whole_day ? start_epoch_day_ + std::lround(t0 / 86400.0) : -1;
   const int k = settings_.members;
   const int centres = grid_.centres();
   const std::size_t np = parameters_.size();
@@ -371,15 +292,28 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   }
 
   // Every member's run over the cycle, side by side (each member's own objects only).
-  const MemberRunner runner(MemberRunnerOptions{.threads = threads_, .use_mpi = false});
+  // Every member's run over the cycle, side by side on the threads and across MPI ranks; each
+  // member's result (its points' displacements, then in the analysis run its daily field: the
+  // cell count and seven arrays) reaches every rank in member order.
+  const MemberRunner runner(MemberRunnerOptions{.threads = threads_, .use_mpi = settings_.use_mpi});
   const auto runMembers = [&](bool rerun) {
     const std::vector<MemberResult> results =
         runner.run(static_cast<std::size_t>(k), [&](std::size_t i) {
           Member& m = *members_[i];
           if (rerun) m.model->setPhysicsParameters(overridesOf(m.theta));
           m.setFields(centres);
-          return packDoubles(
-              m.runCycle(buoys, observations_, settings_.cycling.model_operator, t0, t1, rerun));
+          DailyModelField field;
+          std::vector<double> out =
+              m.runCycle(buoys, observations_, settings_.cycling.model_operator, t0, t1, rerun,
+                         rerun ? day : -1, &field);
+          if (rerun && day >= 0) {
+            out.push_back(static_cast<double>(field.size()));
+            for (const std::vector<double>* a : {&field.x, &field.y, &field.area, &field.u,
+                                                 &field.v, &field.thickness, &field.compactness}) {
+              out.insert(out.end(), a->begin(), a->end());
+            }
+          }
+          return packDoubles(out);
         });
     Eigen::MatrixXd values(static_cast<Eigen::Index>(2 * buoys.size()), k);
     for (int i = 0; i < k; ++i) {
@@ -389,6 +323,21 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
       }
       const std::vector<double> v = unpackDoubles(results[i].payload);
       values.col(i) = Eigen::Map<const Eigen::VectorXd>(v.data(), values.rows());
+      if (!(rerun && day >= 0)) continue;
+      const std::size_t rows = static_cast<std::size_t>(values.rows());
+      const auto n = static_cast<std::size_t>(v.at(rows));
+      if (v.size() != rows + 1 + 7 * n) throw std::runtime_error("ensemble: bad member result");
+      DailyModelField field;
+      field.day = day;
+      std::size_t at = rows + 1;
+      for (std::vector<double>* a : {&field.x, &field.y, &field.area, &field.u, &field.v,
+                                     &field.thickness, &field.compactness}) {
+        a->assign(v.begin() + static_cast<std::ptrdiff_t>(at),
+                  v.begin() + static_cast<std::ptrdiff_t>(at + n));
+        at += n;
+      }
+      field.cell_id.assign(n, 0);  // not carried: the gridding needs none
+      members_[i]->daily.push_back(std::move(field));
     }
     return values;
   };
@@ -475,69 +424,7 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
     where[r] = {0.5 * (buoys[q].x0 + buoys[q].x1), 0.5 * (buoys[q].y0 + buoys[q].y1)};
   }
   diag.analysed = m > 0;
-  if (diag.analysed) {
-    const double inverse_variance = 1.0 / (settings_.observation_sd * settings_.observation_sd);
-    const Eigen::MatrixXd global =
-        letkfTransform(y_perturbations, departure, Eigen::VectorXd::Constant(m, inverse_variance),
-                       settings_.inflation);
-    const auto transformed = [&](const Eigen::VectorXd& f, const Eigen::MatrixXd& t, double alpha) {
-      return relaxToPriorSpread(f, applyTransform(f, t), alpha);
-    };
-    // The fields: each centre's four real coefficients by its local transform.
-    Eigen::MatrixXd local_sum = Eigen::MatrixXd::Zero(k, k);  // over the regions with observations
-    for (int c = 0; c < centres; ++c) {
-      Eigen::MatrixXd local = global;
-      if (settings_.localisation > 0.0) {
-        Eigen::VectorXd weights(m);
-        bool any = false;
-        for (std::size_t r = 0; r < used_rows.size(); ++r) {
-          const double w = gaspariCohn(
-              std::hypot(where[r][0] - grid_.centreX(c), where[r][1] - grid_.centreY(c)),
-              settings_.localisation);
-          weights(static_cast<Eigen::Index>(2 * r)) =
-              weights(static_cast<Eigen::Index>(2 * r + 1)) = w * inverse_variance;
-          any = any || w > 0.0;
-        }
-        local = letkfTransform(y_perturbations, departure, weights, settings_.inflation);
-        if (any) {
-          ++diag.local_regions;
-          local_sum += local;
-        }
-      } else {
-        ++diag.local_regions;
-        local_sum += local;
-      }
-      for (const int index : {c, centres + c}) {
-        Eigen::VectorXd re(k), im(k);
-        for (int i = 0; i < k; ++i) {
-          re(i) = members_[i]->z(index).real();
-          im(i) = members_[i]->z(index).imag();
-        }
-        const Eigen::VectorXd re_a = transformed(re, local, settings_.relaxation);
-        const Eigen::VectorXd im_a = transformed(im, local, settings_.relaxation);
-        for (int i = 0; i < k; ++i) members_[i]->z(index) = {re_a(i), im_a(i)};
-      }
-    }
-    // The parameters, within their bounds: by the mean of the local transforms (the average of
-    // the local analyses of each parameter, Kang et al. 2011's spatially averaged estimate: each
-    // region sees the parameter only through nearby observations, so distant observations' chance
-    // correlations with it do not move it), or by one global transform.
-    const Eigen::MatrixXd parameter_transform =
-        settings_.parameter_analysis == "global" || diag.local_regions == 0
-            ? global
-            : Eigen::MatrixXd(local_sum / diag.local_regions);
-    for (std::size_t j = 0; j < np; ++j) {
-      const auto jj = static_cast<Eigen::Index>(j);
-      Eigen::VectorXd f(k);
-      for (int i = 0; i < k; ++i) f(i) = members_[i]->theta(jj);
-      const Eigen::VectorXd a = transformed(f, parameter_transform, settings_.parameter_relaxation);
-      const EstimableParameter& p = parameters_[j];
-      for (int i = 0; i < k; ++i) {
-        members_[i]->theta(jj) =
-            std::clamp(a(i), p.toEstimationSpace(p.lower), p.toEstimationSpace(p.upper));
-      }
-    }
-  }
+  if (diag.analysed) updateMembers(y_perturbations, departure, where, diag);
   // The ensemble means for the mean run.
   Eigen::VectorXcd z_mean = Eigen::VectorXcd::Zero(2 * centres);
   for (const auto& member : members_) z_mean += member->z / static_cast<double>(k);

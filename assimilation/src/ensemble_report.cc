@@ -33,6 +33,7 @@ nlohmann::ordered_json ensembleJson(const EnsembleAnalysis& ensemble) {
                    {"observation_sd_m_per_s", s.observation_sd},
                    {"parameter_relaxation_to_prior_spread", s.parameter_relaxation},
                    {"parameter_analysis", s.parameter_analysis},
+                   {"parameter_sd_floor", s.parameter_sd_floor},
                    {"diagnostics_spinup_days", s.spinup / 86400.0},
                    {"cycle_hours", s.cycling.cycle / 3600.0},
                    {"spacing_km", s.cycling.spacing / 1e3},

@@ -145,7 +145,7 @@ double VelocityErrorMaps::at(long day, double x, double y) const {
 
 void writeGriddedDaily(const std::string& run_directory, const std::string& path,
                        const Scene& scene, double spacing, const GriddingSettings& settings,
-                       const VelocityErrorMaps* errors) {
+                       const VelocityErrorMaps* errors, const EnsembleDailyFields* members) {
   using netcdf::Type;
   const ModelRun run = ModelRun::read(run_directory, ModelVelocityKind::kDisplacement);
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
@@ -229,6 +229,22 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
       var_u.putText("ancillary_variables", "velocity_error");
       var_v.putText("ancillary_variables", "velocity_error");
     }
+    // The ensemble's mean and sd of each field, in the order of EnsembleStatistics.
+    const char* const kEnsembleFields[] = {"u",         "v",         "divergence", "shear",
+                                           "vorticity", "thickness", "compactness"};
+    const char* const kEnsembleUnits[] = {"m/s", "m/s", "1/s", "1/s", "1/s", "m", "1"};
+    std::vector<netcdf::Variable> var_ensemble;  // mean, sd of each field
+    if (members != nullptr) {
+      for (int q = 0; q < 7; ++q) {
+        for (const char* statistic : {"mean", "sd"}) {
+          const std::string name = std::string(kEnsembleFields[q]) + "_ensemble_" + statistic;
+          var_ensemble.push_back(def3(
+              name.c_str(), kEnsembleUnits[q],
+              std::string("ensemble ") + (statistic[0] == 'm' ? "mean" : "standard deviation") +
+                  " of " + kEnsembleFields[q] + " over the members (ensemble_analysis.h)"));
+        }
+      }
+    }
     const netcdf::Variable var_count =
         def("cell_count", Type::kInt, dims3, "1",
             "cells within the coverage radius of the grid point (0: not filled)");
@@ -292,6 +308,47 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
         }
         put(*var_error, sd);
       }
+      if (members != nullptr) {
+        // Each member's seven fields on the grid, then their mean and sd per point over the
+        // members that fill it (at least two).
+        const auto found = members->days.find(day);
+        const std::size_t points = f.u.size();
+        std::vector<std::vector<double>> sum(7, std::vector<double>(points, 0.0));
+        std::vector<std::vector<double>> sum2 = sum;
+        std::vector<std::vector<int>> n(7, std::vector<int>(points, 0));
+        if (found != members->days.end()) {
+          for (const DailyModelField& m : found->second) {
+            const GriddedFields g = gridCells(grid, settings, m.x, m.y, m.area, m.u, m.v);
+            const std::vector<double>* values[7] = {&g.u,         &g.v,    &g.divergence, &g.shear,
+                                                    &g.vorticity, nullptr, nullptr};
+            const std::vector<double> h = gridScalar(grid, settings, m.x, m.y, m.area, m.thickness);
+            const std::vector<double> a =
+                gridScalar(grid, settings, m.x, m.y, m.area, m.compactness);
+            values[5] = &h;
+            values[6] = &a;
+            for (int q = 0; q < 7; ++q) {
+              for (std::size_t p = 0; p < points; ++p) {
+                const double value = (*values[q])[p];
+                if (!std::isfinite(value)) continue;
+                sum[q][p] += value;
+                sum2[q][p] += value * value;
+                ++n[q][p];
+              }
+            }
+          }
+        }
+        for (int q = 0; q < 7; ++q) {
+          std::vector<double> mean(points, std::numeric_limits<double>::quiet_NaN()), sd = mean;
+          for (std::size_t p = 0; p < points; ++p) {
+            if (n[q][p] < 2) continue;
+            mean[p] = sum[q][p] / n[q][p];
+            sd[p] = std::sqrt(
+                std::max(0.0, (sum2[q][p] - n[q][p] * mean[p] * mean[p]) / (n[q][p] - 1)));
+          }
+          put(var_ensemble[2 * q], mean);
+          put(var_ensemble[2 * q + 1], sd);
+        }
+      }
       var_count.write(start, count, f.count.data());
       ++record;
     }
@@ -300,7 +357,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
 }
 
 void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene,
-                            const VelocityErrorMaps* errors) {
+                            const VelocityErrorMaps* errors, const EnsembleDailyFields* members) {
   GriddingSettings gridding;
   gridding.length = scene.number("assimilation.interpolation_length_km") * 1e3;  // m
   gridding.coverage_radius = 1.5 * scene.numerics.initial_spacing;
@@ -308,7 +365,7 @@ void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene
                              ? scene.number("assimilation.grid_spacing_km") * 1e3
                              : scene.numerics.initial_spacing;
   writeGriddedDaily(run_directory, run_directory + "/gridded_daily.nc", scene, spacing, gridding,
-                    errors);
+                    errors, members);
 }
 
 }  // namespace seaice

@@ -34,6 +34,13 @@ bool ReanalysisOptions::IsValid(std::string* error) const {
   if (output.empty()) return fail("no output directory given");
   if (mode != "filter" && mode != "smoother")
     return fail("--mode " + mode + ": filter or smoother");
+  if (method != "analysis" && method != "letkf") {
+    return fail("--method " + method + ": analysis or letkf");
+  }
+  if (method == "letkf" && mode == "smoother") return fail("--method letkf has no smoother");
+  if (members < 0 || members == 1 || (members > 0 && method != "letkf")) {
+    return fail("--members must be >= 2, with --method letkf");
+  }
   if (folds < 0 || folds == 1 || folds > 20) return fail("--folds must be 0 or 2..20");
   if (threads < 0) return fail("--threads must be >= 1");
   if (region_folds < 0 || region_folds == 1 || region_folds > 20) {
@@ -234,7 +241,8 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   AssimilateOptions base;
   base.buoys = options.buoys;
   base.days = options.days;
-  base.method = "analysis";
+  base.method = options.method;
+  base.members = options.members;
   base.selection = options.selection;
   base.threads = 1;
   base.quiet = true;
@@ -276,7 +284,13 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   }
   int threads = options.threads;
   if (threads == 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int at_once = threads;  // each analysis is one model on one thread (the free run shared)
+  // Each analysis is one model on one thread (the free run shared); an ensemble's members take the
+  // threads instead, one analysis at a time.
+  const int at_once = options.method == "letkf" ? 1 : threads;
+  for (Job& job : jobs) {
+    job.options.member_threads = threads;
+    job.options.member_mpi = false;  // the jobs run on worker threads, which do not talk to MPI
+  }
   // The free run is the same for every job: run once into DIR/free (the product's), first, and
   // scored by all.
   {
@@ -336,8 +350,10 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
 
   std::ostringstream md;
   md << "# Reanalysis: " << scene.info.name << "\n\n"
-     << "The cycled analysis (mode " << options.mode << ") with every buoy in `" << dir.string()
-     << "`; " << options.folds << " more, each withholding one fold of the buoys (split by id), "
+     << (options.method == "letkf" ? "The ensemble filter (ensemble-mean run"
+                                   : "The cycled analysis (mode " + options.mode)
+     << ") with every buoy in `" << dir.string() << "`; " << options.folds
+     << " more, each withholding one fold of the buoys (split by id), "
      << "in `folds/`";
   if (options.region_folds > 0) {
     md << ", and " << options.region_folds << " withholding the buoy-days in one group of "
@@ -357,7 +373,7 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   j["scene_file"] = scene.source_path;
   j["buoys"] = options.buoys;
   j["mode"] = options.mode;
-  j["method"] = "analysis";
+  j["method"] = options.method;
   j["product"] = dir.string();
   j["folds_count"] = options.folds;
   j["excluded"] = options.selection.exclude;

@@ -6,7 +6,8 @@
 #   seaice assimilate --method letkf --members MEMBERS --split K/2   (OUT/letkf-K)
 #   seaice assimilate --method analysis --split K/2                   (OUT/analysis-K)
 #
-# then report.py's table: the daily-velocity RMS at the withheld half of the free run, the
+# then report.py's table (and figures.py's january.png of split 2/2 beside the report): the
+# daily-velocity RMS at the withheld half of the free run, the
 # ensemble-mean run, the deterministic analysis and the two statistical baselines on the same
 # buoy-days; the ensemble's spread-skill ratios at the used and withheld buoys, the analysed
 # parameters, and the cost.
@@ -51,4 +52,6 @@ done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/ensemble/report.py --out "$OUT" --report "$REPORT" \
   --load "$load_before" "$load_after" --commands "$OUT/commands.txt"
+/usr/bin/python3 experiments/ensemble/figures.py "$OUT/letkf-2/assimilation.json" \
+  "$(dirname "$REPORT")/january.png"
 echo "report: $REPORT"

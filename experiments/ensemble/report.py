@@ -30,8 +30,8 @@ def main():
         rows.append("| %d/2 | %d | %.4f | %.4f | %.4f | %.4f | %.4f |" % (
             part, e["innovations"]["analysis"]["withheld"]["count"],
             e["withheld_rms_free_m_per_s"], e["withheld_rms_analysis_m_per_s"],
-            d["withheld_rms_analysis_m_per_s"], b["interpolation"]["rms_m_per_s"],
-            b["free_plus_interpolated_innovations"]["rms_m_per_s"]))
+            d["withheld_rms_analysis_m_per_s"], b["interpolation"]["withheld_rms_m_per_s"],
+            b["free_plus_interpolated_innovations"]["withheld_rms_m_per_s"]))
         en = e["ensemble"]
         ensemble_rows.append("| %d/2 | %d | %.2f | %.2f | %.2f | %.2f | %.0f | %.0f |" % (
             part, en["members"], en["spread_skill_ratio_used"], en["spread_skill_ratio_withheld"],
@@ -69,6 +69,9 @@ The analysed parameters after the last cycle (ensemble mean and sd):
 | split | key | scene | ensemble mean | sd |
 |---|---|---:|---:|---:|
 {chr(10).join(parameter_rows)}
+
+![The forecast's RMSE and spread, the parameters' ensemble trajectories and the rank histograms,
+split 2/2](january.png)
 
 Commands:
 

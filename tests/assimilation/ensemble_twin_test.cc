@@ -6,7 +6,7 @@
 // centred on the scene's values, and sigma_o is the fixes' own error over a day (sqrt(2) 250 m /
 // 1 d = 0.004 m/s) rounded up to 0.005 m/s.
 //  - With the truth's forcing known (no wind or current error in truth or members), the filter
-//    must find the parameters: C_a within 1%, alpha within 0.5 deg.
+//    must find the parameters: C_a within 1%, alpha within 0.5 deg; their spread held at its floor.
 //  - With a wind error: the truth's wind has one realisation of the error model the members
 //    assume (0.5 m/s per component, 500 km, AR(1) with 2 days), three realisations. In a uniform
 //    wind the box-mean of a wind error is a drag and turning error, so 10 days hold C_a to about
@@ -77,6 +77,10 @@ TEST(EnsembleTwin, FindsTheParametersWhenTheForcingIsKnown) {
   const EnsembleCycle& last = e.cycles().back();
   EXPECT_NEAR(last.parameter_mean[0], kTruthDrag, 0.01 * kTruthDrag);
   EXPECT_NEAR(last.parameter_mean[1], kTruthTurning, 0.5);
+  // Their spread stops at its floor, a tenth of the prior sd (ln 0.05 for C_a, 1 deg for alpha),
+  // where without it ten cycles of exact forcing leave a fifth of that.
+  EXPECT_GT(last.parameter_sd[0] / last.parameter_mean[0], 0.04);
+  EXPECT_NEAR(last.parameter_sd[1], 1.0, 0.02);
   // The first cycle starts from the priors: its forecast misses by far more than the last.
   EXPECT_GT(e.cycles().front().forecast_withheld.rmse, 2.0 * last.forecast_withheld.rmse);
   EXPECT_LT(twin.run.nudged_withheld.rms, 0.4 * twin.run.free_withheld.rms);

@@ -46,7 +46,7 @@ std::vector<KeySpec> ensembleKeys() {
        "sd per component of the members' 10 m wind perturbation (AR(1) with "
        "assimilation.analysis_wind_days)"},
       {"ensemble.current_sd_m_per_s",
-       0.03,
+       0.08,
        0.0,
        2.0,
        {},
@@ -106,6 +106,14 @@ std::vector<KeySpec> ensembleKeys() {
        "",
        "local-mean: the parameters by the mean of the local analyses' transforms (Kang et al. "
        "2011); global: by one analysis of every used observation"},
+      {"ensemble.parameter_sd_floor",
+       0.1,
+       0.0,
+       0.99,
+       {},
+       "1",
+       "the parameters' least ensemble sd, a share of their prior sd (Aksoy et al. 2006's minimum "
+       "spread: without it a persistent parameter's spread shrinks to nothing over a season)"},
       {"ensemble.observation_sd_m_per_s",
        0.02,
        1.0e-4,

@@ -1,8 +1,9 @@
 #pragma once
-// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D] [--method nudging|analysis]
-//  [--exclude-buoys FILE|LIST] [--split K/N] [--set k=v]... [--threads N]
-//  [--restart FILE [--free-restart FILE]]`
-// (docs/assimilation.md, nudging).
+// `seaice assimilate SCENE.toml --buoys PATH --output DIR [--days D]
+//  [--method nudging|analysis|letkf [--members N]] [--exclude-buoys FILE|LIST] [--split K/N]
+//  [--set k=v]... [--threads N] [--restart FILE [--free-restart FILE]]`
+// (docs/assimilation.md, nudging and the cycled analysis; docs/ensemble.md, the ensemble filter,
+// whose mean run is the assimilating run here).
 //
 // Runs the scene twice on one set of shared inputs, at the same time in two threads: nudged toward
 // the used buoys (nudging.h, settings under [assimilation]) into DIR, and free (no relaxation)
@@ -41,7 +42,11 @@ struct AssimilateOptions {
   std::string output;  // DIR
   double days = -1.0;  // day; < 0: the scene's duration
   std::string method = "nudging";  // "nudging", "analysis" or "letkf"
-  int members = 0;  // --members (letkf): ensemble members; 0: the scene's ensemble.members
+  int members = 0;         // --members (letkf): ensemble members; 0: the scene's ensemble.members
+  int member_threads = 0;  // letkf: members run at once (0: the machine's cores)
+  // letkf: the members across MPI ranks when the program runs under mpirun (every rank then runs
+  // this command; rank 0 writes DIR). Must be called from the thread that initialised MPI.
+  bool member_mpi = true;
   BuoySelection selection;
   int threads = 0;    // OpenMP threads of each model (0: half the cores each, at least 1)
   bool quiet = true;  // no progress lines

@@ -125,6 +125,10 @@ class CycledCorrectionField final : public VectorField {
   std::vector<std::complex<double>> raster_;  // m/s, row-major, nx_ * ny_
 };
 
+// The scene's full step (s), after checking that `cycle` (s) is a whole number of them; throws
+// std::invalid_argument naming assimilation.analysis_cycle_hours otherwise.
+double cycleFullStep(const Scene& scene, double cycle);
+
 // The corrections' grid of an analysis: centres `spacing` apart (width factor R / S) covering the
 // used buoys' positions in [start, end] (s) with a margin of one spacing. Throws
 // std::invalid_argument when no used buoy has a fix there.

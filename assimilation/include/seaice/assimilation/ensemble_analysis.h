@@ -32,7 +32,8 @@
 // coefficients (current and wind, u and v) by the local analysis of the observations within 2 c of
 // it (R^-1 = GC(d / c) / sigma_o^2), the parameters by one global analysis of all used
 // observations (a parameter belongs to no place). Then relaxation to prior spread per variable
-// (ensemble.relaxation_to_prior_spread), and the parameters clipped to their estimation bounds.
+// (ensemble.relaxation_to_prior_spread), the parameters' spread kept at least a share of their
+// prior sd (ensemble.parameter_sd_floor) and the parameters clipped to their estimation bounds.
 //
 // The cell velocities are not analysed directly: each member runs the cycle again from its state
 // at t_k with its analysed corrections and parameters (an incremental analysis update through the
@@ -44,6 +45,7 @@
 // DIR) is the ensemble-mean run: the scene driven by the ensemble mean of the analysed corrections
 // and parameters of each cycle (a control run, not the mean of the members' cells).
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -52,6 +54,7 @@
 
 #include "seaice/assimilation/current_correction.h"
 #include "seaice/assimilation/cycled_analysis.h"
+#include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/observed_trajectories.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/scene/estimable_parameters.h"
@@ -64,7 +67,7 @@ struct EnsembleSettings {
   std::uint64_t seed = 1;               // of every draw
   std::vector<std::string> parameters;  // estimable physics keys, augmenting the state
   double wind_sd = 2.0;                 // m/s per component
-  double current_sd = 0.03;             // m/s per component
+  double current_sd = 0.08;             // m/s per component
   double perturbation_length = 500e3;   // m
   double thickness_sd_fraction = 0.0;   // 1
   double localisation = 500e3;          // m, c (0: one global analysis)
@@ -72,11 +75,16 @@ struct EnsembleSettings {
   double relaxation = 0.5;              // alpha of the relaxation to prior spread (the fields)
   double parameter_relaxation = 0.5;    // alpha for the parameters
   std::string parameter_analysis = "local-mean";  // or "global"
+  double parameter_sd_floor = 0.1;  // the parameters' least spread, a share of the prior sd
   double observation_sd = 0.02;                   // m/s per component, sigma_o
   double spinup = 3.0 * 86400.0;                  // s, cycles left out of the spread-skill ratios
   // The cycle T, the grid (spacing S, width factor), the AR(1) times tau_w and tau_a, the longest
   // gap bridged and the passive points' operator: the cycled analysis's.
   CycledAnalysisSettings cycling;
+  // Members across MPI ranks (when the program runs under mpirun; member i on rank i % size,
+  // threads within a rank): every rank must call analyse() at the same times, from the thread
+  // that initialised MPI (MemberRunner). False: every member on this process's threads.
+  bool use_mpi = true;
   bool IsValid(std::string* error) const;
   // The scene's [ensemble] keys and the [assimilation] keys named above.
   static EnsembleSettings fromScene(const Scene& scene);
@@ -153,6 +161,9 @@ class EnsembleAnalysis {
   // their error, so the spread it is compared with does too; 1 for a consistent ensemble); with
   // `ensemble_only` the ensemble's spread alone. NaN without buoys.
   double spreadSkillRatio(bool used, bool ensemble_only = false) const;
+  // Every member's daily fields of the analysis runs (cycles of one UTC day; none otherwise), for
+  // the ensemble mean and sd in gridded_daily.nc.
+  EnsembleDailyFields memberDailyFields() const;
 
  private:
   struct Member;
@@ -160,6 +171,7 @@ class EnsembleAnalysis {
   ObservationSet observations_;
   EnsembleSettings settings_;
   double start_ = 0.0, end_ = 0.0, full_step_ = 0.0;  // s
+  long start_epoch_day_ = 0;                          // the scene clock's day 0 since epoch
   int threads_ = 1;
   CurrentCorrectionGrid grid_;
   Eigen::MatrixXd draw_factor_;  // L, centres x centres: L L^T the coefficients' correlation
@@ -172,6 +184,11 @@ class EnsembleAnalysis {
   std::vector<EnsembleCycle> cycles_;
   std::vector<long> rank_used_, rank_withheld_;
   void createMembers(const Model& mean_run);
+  bool ownsMember(std::size_t member) const;  // its model runs in this process
+  // The analysis of the members' state from the forecast's observation-space perturbations Y,
+  // the departures y^o - ybar and the observations' positions (m), two components per buoy.
+  void updateMembers(const Eigen::MatrixXd& y_perturbations, const Eigen::VectorXd& departure,
+                     const std::vector<std::array<double, 2>>& where, EnsembleCycle& diag);
   // A complex draw sigma L xi of the member's stream for `cycle` and `stream` (0 current, 1 wind,
   // 2 thickness, 3 parameters).
   Eigen::VectorXcd draw(std::size_t member, long cycle, int stream, double sigma) const;

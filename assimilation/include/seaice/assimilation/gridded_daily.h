@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "seaice/model/scene/scene.h"
+#include "seaice/observations/model_run.h"
 
 namespace seaice {
 
@@ -60,6 +61,13 @@ struct VelocityErrorMaps {
   double at(long day, double x, double y) const;
 };
 
+// An ensemble's members' daily fields (ensemble_analysis.h): by UTC day since epoch, one field per
+// member (cells that cover the whole day: position, area, thickness and compactness the mean of
+// the day's two ends, velocity the displacement over the day).
+struct EnsembleDailyFields {
+  std::map<long, std::vector<DailyModelField>> days;
+};
+
 // The fields of one set of cells (x, y in m, area in m^2, u, v in m/s) on the grid.
 GriddedFields gridCells(const GridSpec& grid, const GriddingSettings& settings,
                         const std::vector<double>& x, const std::vector<double>& y,
@@ -74,17 +82,22 @@ GridSpec gridCovering(double x_min, double x_max, double y_min, double y_max, do
 // m, time in days since the scene's start date at 12 UTC of each day, u, v, divergence, shear,
 // vorticity, thickness, compactness, cell_count on (time, y, x), and with `errors` velocity_error
 // (the standard deviation of each velocity component's error, u's and v's ancillary variable);
+// with `members` the ensemble mean and standard deviation of each of the seven fields over the
+// members that fill a grid point, <field>_ensemble_mean and <field>_ensemble_sd (at least two
+// members; the day's members gridded on the same grid);
 // the scene's CRS as CF grid mapping, cf_grid_mapping.h,
 // and on a map 2-D lat/lon as the fields' auxiliary coordinates), via PATH.tmp. The grid
 // covers the cells of all days at `spacing`. Throws std::runtime_error naming the file.
 void writeGriddedDaily(const std::string& run_directory, const std::string& path,
                        const Scene& scene, double spacing, const GriddingSettings& settings,
-                       const VelocityErrorMaps* errors = nullptr);
+                       const VelocityErrorMaps* errors = nullptr,
+                       const EnsembleDailyFields* members = nullptr);
 
 // writeGriddedDaily into RUN_DIR/gridded_daily.nc with the scene's [assimilation] settings: the
 // spacing assimilation.grid_spacing_km (0: numerics.initial_spacing_km), the kernel length
 // assimilation.interpolation_length_km, coverage within 1.5 initial spacings.
 void writeSceneGriddedDaily(const std::string& run_directory, const Scene& scene,
-                            const VelocityErrorMaps* errors = nullptr);
+                            const VelocityErrorMaps* errors = nullptr,
+                            const EnsembleDailyFields* members = nullptr);
 
 }  // namespace seaice

@@ -21,6 +21,10 @@
 // once, by the analysis that did not use it) in all and per month against the free run and the
 // two statistical baselines; and DIR/report.md with the tables.
 //
+// --method letkf makes every analysis the ensemble filter (ensemble_analysis.h): the product in
+// DIR is the ensemble-mean run, and each analysis's assimilation.json has the ensemble's
+// diagnostics (spread-skill ratios at its used and withheld buoys).
+//
 // --mode smoother makes every analysis a smoother (window_smoother.h; the filter's run in each
 // analysis's filter/ folder); the default is the filter, which scores better than the smoother as
 // built (docs/assimilation.md, "Smoother"). A failure leaves no reanalysis.json.
@@ -44,8 +48,13 @@ struct ReanalysisOptions {
   int region_folds = 2;
   double region_block_size = 500e3;  // m
   std::string mode = "smoother";     // or "filter" (assimilation.analysis_mode)
-  BuoySelection selection;           // --exclude-buoys only (a split is what the folds are)
-  int threads = 0;                   // 0: the machine's cores
+  // "analysis" (cycled_analysis.h) or "letkf" (ensemble_analysis.h, `members` members; 0: the
+  // scene's ensemble.members): the analyses then run one at a time, their members side by side on
+  // the threads.
+  std::string method = "analysis";
+  int members = 0;
+  BuoySelection selection;  // --exclude-buoys only (a split is what the folds are)
+  int threads = 0;          // 0: the machine's cores
   bool quiet = true;
   bool IsValid(std::string* error) const;
 };
