@@ -17,8 +17,8 @@ void addReanalysisCommand(CLI::App& app, int& exit_code);  // reanalysis_command
 void addSweepCommand(CLI::App& app, int& exit_code);
 #endif
 #ifdef SEAICE_HAVE_ASSIMILATION
-void addEstimateCommand(CLI::App& app, int& exit_code);  // estimate_command.cc
-void addTwinCommand(CLI::App& app, int& exit_code);      // estimate_command.cc
+void addEstimateCommand(CLI::App& app, int& exit_code);      // estimate_command.cc
+void addTwinCommand(CLI::App& app, int& exit_code);          // estimate_command.cc
 void addEnsembleTwinCommand(CLI::App& app, int& exit_code);  // ensemble_twin_command.cc
 #endif
 

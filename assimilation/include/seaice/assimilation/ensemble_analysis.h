@@ -76,8 +76,8 @@ struct EnsembleSettings {
   double parameter_relaxation = 0.5;    // alpha for the parameters
   std::string parameter_analysis = "local-mean";  // or "global"
   double parameter_sd_floor = 0.1;  // the parameters' least spread, a share of the prior sd
-  double observation_sd = 0.02;                   // m/s per component, sigma_o
-  double spinup = 3.0 * 86400.0;                  // s, cycles left out of the spread-skill ratios
+  double observation_sd = 0.02;     // m/s per component, sigma_o
+  double spinup = 3.0 * 86400.0;    // s, cycles left out of the spread-skill ratios
   // The cycle T, the grid (spacing S, width factor), the AR(1) times tau_w and tau_a, the longest
   // gap bridged and the passive points' operator: the cycled analysis's.
   CycledAnalysisSettings cycling;
