@@ -138,6 +138,13 @@ CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid,
   return out;
 }
 
+Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double spacing,
+                                      double field_length) {
+  const CoefficientCorrelation c = coefficientCorrelation(grid, spacing, field_length);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c.term / c.centre_variance);
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
 struct CycledAnalysis::Filter {
   Eigen::VectorXcd z;  // m/s, [current coefficients; wind coefficients], z^a of the last cycle
   Eigen::MatrixXcd p;  // m^2/s^2 per component, its covariance (empty before the first cycle)

@@ -129,13 +129,8 @@ EnsembleAnalysis::EnsembleAnalysis(const Scene& scene, const ObservationSet& obs
   }
   grid_ = analysisCorrectionGrid(observations_, start_, end_, settings_.cycling.spacing,
                                  settings_.cycling.width_factor);
-  // L with L L^T the unit-field coefficient correlation, from its eigenvectors (a Gaussian
-  // correlation of close centres is singular to rounding: its negative eigenvalues are cut).
-  const CoefficientCorrelation correlation =
-      coefficientCorrelation(grid_, settings_.cycling.spacing, settings_.perturbation_length);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation.term /
-                                                             correlation.centre_variance);
-  draw_factor_ = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  draw_factor_ =
+      coefficientDrawFactor(grid_, settings_.cycling.spacing, settings_.perturbation_length);
   mean_current_ =
       std::make_shared<CycledCorrectionField>("ensemble-mean-current-correction", grid_);
   mean_wind_ = std::make_shared<CycledCorrectionField>("ensemble-mean-wind-correction", grid_);

@@ -65,11 +65,8 @@ std::shared_ptr<const VectorField> forcingErrorRealisation(const Scene& scene, d
   prior.width_factor = s.cycling.width_factor;
   const CurrentCorrectionGrid grid =
       correctionGridCovering(x0, x1, y0, y1, s.cycling.spacing, prior);
-  const CoefficientCorrelation c =
-      coefficientCorrelation(grid, s.cycling.spacing, s.perturbation_length);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c.term / c.centre_variance);
   const Eigen::MatrixXd factor =
-      eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+      coefficientDrawFactor(grid, s.cycling.spacing, s.perturbation_length);
   const double sigma = wind ? s.wind_sd : s.current_sd;                    // m/s
   const double tau = wind ? s.cycling.wind_time : s.cycling.current_time;  // s
   gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);

@@ -145,6 +145,12 @@ struct CoefficientCorrelation {
 };
 CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid, double spacing,
                                               double field_length);
+// L with L L^T the unit-field coefficient correlation of coefficientCorrelation (centres x
+// centres), from its eigenvectors: a Gaussian correlation of close centres is singular to rounding,
+// so its negative eigenvalues are cut. L xi (xi ~ N(0, I)) draws a field of unit variance at the
+// grid's centre: the ensemble's perturbations and its twins' truth errors.
+Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double spacing,
+                                      double field_length);
 
 // One cycle's analysis, as assimilation.json reports it.
 struct CycleDiagnostics {
