@@ -59,7 +59,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       "--free-restart", args->free_restart,
       "the free run's restart (default: FILE's namesake in free/ beside it, else FILE)");
   cmd->callback([args, &exit_code] {
-    try {
+    exit_code = runCommand("assimilate", [&] {
       AssimilateOptions options;
       options.buoys = args->buoys;
       options.output = args->output;
@@ -89,17 +89,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       std::cout << "outputs in " << args->output << " (" << args->method << "), " << args->output
                 << "/free (free run); withheld daily-velocity RMS " << result.free_withheld.rms
                 << " -> " << result.nudged_withheld.rms << " m/s\n";
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::invalid_argument& e) {
-      spdlog::error("assimilate: {}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("assimilate failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 

@@ -39,7 +39,7 @@ void addEnsembleTwinCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--members", args->members, "members (default: the scene's ensemble.members)");
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->callback([args, &exit_code] {
-    try {
+    exit_code = runCommand("ensemble-twin", [&] {
       EnsembleTwinOptions options;
       options.output = args->output;
       options.truth = args->truth.empty() ? SceneOverrides{} : parseKeyValueList(args->truth);
@@ -56,17 +56,7 @@ void addEnsembleTwinCommand(CLI::App& app, int& exit_code) {
       }
       std::cout << "spread-skill ratio at the withheld buoys " << e.spreadSkillRatio(false)
                 << "; ensemble_twin.json in " << args->output << "\n";
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::invalid_argument& e) {
-      spdlog::error("ensemble-twin: {}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("ensemble-twin failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 

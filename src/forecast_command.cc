@@ -42,7 +42,7 @@ void addForecastCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-figure", args->no_figure, "no DIR/forecast_rms.png");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
   cmd->callback([args, &exit_code] {
-    try {
+    exit_code = runCommand("forecast", [&] {
       ForecastOptions options;
       options.buoys = args->buoys;
       options.output = args->output;
@@ -61,17 +61,7 @@ void addForecastCommand(CLI::App& app, int& exit_code) {
                 << result.leads.front().rms_forecast << " m/s (persistence "
                 << result.leads.front().rms_persistence << ", free run "
                 << result.leads.front().rms_free << ")\n";
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::invalid_argument& e) {
-      spdlog::error("forecast: {}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("forecast failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 

@@ -54,7 +54,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
   cmd->callback([args, &exit_code] {
-    try {
+    exit_code = runCommand("reanalysis", [&] {
       ReanalysisOptions options;
       options.buoys = args->buoys;
       options.output = args->output;
@@ -75,17 +75,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
       std::cout << "reanalysis in " << args->output << "; withheld RMS over the folds "
                 << result.pooled.rms_withheld << " m/s (free run " << result.pooled.rms_free
                 << ")\n";
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::invalid_argument& e) {
-      spdlog::error("reanalysis: {}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("reanalysis failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 

@@ -29,7 +29,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   run->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   run->add_flag("--quiet,-q", args->quiet, "no progress lines");
   run->callback([args, &exit_code] {
-    try {
+    exit_code = runCommand("run", [&] {
       const Scene scene = loadScene(args->scene, args->sets);
       SimulationOptions options;
       options.output_dir = args->output;
@@ -39,14 +39,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
       options.quiet = args->quiet;
       const SimulationResult result = runSimulation(scene, options);
       std::cout << "outputs in " << args->output << " (summary: " << result.summary_path << ")\n";
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("run failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 

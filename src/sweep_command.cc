@@ -72,7 +72,7 @@ void addSweepCommand(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    try {
+    exit_code = runCommand("sweep", [&] {
       const std::vector<SweepRow> rows = runSweep(base, members, columns, args->options);
       std::size_t failed = 0;
       for (const auto& row : rows) failed += row.ok ? 0 : 1;
@@ -81,17 +81,7 @@ void addSweepCommand(CLI::App& app, int& exit_code) {
         std::cout << "sweep of " << rows.size() << " members: " << args->options.output
                   << "/sweep.csv\n";
       }
-      exit_code = 0;
-    } catch (const SceneError& e) {
-      spdlog::error("scene refused: {}", e.what());
-      exit_code = 2;
-    } catch (const std::invalid_argument& e) {
-      spdlog::error("{}", e.what());
-      exit_code = 2;
-    } catch (const std::exception& e) {
-      spdlog::error("sweep failed: {}", e.what());
-      exit_code = 1;
-    }
+    });
   });
 }
 
