@@ -61,11 +61,18 @@ bool EnsembleSettings::IsValid(std::string* error) const {
   }
   if (!(localisation >= 0.0)) return fail("the localisation must be >= 0");
   if (!(inflation >= 1.0)) return fail("the inflation must be >= 1");
+  if (adaptive_inflation != "off" && adaptive_inflation != "global") {
+    return fail("adaptive inflation " + adaptive_inflation + ": off or global");
+  }
+  if (!(adaptive_inflation_sd > 0.0) || !(adaptive_inflation_max >= 1.0)) {
+    return fail("the adaptive inflation's sd must be > 0 and its largest value >= 1");
+  }
   if (!(relaxation >= 0.0 && relaxation <= 1.0) ||
       !(parameter_relaxation >= 0.0 && parameter_relaxation <= 1.0)) {
     return fail("the relaxations must be in [0, 1]");
   }
   if (!(observation_sd > 0.0)) return fail("the observation sd must be > 0");
+  if (iterations < 1) return fail("at least one analysis per cycle (iterations >= 1)");
   if (!(spinup >= 0.0)) return fail("the spin-up must be >= 0");
   if (!(parameter_sd_floor >= 0.0 && parameter_sd_floor < 1.0)) {
     return fail("the parameters' sd floor must be in [0, 1)");
@@ -90,11 +97,15 @@ EnsembleSettings EnsembleSettings::fromScene(const Scene& scene) {
   s.thickness_sd_fraction = scene.number("ensemble.thickness_sd_fraction");
   s.localisation = scene.number("ensemble.localisation_km") * 1e3;
   s.inflation = scene.number("ensemble.inflation");
+  s.adaptive_inflation = scene.text("ensemble.adaptive_inflation");
+  s.adaptive_inflation_sd = scene.number("ensemble.adaptive_inflation_sd");
+  s.adaptive_inflation_max = scene.number("ensemble.adaptive_inflation_max");
   s.relaxation = scene.number("ensemble.relaxation_to_prior_spread");
   s.parameter_relaxation = scene.number("ensemble.parameter_relaxation_to_prior_spread");
   s.parameter_analysis = scene.text("ensemble.parameter_analysis");
   s.parameter_sd_floor = scene.number("ensemble.parameter_sd_floor");
   s.observation_sd = scene.number("ensemble.observation_sd_m_per_s");
+  s.iterations = static_cast<int>(std::lround(scene.number("ensemble.iterations")));
   s.spinup = scene.number("ensemble.diagnostics_spinup_days") * 86400.0;
   s.cycling = CycledAnalysisSettings::fromScene(scene);
   return s;
@@ -168,18 +179,24 @@ double EnsembleAnalysis::spreadSkillRatio(bool used, bool ensemble_only) const {
 void EnsembleAnalysis::updateMembers(const Eigen::MatrixXd& y_perturbations,
                                      const Eigen::VectorXd& departure,
                                      const std::vector<std::array<double, 2>>& where,
-                                     EnsembleCycle& diag) {
+                                     EnsembleCycle& diag, double variance_factor, bool last) {
   const int k = settings_.members;
   const int centres = grid_.centres();
   const std::size_t np = parameters_.size();
   const Eigen::Index m = departure.size();
-  const double inverse_variance = 1.0 / (settings_.observation_sd * settings_.observation_sd);
+  const double inverse_variance =
+      1.0 / (variance_factor * settings_.observation_sd * settings_.observation_sd);
   const Eigen::MatrixXd global =
       letkfTransform(y_perturbations, departure, Eigen::VectorXd::Constant(m, inverse_variance),
                      settings_.inflation);
-  const auto transformed = [&](const Eigen::VectorXd& f, const Eigen::MatrixXd& t, double alpha) {
-    return relaxToPriorSpread(f, applyTransform(f, t), alpha);
+  // One variable's members: the prior (this step's) transformed, and after the last step relaxed
+  // toward the forecast's spread.
+  const auto transformed = [&](const Eigen::VectorXd& prior, const Eigen::VectorXd& forecast,
+                               const Eigen::MatrixXd& t, double alpha) {
+    const Eigen::VectorXd a = applyTransform(prior, t);
+    return last ? relaxToPriorSpread(forecast, a, alpha) : a;
   };
+  diag.local_regions = 0;
   // The fields: each centre's four real coefficients by its local transform.
   Eigen::MatrixXd local_sum = Eigen::MatrixXd::Zero(k, k);  // over the regions with observations
   for (int c = 0; c < centres; ++c) {
@@ -205,13 +222,15 @@ void EnsembleAnalysis::updateMembers(const Eigen::MatrixXd& y_perturbations,
       local_sum += local;
     }
     for (const int index : {c, centres + c}) {
-      Eigen::VectorXd re(k), im(k);
+      Eigen::VectorXd re(k), im(k), re_f(k), im_f(k);
       for (int i = 0; i < k; ++i) {
         re(i) = members_[i]->z(index).real();
         im(i) = members_[i]->z(index).imag();
+        re_f(i) = members_[i]->z_forecast(index).real();
+        im_f(i) = members_[i]->z_forecast(index).imag();
       }
-      const Eigen::VectorXd re_a = transformed(re, local, settings_.relaxation);
-      const Eigen::VectorXd im_a = transformed(im, local, settings_.relaxation);
+      const Eigen::VectorXd re_a = transformed(re, re_f, local, settings_.relaxation);
+      const Eigen::VectorXd im_a = transformed(im, im_f, local, settings_.relaxation);
       for (int i = 0; i < k; ++i) members_[i]->z(index) = {re_a(i), im_a(i)};
     }
   }
@@ -225,9 +244,12 @@ void EnsembleAnalysis::updateMembers(const Eigen::MatrixXd& y_perturbations,
           : Eigen::MatrixXd(local_sum / diag.local_regions);
   for (std::size_t j = 0; j < np; ++j) {
     const auto jj = static_cast<Eigen::Index>(j);
-    Eigen::VectorXd f(k);
-    for (int i = 0; i < k; ++i) f(i) = members_[i]->theta(jj);
-    Eigen::VectorXd a = transformed(f, parameter_transform, settings_.parameter_relaxation);
+    Eigen::VectorXd prior(k), f(k);
+    for (int i = 0; i < k; ++i) {
+      prior(i) = members_[i]->theta(jj);
+      f(i) = members_[i]->theta_forecast(jj);
+    }
+    Eigen::VectorXd a = transformed(prior, f, parameter_transform, settings_.parameter_relaxation);
     const EstimableParameter& p = parameters_[j];
     // A persistent parameter's spread shrinks every cycle, and over a season to nothing (measured:
     // C_a's sd 0.02% after 244 cycles, its error several percent): below a floor, a share of its
@@ -258,17 +280,20 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   if (members_.empty()) {
     createMembers(mean_run);
   } else {
-    // The forecast step: z^f = A z^a + sqrt(1 - A^2) sigma L xi; the parameters persist.
+    // The forecast step: z^f = A z^a + sqrt(1 - A^2) sqrt(lambda) sigma L xi (lambda the
+    // adaptive inflation of the perturbations' variance, 1 without it); the parameters persist.
     const double a_current = std::exp(-length / settings_.cycling.current_time);
     const double a_wind = std::exp(-length / settings_.cycling.wind_time);
+    const double scale = std::sqrt(inflation_);
     for (int i = 0; i < k; ++i) {
       Member& m = *members_[i];
       const auto ii = static_cast<std::size_t>(i);
       m.z.head(centres) =
           a_current * m.z.head(centres) +
-          std::sqrt(1.0 - a_current * a_current) * draw(ii, cycle, 0, settings_.current_sd);
-      m.z.tail(centres) = a_wind * m.z.tail(centres) +
-                          std::sqrt(1.0 - a_wind * a_wind) * draw(ii, cycle, 1, settings_.wind_sd);
+          std::sqrt(1.0 - a_current * a_current) * draw(ii, cycle, 0, scale * settings_.current_sd);
+      m.z.tail(centres) =
+          a_wind * m.z.tail(centres) +
+          std::sqrt(1.0 - a_wind * a_wind) * draw(ii, cycle, 1, scale * settings_.wind_sd);
     }
   }
 
@@ -291,7 +316,10 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   // member's result (its points' displacements, then in the analysis run its daily field: the
   // cell count and seven arrays) reaches every rank in member order.
   const MemberRunner runner(MemberRunnerOptions{.threads = threads_, .use_mpi = settings_.use_mpi});
-  const auto runMembers = [&](bool rerun) {
+  // `rerun`: from the cycle's start with the member's updated state; `last`: the analysis run,
+  // whose daily fields are kept.
+  const auto runMembers = [&](bool rerun, bool last) {
+    const bool daily = last && day >= 0;
     const std::vector<MemberResult> results =
         runner.run(static_cast<std::size_t>(k), [&](std::size_t i) {
           Member& m = *members_[i];
@@ -300,8 +328,8 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
           DailyModelField field;
           std::vector<double> out =
               m.runCycle(buoys, observations_, settings_.cycling.model_operator, t0, t1, rerun,
-                         rerun ? day : -1, &field);
-          if (rerun && day >= 0) {
+                         daily ? day : -1, &field);
+          if (daily) {
             out.push_back(static_cast<double>(field.size()));
             for (const std::vector<double>* a : {&field.x, &field.y, &field.area, &field.u,
                                                  &field.v, &field.thickness, &field.compactness}) {
@@ -318,7 +346,7 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
       }
       const std::vector<double> v = unpackDoubles(results[i].payload);
       values.col(i) = Eigen::Map<const Eigen::VectorXd>(v.data(), values.rows());
-      if (!(rerun && day >= 0)) continue;
+      if (!daily) continue;
       const std::size_t rows = static_cast<std::size_t>(values.rows());
       const auto n = static_cast<std::size_t>(v.at(rows));
       if (v.size() != rows + 1 + 7 * n) throw std::runtime_error("ensemble: bad member result");
@@ -336,7 +364,7 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
     }
     return values;
   };
-  const Eigen::MatrixXd forecast = runMembers(false);
+  const Eigen::MatrixXd forecast = runMembers(false, false);
 
   // Buoys every member followed; their observations.
   std::vector<std::size_t> rows;  // into buoys
@@ -399,27 +427,67 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   };
   parameterStats(diag.parameter_forecast_mean, diag.parameter_forecast_sd);
 
-  // The analysis at the used buoys.
+  // The analysis at the used buoys every member followed, from the forecast and (iterations)
+  // from each rerun: the perturbations Y, the departures y^o - ybar and the buoys' positions.
   std::vector<std::size_t> used_rows;
   for (const std::size_t q : rows) {
     if (buoys[q].used) used_rows.push_back(q);
   }
-  const auto m = static_cast<Eigen::Index>(2 * used_rows.size());
-  Eigen::MatrixXd y_perturbations(m, k);
-  Eigen::VectorXd departure(m);
-  std::vector<std::array<double, 2>> where(used_rows.size());  // m, each buoy's position
-  for (std::size_t r = 0; r < used_rows.size(); ++r) {
-    const std::size_t q = used_rows[r];
-    for (int c = 0; c < 2; ++c) {
-      const auto row = static_cast<Eigen::Index>(2 * r + c);
-      const Eigen::VectorXd y = forecast.row(static_cast<Eigen::Index>(2 * q + c)).transpose();
-      y_perturbations.row(row) = (y.array() - y.mean()).matrix().transpose();
-      departure(row) = observed(q, c) - y.mean();
+  Eigen::MatrixXd y_perturbations;
+  Eigen::VectorXd departure;
+  std::vector<std::array<double, 2>> where;  // m, each buoy's position
+  const auto observe = [&](const Eigen::MatrixXd& values) {
+    std::vector<std::size_t> at;
+    for (const std::size_t q : used_rows) {
+      if (values.row(2 * q).allFinite() && values.row(2 * q + 1).allFinite()) at.push_back(q);
     }
-    where[r] = {0.5 * (buoys[q].x0 + buoys[q].x1), 0.5 * (buoys[q].y0 + buoys[q].y1)};
+    const auto m = static_cast<Eigen::Index>(2 * at.size());
+    y_perturbations.resize(m, k);
+    departure.resize(m);
+    where.assign(at.size(), {0.0, 0.0});
+    for (std::size_t r = 0; r < at.size(); ++r) {
+      const std::size_t q = at[r];
+      for (int c = 0; c < 2; ++c) {
+        const auto row = static_cast<Eigen::Index>(2 * r + c);
+        const Eigen::VectorXd y = values.row(static_cast<Eigen::Index>(2 * q + c)).transpose();
+        y_perturbations.row(row) = (y.array() - y.mean()).matrix().transpose();
+        departure(row) = observed(q, c) - y.mean();
+      }
+      where[r] = {0.5 * (buoys[q].x0 + buoys[q].x1), 0.5 * (buoys[q].y0 + buoys[q].y1)};
+    }
+  };
+  observe(forecast);
+  const Eigen::Index m = departure.size();
+  diag.inflation = inflation_;
+  if (settings_.adaptive_inflation == "global") {
+    double forecast_variance = 0.0;  // tr(Y Y^T) / (k - 1)
+    for (Eigen::Index r = 0; r < m; ++r) {
+      forecast_variance += y_perturbations.row(r).squaredNorm() / (k - 1.0);
+    }
+    const InflationUpdate u = updateInflation(
+        inflation_, std::pow(settings_.adaptive_inflation_sd, 2), departure.squaredNorm(),
+        forecast_variance, static_cast<double>(m) * std::pow(settings_.observation_sd, 2), m, 1.0,
+        settings_.adaptive_inflation_max);
+    diag.inflation_observed = u.observed;
+    inflation_ = u.updated;
   }
+  diag.inflation_updated = inflation_;
   diag.analysed = m > 0;
-  if (diag.analysed) updateMembers(y_perturbations, departure, where, diag);
+  for (const auto& member : members_) {
+    member->z_forecast = member->z;
+    member->theta_forecast = member->theta;
+  }
+  const int steps = settings_.iterations;
+  for (int step = 0; step < steps && diag.analysed; ++step) {
+    if (step > 0) {
+      const Eigen::MatrixXd rerun = runMembers(true, false);
+      diag.iteration_used_rmse.push_back(scores(rerun, true).rmse);
+      observe(rerun);
+      if (departure.size() == 0) break;  // every used buoy's point left the ice in some member
+    }
+    updateMembers(y_perturbations, departure, where, diag, static_cast<double>(steps),
+                  step + 1 == steps);
+  }
   // The ensemble means for the mean run.
   Eigen::VectorXcd z_mean = Eigen::VectorXcd::Zero(2 * centres);
   for (const auto& member : members_) z_mean += member->z / static_cast<double>(k);
@@ -443,7 +511,7 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   // The analysed corrections at the used buoys: the mean's size and the members' spread.
   {
     double current2 = 0.0, wind2 = 0.0, current_var = 0.0, wind_var = 0.0;
-    for (std::size_t r = 0; r < used_rows.size(); ++r) {
+    for (std::size_t r = 0; r < where.size(); ++r) {
       current2 += mean_current_->exactAt(where[r][0], where[r][1]).squaredNorm();
       wind2 += mean_wind_->exactAt(where[r][0], where[r][1]).squaredNorm();
       Eigen::VectorXd cu(k), cv(k), wu(k), wv(k);
@@ -465,8 +533,8 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
       current_var += std::pow(sampleSd(cu), 2) + std::pow(sampleSd(cv), 2);
       wind_var += std::pow(sampleSd(wu), 2) + std::pow(sampleSd(wv), 2);
     }
-    if (!used_rows.empty()) {
-      const double n = static_cast<double>(used_rows.size());
+    if (!where.empty()) {
+      const double n = static_cast<double>(where.size());
       diag.current_rms = std::sqrt(current2 / n);
       diag.wind_rms = std::sqrt(wind2 / n);
       diag.current_spread = std::sqrt(current_var / n);
@@ -475,8 +543,9 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
   }
 
   // The members run the cycle again with their analyses: the analysis ensemble.
-  const Eigen::MatrixXd analysis = runMembers(true);
+  const Eigen::MatrixXd analysis = runMembers(true, true);
   diag.analysis_used = scores(analysis, true);
+  if (diag.analysed) diag.iteration_used_rmse.push_back(diag.analysis_used.rmse);
   diag.analysis_withheld = scores(analysis, false);
   {
     double sum = 0.0;

@@ -57,6 +57,10 @@ namespace seaice {
 struct EnsembleAnalysis::Member {
   Eigen::VectorXcd z;     // m/s, [current; wind] coefficients
   Eigen::VectorXd theta;  // estimation space
+  // The cycle's forecast z and theta, kept through the analysis's iterations: the relaxation to
+  // prior spread relaxes toward their spread.
+  Eigen::VectorXcd z_forecast;
+  Eigen::VectorXd theta_forecast;
   std::shared_ptr<CycledCorrectionField> current, wind;
   std::unique_ptr<Model> model;
   ModelState start;  // at t_k

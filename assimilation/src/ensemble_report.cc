@@ -29,8 +29,12 @@ nlohmann::ordered_json ensembleJson(const EnsembleAnalysis& ensemble) {
                    {"thickness_sd_fraction", s.thickness_sd_fraction},
                    {"localisation_km", s.localisation / 1e3},
                    {"inflation", s.inflation},
+                   {"adaptive_inflation", s.adaptive_inflation},
+                   {"adaptive_inflation_sd", s.adaptive_inflation_sd},
+                   {"adaptive_inflation_max", s.adaptive_inflation_max},
                    {"relaxation_to_prior_spread", s.relaxation},
                    {"observation_sd_m_per_s", s.observation_sd},
+                   {"iterations", s.iterations},
                    {"parameter_relaxation_to_prior_spread", s.parameter_relaxation},
                    {"parameter_analysis", s.parameter_analysis},
                    {"parameter_sd_floor", s.parameter_sd_floor},
@@ -76,6 +80,12 @@ nlohmann::ordered_json ensembleJson(const EnsembleAnalysis& ensemble) {
     one["analysis"] = {{"used", scores(c.analysis_used)},
                        {"withheld", scores(c.analysis_withheld)}};
     one["desroziers_observation_sd_m_per_s"] = number(c.desroziers_observation_sd);
+    nlohmann::ordered_json steps = nlohmann::ordered_json::array();
+    for (const double v : c.iteration_used_rmse) steps.push_back(number(v));
+    one["iteration_used_rmse_m_per_s"] = steps;
+    one["inflation"] = c.inflation;
+    one["inflation_observed"] = number(c.inflation_observed);
+    one["inflation_updated"] = c.inflation_updated;
     one["parameter_forecast_mean"] = c.parameter_forecast_mean;
     one["parameter_forecast_sd"] = c.parameter_forecast_sd;
     one["parameter_mean"] = c.parameter_mean;

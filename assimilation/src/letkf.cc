@@ -2,7 +2,9 @@
 #include "seaice/assimilation/letkf.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -72,6 +74,32 @@ Eigen::VectorXd relaxToPriorSpread(const Eigen::VectorXd& forecast, const Eigen:
       std::sqrt((forecast.array() - forecast.mean()).matrix().squaredNorm() / (k - 1.0));
   const double factor = alpha * (sigma_b - sigma_a) / sigma_a + 1.0;
   return (factor * da).array() + mean_a;
+}
+
+InflationUpdate updateInflation(double carried, double carried_variance, double innovation_energy,
+                                double forecast_variance, double observation_variance,
+                                long observations, double lower, double upper) {
+  if (!(lower >= 0.0 && upper >= lower) || !(carried >= lower && carried <= upper) ||
+      !(carried_variance > 0.0) || !(observation_variance >= 0.0)) {
+    throw std::invalid_argument("updateInflation: the inflation " + std::to_string(carried) +
+                                " must lie in [" + std::to_string(lower) + ", " +
+                                std::to_string(upper) + "] with a positive variance and tr R >= 0");
+  }
+  InflationUpdate u;
+  u.updated = carried;
+  if (observations <= 0 || !(forecast_variance > 0.0)) {
+    u.observed = u.observed_variance = std::numeric_limits<double>::quiet_NaN();
+    return u;
+  }
+  const double p = static_cast<double>(observations);
+  u.observed = carried * (innovation_energy - observation_variance) / forecast_variance;
+  u.observed_variance =
+      2.0 / p *
+      std::pow(carried * (forecast_variance + observation_variance) / forecast_variance, 2);
+  u.updated = std::clamp((u.observed_variance * carried + carried_variance * u.observed) /
+                             (u.observed_variance + carried_variance),
+                         lower, upper);
+  return u;
 }
 
 }  // namespace seaice

@@ -163,5 +163,55 @@ TEST(EnsembleAnalysis, DoesNotDependOnTheThreads) {
   EXPECT_NE(parameters[0][0], parameters[0][1]);
 }
 
+// The adaptive inflation's bookkeeping: each forecast takes the value the previous cycle's
+// innovations left, and a forecast whose new perturbations have lambda times the variance is wider
+// than the same forecast without (the two ensembles are the same up to that cycle: same draws) by
+// about sqrt(lambda): here the wind perturbation is white between cycles (tau_w 0.01 d, so the
+// forecast's perturbation is all new), the only one (no current, no parameters), and the ice's
+// response to it nearly linear. Members with a small wind spread (0.1 m/s) against a truth with
+// another drag, and a fast inflation (sd 1), 6 members, 3 days.
+TEST(EnsembleAnalysis, AdaptiveInflationWidensTheNextForecast) {
+  const Scene scene = twinScene(
+      0.1,
+      {"scene.duration_days=3", "ensemble.parameters=", "assimilation.analysis_wind_days=0.01"});
+  const auto base = ModelInputs::load(scene);
+  Model truth(withOverrides(scene, {{"physics.air_drag_coefficient", "0.0015"}}), base,
+              ModelOptions{.threads = 1});
+  ObservationSet observations =
+      syntheticObservations(truth, 3.0 * 86400.0, SyntheticBuoySettings{}, ObservationErrors{});
+  std::vector<EnsembleCycle> cycles[2];
+  for (int adaptive = 0; adaptive < 2; ++adaptive) {
+    EnsembleSettings settings = EnsembleSettings::fromScene(scene);
+    settings.members = 6;
+    settings.adaptive_inflation = adaptive ? "global" : "off";
+    settings.adaptive_inflation_sd = 1.0;
+    EnsembleAnalysis ensemble(scene, observations, base, settings, 0.0, 3.0 * 86400.0, 2);
+    Model mean(scene, ensemble.inputs(), ModelOptions{.threads = 1});
+    for (int day = 0; day < 3; ++day) {
+      ensemble.analyse(mean);
+      mean.setPhysicsParameters(ensemble.meanParameters());
+      mean.advanceTo((day + 1) * 86400.0);
+    }
+    cycles[adaptive] = ensemble.cycles();
+  }
+  ASSERT_EQ(cycles[1].size(), 3u);
+  EXPECT_DOUBLE_EQ(cycles[1][0].inflation, 1.0);
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_DOUBLE_EQ(cycles[0][c].inflation, 1.0);
+    EXPECT_TRUE(std::isfinite(cycles[1][c].inflation_observed));
+    EXPECT_GE(cycles[1][c].inflation_updated, 1.0);
+    if (c > 0) {
+      EXPECT_DOUBLE_EQ(cycles[1][c].inflation, cycles[1][c - 1].inflation_updated);
+    }
+  }
+  const double lambda = cycles[1][1].inflation;
+  EXPECT_GT(lambda, 1.2);
+  EXPECT_EQ(cycles[1][0].forecast_used.spread, cycles[0][0].forecast_used.spread);
+  const double widening = cycles[1][1].forecast_used.spread / cycles[0][1].forecast_used.spread;
+  std::printf("adaptive inflation %.3f widens the next forecast's spread %.3f times\n", lambda,
+              widening);
+  EXPECT_NEAR(widening, std::sqrt(lambda), 0.1 * (std::sqrt(lambda) - 1.0));
+}
+
 }  // namespace
 }  // namespace seaice

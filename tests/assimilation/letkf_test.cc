@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace seaice {
@@ -104,6 +107,22 @@ TEST(Letkf, InflationEqualsAKalmanFilterWithTheInflatedCovariance) {
   expectKalman(e, 1.7, analyse(e, 1.7));
 }
 
+// Multiple data assimilation (ensemble_analysis.h, "Iterations"): N_a analyses of the same
+// observations with N_a R, each from the ensemble the previous one left (a linear model: the
+// next Y is H of the updated members), give the one analysis with R: the same mean and covariance
+// to 1e-10, for N_a = 2 and 3, more and fewer members than variables.
+TEST(Letkf, MultipleDataAssimilationEqualsOneAnalysisForALinearModel) {
+  for (const auto& [n, k, p] : {std::tuple{4, 10, 3}, std::tuple{12, 6, 5}}) {
+    for (const int steps : {2, 3}) {
+      Ensemble e = randomEnsemble(n, k, p, 19u + static_cast<unsigned>(n));
+      const Ensemble original = e;
+      e.r *= static_cast<double>(steps);
+      for (int step = 0; step < steps; ++step) e.x = analyse(e, 1.0);
+      expectKalman(original, 1.0, e.x);
+    }
+  }
+}
+
 TEST(Letkf, WithoutObservationsTheForecastIsKeptAndInflated) {
   const Ensemble e = randomEnsemble(3, 8, 2, 3u);
   const Eigen::MatrixXd y = (e.h * e.x).colwise() - (e.h * e.x).rowwise().mean();
@@ -133,6 +152,58 @@ TEST(Letkf, RelaxationToPriorSpread) {
   }
   const Eigen::VectorXd flat = Eigen::VectorXd::Constant(5, 2.0);
   EXPECT_EQ(relaxToPriorSpread(f, flat, 0.5), flat);
+}
+
+// Miyoshi (2011)'s Gaussian update by hand: carried 1.5 (variance 0.01), d^T d = 300, T = 100,
+// tr R = 100, p = 200: lambda^o = 1.5 (300 - 100) / 100 = 3, v^o = (2 / 200) (1.5 * 200 / 100)^2
+// = 0.09, lambda^a = (0.09 * 1.5 + 0.01 * 3) / 0.1 = 1.65; clipped by the bounds; kept without
+// observations.
+TEST(AdaptiveInflation, GaussianUpdateByHand) {
+  InflationUpdate u = updateInflation(1.5, 0.01, 300.0, 100.0, 100.0, 200, 1.0, 5.0);
+  EXPECT_NEAR(u.observed, 3.0, 1e-14);
+  EXPECT_NEAR(u.observed_variance, 0.09, 1e-14);
+  EXPECT_NEAR(u.updated, 1.65, 1e-14);
+  EXPECT_DOUBLE_EQ(updateInflation(1.5, 0.01, 300.0, 100.0, 100.0, 200, 1.0, 1.6).updated, 1.6);
+  EXPECT_DOUBLE_EQ(updateInflation(1.5, 0.01, 50.0, 100.0, 100.0, 200, 1.0, 5.0).updated,
+                   std::max(1.0, (0.09 * 1.5 + 0.01 * 1.5 * (50.0 - 100.0) / 100.0) / 0.1));
+  u = updateInflation(1.5, 0.01, 300.0, 100.0, 100.0, 0, 1.0, 5.0);
+  EXPECT_DOUBLE_EQ(u.updated, 1.5);
+  EXPECT_TRUE(std::isnan(u.observed));
+  EXPECT_THROW(updateInflation(0.5, 0.01, 1.0, 1.0, 1.0, 1, 1.0, 5.0), std::invalid_argument);
+  EXPECT_THROW(updateInflation(1.5, 0.0, 1.0, 1.0, 1.0, 1, 1.0, 5.0), std::invalid_argument);
+}
+
+// Cycled on a linear ensemble whose uninflated forecast variance is 1 per observation while the
+// innovations have variance lambda_true + sigma_o^2 (100 Gaussian innovations per cycle), the
+// update finds lambda_true: the mean of cycles 200-699 within 3% of it (its sampling sd there is
+// about 0.5%). An over-dispersed ensemble (lambda_true 0.5) stays at the lower bound 1.
+TEST(AdaptiveInflation, FindsTheInflationOfALinearEnsemble) {
+  const long p = 100;
+  const double observation_variance = 0.5;  // per observation
+  for (const double truth : {2.5, 1.3, 0.5}) {
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    double lambda = 1.0, sum = 0.0;
+    int n = 0;
+    for (int cycle = 0; cycle < 700; ++cycle) {
+      double energy = 0.0;
+      for (long i = 0; i < p; ++i) {
+        energy += std::pow(std::sqrt(truth + observation_variance) * normal(rng), 2);
+      }
+      lambda = updateInflation(lambda, 0.05 * 0.05, energy, lambda * p, observation_variance * p, p,
+                               1.0, 10.0)
+                   .updated;
+      if (cycle >= 200) {
+        sum += lambda;
+        ++n;
+      }
+    }
+    std::printf("truth %g mean %.4f\n", truth, sum / n);
+    EXPECT_NEAR(sum / n, std::max(1.0, truth), 0.03 * std::max(1.0, truth)) << truth;
+    if (truth < 1.0) {
+      EXPECT_LT(sum / n, 1.01);
+    }
+  }
 }
 
 }  // namespace

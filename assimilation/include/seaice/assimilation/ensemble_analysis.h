@@ -27,6 +27,27 @@
 // value its point's displacement (both m/s, two components), placed at the middle of the
 // observed displacement. Used buoys are analysed, withheld ones only scored.
 //
+// Adaptive inflation (ensemble.adaptive_inflation "global"). The forecast step's new
+// perturbations have the variance lambda sigma^2 instead of sigma^2 (an additive inflation: the
+// model-error variance of the AR(1), so the coefficients' stationary variance is lambda sigma^2),
+// and the cycle's innovations at the used buoys update lambda for the next forecast (letkf.h
+// updateInflation): a fixed perturbation sd cannot follow an error that grows with the season
+// (the melt season's forecast is under-dispersed with the fixed sds, docs/ensemble.md). Not a
+// multiplicative inflation of the carried coefficients: where the drift hardly constrains them
+// (the ocean current, A close to 1; any centre far from the used buoys) their variance would grow
+// by lambda A^2 > 1 every cycle without bound (measured: a member's mEVP diverged in July with
+// the forcing that growth gave it). The parameters are not inflated: their spread has its own
+// relaxation and floor.
+//
+// Iterations (ensemble.iterations N_a > 1). The cycle's observations are analysed N_a times,
+// each time with the observation error variance N_a sigma_o^2, and between the analyses every
+// member reruns the cycle with its updated state, whose values give the next Y and departures:
+// multiple data assimilation (Emerick and Reynolds 2013, Computers & Geosciences 55, 3). For a
+// linear model it is the one analysis (Sum 1 / N_a = 1; `Letkf.MultipleDataAssimilation...`);
+// for a nonlinear one each step is smaller and linearised about the ensemble that the previous
+// step moved, as the deterministic analysis's Gauss-Newton iterations are. The relaxation to
+// prior spread is applied once, after the last step, toward the forecast's spread.
+//
 // Analysis. The forecast ensemble's values at the used buoys give Y; every state variable's
 // members are transformed by the LETKF's T of its region (letkf.h): each basis centre's four real
 // coefficients (current and wind, u and v) by the local analysis of the observations within 2 c of
@@ -72,12 +93,21 @@ struct EnsembleSettings {
   double thickness_sd_fraction = 0.0;   // 1
   double localisation = 500e3;          // m, c (0: one global analysis)
   double inflation = 1.0;               // rho
-  double relaxation = 0.5;              // alpha of the relaxation to prior spread (the fields)
-  double parameter_relaxation = 0.5;    // alpha for the parameters
+  // Adaptive inflation of the forecast's correction coefficients (letkf.h updateInflation):
+  // "off" or "global" (one lambda from every used observation), the carried value's sd per cycle
+  // and the largest value (the smallest is 1: no deflation).
+  std::string adaptive_inflation = "off";
+  double adaptive_inflation_sd = 0.1;
+  double adaptive_inflation_max = 5.0;
+  double relaxation = 0.5;            // alpha of the relaxation to prior spread (the fields)
+  double parameter_relaxation = 0.5;  // alpha for the parameters
   std::string parameter_analysis = "local-mean";  // or "global"
   double parameter_sd_floor = 0.1;  // the parameters' least spread, a share of the prior sd
   double observation_sd = 0.02;     // m/s per component, sigma_o
-  double spinup = 3.0 * 86400.0;    // s, cycles left out of the spread-skill ratios
+  // N_a, analyses of each cycle's observations (multiple data assimilation: each with
+  // N_a sigma_o^2, the members rerunning the cycle between them; 1: one analysis)
+  int iterations = 1;
+  double spinup = 3.0 * 86400.0;  // s, cycles left out of the spread-skill ratios
   // The cycle T, the grid (spacing S, width factor), the AR(1) times tau_w and tau_a, the longest
   // gap bridged and the passive points' operator: the cycled analysis's.
   CycledAnalysisSettings cycling;
@@ -105,6 +135,9 @@ struct EnsembleCycle {
   EnsembleScores forecast_used, forecast_withheld, analysis_used, analysis_withheld;
   bool analysed = false;  // false: no used buoy this cycle (the forecast carries on)
   int local_regions = 0;  // basis centres whose local analysis had an observation
+  // The ensemble mean's RMSE at the used buoys after each analysis step's rerun (m/s; N_a
+  // values, the last the analysis's).
+  std::vector<double> iteration_used_rmse;
   // The parameters' ensemble mean and sd, before and after the analysis (key units), and every
   // member's analysed value (members x parameters, key units).
   std::vector<double> parameter_forecast_mean, parameter_forecast_sd;
@@ -116,6 +149,11 @@ struct EnsembleCycle {
   // Desroziers et al. (2005): sqrt(<d^a . d^f> / 2) at the used buoys (m/s; NaN: none), the
   // observation error sd the innovations say, beside the sigma_o the analysis used.
   double desroziers_observation_sd = std::numeric_limits<double>::quiet_NaN();
+  // The adaptive inflation (settings adaptive_inflation): the variance factor the forecast's
+  // coefficient perturbations were inflated by, the value this cycle's innovations observed
+  // (NaN: none) and the updated value, which the next forecast takes.
+  double inflation = 1.0, inflation_observed = std::numeric_limits<double>::quiet_NaN(),
+         inflation_updated = 1.0;
   double wall_seconds = 0.0;  // s, the cycle's forecasts, analysis and reruns
 };
 
@@ -178,6 +216,7 @@ class EnsembleAnalysis {
   std::vector<EstimableParameter> parameters_;
   std::vector<double> centre_;      // key units, the scene's values
   std::vector<double> mean_theta_;  // estimation space, the last analysis mean
+  double inflation_ = 1.0;          // lambda, the adaptive inflation of the next forecast
   std::shared_ptr<CycledCorrectionField> mean_current_, mean_wind_;
   std::shared_ptr<const ModelInputs> base_, inputs_;
   std::vector<std::unique_ptr<Member>> members_;
@@ -187,8 +226,11 @@ class EnsembleAnalysis {
   bool ownsMember(std::size_t member) const;  // its model runs in this process
   // The analysis of the members' state from the forecast's observation-space perturbations Y,
   // the departures y^o - ybar and the observations' positions (m), two components per buoy.
+  // `variance_factor` multiplies sigma_o^2 (N_a); `last`: the last step, which relaxes toward the
+  // forecast's spread (the members' z_forecast and theta_forecast).
   void updateMembers(const Eigen::MatrixXd& y_perturbations, const Eigen::VectorXd& departure,
-                     const std::vector<std::array<double, 2>>& where, EnsembleCycle& diag);
+                     const std::vector<std::array<double, 2>>& where, EnsembleCycle& diag,
+                     double variance_factor, bool last);
   // A complex draw sigma L xi of the member's stream for `cycle` and `stream` (0 current, 1 wind,
   // 2 thickness, 3 parameters).
   Eigen::VectorXcd draw(std::size_t member, long cycle, int stream, double sigma) const;

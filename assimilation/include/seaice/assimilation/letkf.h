@@ -44,4 +44,28 @@ Eigen::VectorXd applyTransform(const Eigen::VectorXd& forecast, const Eigen::Mat
 Eigen::VectorXd relaxToPriorSpread(const Eigen::VectorXd& forecast, const Eigen::VectorXd& analysis,
                                    double alpha);
 
+// Adaptive multiplicative inflation of the forecast ensemble from its innovations (Li, Kalnay and
+// Miyoshi 2009, QJRMS 135, 523; in the Gaussian form of Miyoshi 2011, MWR 139, 1519). For p
+// observations with innovations d = y^o - ybar, the forecast's observation-space variance
+// T = tr(Y Y^T) / (k - 1) of an ensemble whose perturbations were inflated by lambda_b (variance)
+// and the observation error variance tr R, E[d^T d] = tr R + lambda T / lambda_b for the inflation
+// lambda the ensemble should have had, so one cycle observes
+//   lambda^o = lambda_b (d^T d - tr R) / T
+// with variance v^o = (2 / p) [lambda_b (T + tr R) / T]^2 (d Gaussian). The update combines it with
+// the carried value as two Gaussian estimates, lambda^a = (v^o lambda_b + v_b lambda^o) /
+// (v^o + v_b), v_b the carried value's variance (held fixed: it sets how fast the inflation
+// follows a change of the error, about v^o / v_b cycles), clipped to [lower, upper]. The fixed
+// point is E[d^T d] = T + tr R whether or not the forecast responds linearly to the inflation.
+struct InflationUpdate {
+  double observed = 0.0;           // lambda^o (NaN without observations)
+  double observed_variance = 0.0;  // v^o
+  double updated = 1.0;            // lambda^a, the inflation of the next forecast
+};
+// Without observations (p = 0) or forecast spread (T = 0) the carried value is kept. Throws
+// std::invalid_argument for a carried value outside [lower, upper], v_b <= 0, tr R < 0 or
+// lower < 0 or upper < lower.
+InflationUpdate updateInflation(double carried, double carried_variance, double innovation_energy,
+                                double forecast_variance, double observation_variance,
+                                long observations, double lower, double upper);
+
 }  // namespace seaice
