@@ -96,7 +96,7 @@ struct EnsembleSettings {
   // Adaptive inflation of the forecast's correction coefficients (letkf.h updateInflation):
   // "off" or "global" (one lambda from every used observation), the carried value's sd per cycle
   // and the largest value (the smallest is 1: no deflation).
-  std::string adaptive_inflation = "off";
+  std::string adaptive_inflation = "global";
   double adaptive_inflation_sd = 0.1;
   double adaptive_inflation_max = 5.0;
   double relaxation = 0.5;            // alpha of the relaxation to prior spread (the fields)
@@ -106,7 +106,7 @@ struct EnsembleSettings {
   double observation_sd = 0.02;     // m/s per component, sigma_o
   // N_a, analyses of each cycle's observations (multiple data assimilation: each with
   // N_a sigma_o^2, the members rerunning the cycle between them; 1: one analysis)
-  int iterations = 1;
+  int iterations = 2;
   double spinup = 3.0 * 86400.0;  // s, cycles left out of the spread-skill ratios
   // The cycle T, the grid (spacing S, width factor), the AR(1) times tau_w and tau_a, the longest
   // gap bridged and the passive points' operator: the cycled analysis's.
