@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Figures of an ensemble run (`seaice assimilate --method letkf`) from its assimilation.json: the
 forecast's RMSE of the ensemble mean and its total spread per cycle at the used and withheld buoys,
-the rank histograms, and every member's analysed parameters per cycle (the parameters' ensemble
-trajectories). Writes OUT (a PNG).
+the rank histograms, every member's analysed parameters per cycle (the parameters' ensemble
+trajectories) and, when it is on, the adaptive inflation per cycle. Writes OUT (a PNG).
 
     /usr/bin/python3 experiments/ensemble/figures.py RUN/assimilation.json OUT.png
 """
@@ -60,6 +60,11 @@ def main(argv):
             ax.set_title("rank histograms")
             ax.set_xlabel("rank of the observation")
             ax.legend(fontsize=8)
+        elif p == 1 and any(c.get("inflation", 1.0) != 1.0 for c in cycles):
+            ax.plot(days, [c["inflation"] for c in cycles], color="k")
+            ax.set_title("adaptive inflation of the forecast")
+            ax.set_xlabel("day")
+            ax.set_ylabel("variance factor")
         else:
             ax.axis("off")
     fig.tight_layout()

@@ -10,14 +10,14 @@
 # run, the ensemble-mean run and the deterministic analysis, and the ensemble forecast's
 # spread-skill ratio at the withheld buoys; the cost.
 #
-# From the repository root, after building. On the project's 2-core machine the default (20
-# members) takes about 25 minutes; MEMBERS=10 about half.
+# From the repository root, after building. The ensemble's members run THREADS at a time (2, the
+# machine's cores; the deterministic analysis on one thread). The time it takes is on the report.
 #
 #   sh experiments/ensemble/season.sh
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/ensemble-season), REPORT (default docs/ensemble/season.md), MEMBERS (20), DAYS
-# (default: the scene's).
+# (default: the scene's), THREADS (2), SETS (more options for the ensemble, e.g. "--set KEY=VALUE").
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
@@ -25,6 +25,8 @@ OUT=${OUT:-runs/ensemble-season}
 REPORT=${REPORT:-docs/ensemble/season.md}
 MEMBERS=${MEMBERS:-20}
 DAYS=${DAYS:-}
+THREADS=${THREADS:-2}
+SETS=${SETS:-}
 SCENE=experiments/scenes/arctic-2024.toml
 days_option=""
 [ -n "$DAYS" ] && days_option="--days $DAYS"
@@ -32,13 +34,13 @@ mkdir -p "$OUT" "$(dirname "$REPORT")"
 : > "$OUT/commands.txt"
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 for method in letkf analysis; do
-  members_option=""
-  [ "$method" = letkf ] && members_option="--members $MEMBERS"
+  members_option="--threads 1"
+  [ "$method" = letkf ] && members_option="--members $MEMBERS --threads $THREADS $SETS"
   echo "seaice assimilate $SCENE --buoys $BUOYS $days_option --split 1/2 --method $method" \
-    "$members_option --threads 1 --output $OUT/$method" >> "$OUT/commands.txt"
+    "$members_option --output $OUT/$method" >> "$OUT/commands.txt"
   # shellcheck disable=SC2086 # the options are lists of arguments
   OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" $days_option \
-    --split 1/2 --method "$method" $members_option --threads 1 --quiet --output "$OUT/$method"
+    --split 1/2 --method "$method" $members_option --quiet --output "$OUT/$method"
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/ensemble/season_report.py --out "$OUT" --report "$REPORT" \

@@ -43,6 +43,17 @@ def monthly_spread_skill(j, start_date, spinup_days, sigma_o):
     return {m: math.sqrt(sp2 / e2) for m, (n, sp2, e2) in out.items() if e2 > 0}
 
 
+def monthly_inflation(j, start_date):
+    """Per month: the mean adaptive inflation the forecasts took (1 without it)."""
+    out = {}
+    start = datetime.date.fromisoformat(start_date)
+    for c in j["ensemble"]["cycles"]:
+        month = (start + datetime.timedelta(seconds=c["time_s"])).isoformat()[:7]
+        n, s = out.get(month, (0, 0.0))
+        out[month] = (n + 1, s + c.get("inflation", 1.0))
+    return {m: s / n for m, (n, s) in out.items()}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", required=True)
@@ -60,12 +71,13 @@ def main():
     det = monthly_rms(d, "analysis")
     ssr = monthly_spread_skill(e, e["start"][:10], settings["diagnostics_spinup_days"],
                                settings["observation_sd_m_per_s"])
+    inflation = monthly_inflation(e, e["start"][:10])
     rows = []
     for month in sorted(ens):
-        rows.append("| %s | %d | %.4f | %.4f | %.4f | %s |" % (
+        rows.append("| %s | %d | %.4f | %.4f | %.4f | %s | %.2f |" % (
             month, ens[month][0], free[month][1], ens[month][1],
             det[month][1] if month in det else float("nan"),
-            "%.2f" % ssr[month] if month in ssr else "-"))
+            "%.2f" % ssr[month] if month in ssr else "-", inflation.get(month, 1.0)))
     b = e["baselines"]
     en = e["ensemble"]
     parameters = "; ".join("%s %.4g (sd %.2g; scene %.4g)" % (p["key"], p["final_mean"],
@@ -82,10 +94,12 @@ days from {e["start"][:10]}, the hourly IABP buoys, half of them used (split 1/2
 
 Daily-velocity RMS (m/s) at the withheld half per month (each run on its own buoy-days, the same
 buoys), and the ensemble forecast's spread-skill ratio at the withheld buoys (total spread over the
-RMSE of the mean; 1 for a consistent ensemble; the issue's target 0.7-1.3 in every month):
+RMSE of the mean; 1 for a consistent ensemble; the issue's target 0.7-1.3 in every month), with
+the month's mean adaptive inflation of the forecasts (`ensemble.adaptive_inflation`
+{settings.get("adaptive_inflation", "off")}; {settings.get("iterations", 1)} analysis step(s) per cycle):
 
-| month | withheld buoy-days | free run | ensemble-mean run | deterministic analysis | spread-skill |
-|---|---:|---:|---:|---:|---:|
+| month | withheld buoy-days | free run | ensemble-mean run | deterministic analysis | spread-skill | inflation |
+|---|---:|---:|---:|---:|---:|---:|
 {chr(10).join(rows)}
 
 Over the season: the ensemble-mean run {e["withheld_rms_analysis_m_per_s"]:.4f} m/s, the deterministic

@@ -4,7 +4,7 @@
 // 0.0015, alpha 24 deg). The truth's wind has a realisation of the members' error model with an
 // sd of 1 m/s per component, the members assume 0.5 m/s: their wind spread is a quarter of the
 // variance it should be. Measured (docs/ensemble.md): without adaptive inflation the spread-skill
-// ratio at the withheld buoys is 0.65; with it 0.76, the inflation reaching about 2.3, and the
+// ratio at the withheld buoys is 0.65; with it 0.74, the inflation reaching about 2.3, and the
 // mean run's withheld RMS 0.0092 against 0.0097 m/s. The test asks for a ratio below 0.7 without
 // and within 0.7-1.3 with it, an inflation above 1.5 at the end, and a mean run no worse.
 #include <gtest/gtest.h>
