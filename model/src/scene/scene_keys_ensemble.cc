@@ -89,9 +89,9 @@ std::vector<KeySpec> ensembleKeys() {
        0,
        {"off", "global"},
        "",
-       "off: the perturbation sds as set; global: before each forecast the correction "
-       "coefficients' perturbations are inflated by one factor lambda that the used buoys' "
-       "innovations update every cycle (Li et al. 2009, Miyoshi 2011; docs/ensemble.md)"},
+       "off: the perturbation sds as set; global: the variance of the members' new AR(1) "
+       "perturbations is scaled by one factor lambda that the used buoys' innovations update "
+       "every cycle (Li et al. 2009, Miyoshi 2011; docs/ensemble.md)"},
       {"ensemble.adaptive_inflation_sd",
        0.1,
        1.0e-3,

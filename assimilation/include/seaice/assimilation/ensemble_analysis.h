@@ -93,7 +93,7 @@ struct EnsembleSettings {
   double thickness_sd_fraction = 0.0;   // 1
   double localisation = 500e3;          // m, c (0: one global analysis)
   double inflation = 1.0;               // rho
-  // Adaptive inflation of the forecast's correction coefficients (letkf.h updateInflation):
+  // Adaptive inflation of the variance of the new AR(1) perturbations (letkf.h updateInflation):
   // "off" or "global" (one lambda from every used observation), the carried value's sd per cycle
   // and the largest value (the smallest is 1: no deflation).
   std::string adaptive_inflation = "global";
