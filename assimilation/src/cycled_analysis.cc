@@ -52,6 +52,7 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   if (iterations < 1) return fail("at least one iteration");
   if (!(current_sd_max > 0.0) || !(wind_sd_max > 0.0)) return fail("the sd caps must be > 0");
   if (!(max_gap > 0.0) || !(position_error > 0.0)) return fail("gap and error must be > 0");
+  if (!(max_fix_interval >= 0.0)) return fail("the longest fix interval must be >= 0");
   if (mode != "filter" && mode != "smoother") return fail("mode " + mode + ": filter or smoother");
   std::string why;
   if (mode == "smoother" && !smoother.IsValid(&why)) return fail(why);
@@ -71,6 +72,7 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   s.current_sd_max = scene.number("assimilation.analysis_current_sd_max_m_per_s");
   s.wind_sd_max = scene.number("assimilation.analysis_wind_sd_max_m_per_s");
   s.max_gap = scene.number("assimilation.max_gap_hours") * 3600.0;
+  s.max_fix_interval = scene.number("assimilation.analysis_max_fix_interval_days") * 86400.0;
   s.position_error = scene.number("assimilation.position_error_m");
   s.model_operator = NudgingSettings::fromScene(scene).model_operator;
   s.mode = scene.text("assimilation.analysis_mode");
@@ -187,6 +189,41 @@ void CycledAnalysis::observe(const SubstepView& view) {
   for (CyclePoints* points : {&analysis_points_, &smoothed_points_}) {
     if (points->tracker) points->tracker->observe(view);
   }
+  if (carried_points_ && !carried_fixes_.empty()) carried_points_->observe(view);
+}
+
+// Is (t_a, t_b] an interval of (1'): longer than the gap bridged and at least a cycle, at most
+// the longest analysed? A shorter interval's mean velocity holds the sub-daily motion (inertial
+// and tidal) that a cycle's displacement averages out, and R is a cycle's: measured on the
+// 6-hourly IABP subset (January 2024, split 1/2), admitting its 6-7 h intervals raised the
+// withheld RMS from 0.0346 to 0.0392 m/s (their innovations 0.056 m/s RMS against 0.043).
+namespace {
+bool isFixInterval(double gap, const CycledAnalysisSettings& settings) {
+  return settings.max_fix_interval > 0.0 && gap > settings.max_gap && gap >= settings.cycle &&
+         gap <= settings.max_fix_interval;
+}
+}  // namespace
+
+void CycledAnalysis::startCarriedPoints(const Model& model) {
+  const double first = model.time();
+  carried_points_ = std::make_unique<PassivePointTracker>(settings_.model_operator);
+  carried_fixes_.clear();
+  if (settings_.max_fix_interval > 0.0) {
+    for (std::size_t k = 0; k < observations_.trajectories.size(); ++k) {
+      const ObservedTrajectory& t = observations_.trajectories[k];
+      for (std::size_t i = 1; i < t.size(); ++i) {
+        const double ta = t.time[i - 1], tb = t.time[i];
+        if (!isFixInterval(tb - ta, settings_) || ta < first - 1e-6 || tb > end_ + 1e-6) continue;
+        // The start of the cycle (t_k, t_k + T] that holds t_b.
+        const double cycle_start =
+            start_ + (std::ceil((tb - start_) / settings_.cycle - 1e-9) - 1.0) * settings_.cycle;
+        if (ta >= cycle_start - 1e-6) continue;  // begins in that cycle: the forecast starts it
+        carried_points_->add({t.id, ta, t.x[i - 1], t.y[i - 1], {cycle_start}});
+        carried_fixes_.push_back({k, i});
+      }
+    }
+  }
+  if (!carried_fixes_.empty()) carried_points_->start(first, model.cells());
 }
 
 void CycledAnalysis::setForecastCorrections(int cycles_ahead) {
@@ -206,6 +243,7 @@ void CycledAnalysis::setForecastCorrections(int cycles_ahead) {
 void CycledAnalysis::finish() {
   harvestAnalysisCycle();
   forecast_.reset();
+  carried_points_.reset();
 }
 
 void CycledAnalysis::analyse(const Model& model) {
@@ -230,21 +268,67 @@ void CycledAnalysis::analyse(const Model& model) {
   };
   setFields(zf);
 
-  // The forecast over the cycle, with a passive point at every buoy observed at both ends.
+  // The forecast over the cycle, with a passive point at every buoy observed at both ends, and
+  // one for every fix interval of (1') that ends in the cycle.
   if (!forecast_) {
     forecast_ = std::make_unique<Model>(scene_, inputs_, ModelOptions{.threads = threads_});
   }
-  std::vector<std::size_t> trajectory_of;
-  std::vector<std::array<double, 4>> ends;  // m, x0, y0, x1, y1 observed
+  if (!carried_points_) startCarriedPoints(model);
+  std::vector<CycleInnovation> segments;  // the displacements compared (geometry only)
   for (std::size_t k = 0; k < observations_.trajectories.size(); ++k) {
     const ObservedTrajectory& t = observations_.trajectories[k];
-    double x0, y0, x1, y1;
-    if (!t.positionAt(t0, settings_.max_gap, x0, y0) ||
-        !t.positionAt(t1, settings_.max_gap, x1, y1)) {
+    CycleInnovation e;
+    e.cycle = cycle;
+    e.trajectory = k;
+    e.used = t.used;
+    double x0, y0;
+    if (t.positionAt(t0, settings_.max_gap, x0, y0) &&
+        t.positionAt(t1, settings_.max_gap, e.end_x, e.end_y)) {
+      e.start_time = t0;
+      e.start_x = x0;
+      e.start_y = y0;
+      e.end_time = t1;
+      e.interval = length;
+      e.x = 0.5 * (x0 + e.end_x);
+      e.y = 0.5 * (y0 + e.end_y);
+      segments.push_back(e);
       continue;
     }
-    trajectory_of.push_back(k);
-    ends.push_back({x0, y0, x1, y1});
+    if (settings_.max_fix_interval <= 0.0) continue;
+    const auto after_t0 = std::upper_bound(t.time.begin(), t.time.end(), t0 + 1e-6);
+    for (auto it = std::max(after_t0, t.time.begin() + 1); it != t.time.end() && *it <= t1 + 1e-6;
+         ++it) {
+      const auto i = static_cast<std::size_t>(it - t.time.begin());
+      const double ta = t.time[i - 1], tb = t.time[i];
+      if (!isFixInterval(tb - ta, settings_)) continue;
+      e.end_time = tb;
+      e.end_x = t.x[i];
+      e.end_y = t.y[i];
+      e.interval = tb - ta;
+      e.x = 0.5 * (t.x[i - 1] + t.x[i]);
+      e.y = 0.5 * (t.y[i - 1] + t.y[i]);
+      if (ta >= t0 - 1e-6) {
+        e.start_time = ta;
+        e.start_x = t.x[i - 1];
+        e.start_y = t.y[i - 1];
+      } else {
+        // The analysis run's point carried from the first fix, at t0.
+        const auto at = std::lower_bound(
+            carried_fixes_.begin(), carried_fixes_.end(), CarriedFix{k, i},
+            [](const CarriedFix& a, const CarriedFix& b) {
+              return a.trajectory != b.trajectory ? a.trajectory < b.trajectory : a.fix < b.fix;
+            });
+        if (at == carried_fixes_.end() || at->trajectory != k || at->fix != i) continue;
+        const auto& rec =
+            carried_points_->recorded(static_cast<std::size_t>(at - carried_fixes_.begin()));
+        if (rec.empty() || !rec.back().valid || std::abs(rec.back().time - t0) > 1.0) continue;
+        e.start_time = t0;
+        e.start_x = rec.back().x;
+        e.start_y = rec.back().y;
+      }
+      e.share = (tb - e.start_time) / e.interval;
+      segments.push_back(e);
+    }
   }
   // One forecast over the cycle from the analysis model's state with the fields as set: each
   // point's model position at t1 (valid false where it left the ice), and with `gamma_sums` the
@@ -253,9 +337,12 @@ void CycledAnalysis::analyse(const Model& model) {
   const auto runForecast = [&](std::complex<double>* gamma_numerator, double* gamma_denominator) {
     forecast_->restore(state);
     PassivePointTracker tracker(settings_.model_operator);
-    for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
-      tracker.add(
-          {observations_.trajectories[trajectory_of[q]].id, t0, ends[q][0], ends[q][1], {t1}});
+    for (const CycleInnovation& e : segments) {
+      tracker.add({observations_.trajectories[e.trajectory].id,
+                   e.start_time,
+                   e.start_x,
+                   e.start_y,
+                   {e.end_time}});
     }
     tracker.start(t0, forecast_->cells());
     const VectorField& wind = inputs_->wind();
@@ -273,8 +360,8 @@ void CycledAnalysis::analyse(const Model& model) {
         *gamma_denominator += std::norm(wc);
       }
     }
-    std::vector<TrackedPosition> out(trajectory_of.size());
-    for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
+    std::vector<TrackedPosition> out(segments.size());
+    for (std::size_t q = 0; q < segments.size(); ++q) {
       const auto& rec = tracker.recorded(q);
       if (!rec.empty()) out[q] = rec.back();
     }
@@ -296,17 +383,11 @@ void CycledAnalysis::analyse(const Model& model) {
   const std::size_t first = innovations_.size();
   std::vector<std::size_t> used_rows;
   std::vector<std::size_t> point_of_row;  // the forecast point of each used row
-  for (std::size_t q = 0; q < trajectory_of.size(); ++q) {
+  for (std::size_t q = 0; q < segments.size(); ++q) {
     if (!forecast_ends[q].valid) continue;
-    const ObservedTrajectory& t = observations_.trajectories[trajectory_of[q]];
-    CycleInnovation d;
-    d.cycle = cycle;
-    d.trajectory = trajectory_of[q];
-    d.used = t.used;
-    d.x = 0.5 * (ends[q][0] + ends[q][2]);
-    d.y = 0.5 * (ends[q][1] + ends[q][3]);
-    d.u = (ends[q][2] - forecast_ends[q].x) / length;
-    d.v = (ends[q][3] - forecast_ends[q].y) / length;
+    CycleInnovation d = segments[q];
+    d.u = (d.end_x - forecast_ends[q].x) / d.interval;
+    d.v = (d.end_y - forecast_ends[q].y) / d.interval;
     innovations_.push_back(d);
     if (d.used) {
       used_rows.push_back(innovations_.size() - 1);
@@ -321,14 +402,37 @@ void CycledAnalysis::analyse(const Model& model) {
   const std::size_t m = used_rows.size();
   Eigen::MatrixXcd h(static_cast<Eigen::Index>(m), 2 * centres);
   Eigen::VectorXcd d(static_cast<Eigen::Index>(m));
+  // (1'): what the past cycles' corrections, where they differ from today's, made of a fix
+  // interval's misfit (removed from d, so that d observes today's forcing error).
+  std::vector<std::complex<double>> past_offset(m, {0.0, 0.0});
   for (std::size_t r = 0; r < m; ++r) {
     const CycleInnovation& e = innovations_[used_rows[r]];
+    // The forcing error is taken as persistent over the fix interval: each past cycle j's share
+    // s_j of it ran with the corrections z^a_j instead of today's z^f, which moved the point by
+    // s_j H (z^a_j - z^f); with that removed, the misfit per time is H (e - z^f) for today's
+    // error e, the H of (2). (An AR(1) weighting of the past shares by a^(k - j) instead
+    // overshoots by 1 / sum_j s_j a^(k-j) wherever the error lives longer than the filter's
+    // tau: measured, the steady wind twin of the tests was made worse than the free run.)
+    // 0 for a displacement over the cycle.
+    Eigen::VectorXcd past = Eigen::VectorXcd::Zero(2 * centres);  // sum_j s_j (z^f - z^a_j)
+    const double ta = e.end_time - e.interval;
+    for (long j = cycle - 1; j >= 0; --j) {
+      const double s0 = start_ + static_cast<double>(j) * settings_.cycle;
+      const double s1 = s0 + settings_.cycle;
+      if (s1 <= ta + 1e-6) break;
+      if (static_cast<std::size_t>(j) >= smoother_cycles_.size()) continue;
+      const double sj = (std::min(s1, e.end_time) - std::max(s0, ta)) / e.interval;
+      past += sj * (zf - smoother_cycles_[static_cast<std::size_t>(j)].analysis);
+    }
+    std::complex<double> offset(0.0, 0.0);
     for (int k = 0; k < centres; ++k) {
       const double phi = grid_.basis(k, e.x, e.y);
-      h(r, k) = phi;
+      h(r, k) = phi;  // (2)
       h(r, centres + k) = gamma * phi;
+      offset += phi * (past(k) + gamma * past(centres + k));
     }
-    d(r) = {e.u, e.v};
+    past_offset[r] = response_ * offset;
+    d(r) = std::complex<double>(e.u, e.v) - past_offset[r];
     const std::complex<double> forcing_error = d(r) + (h.row(r) * zf)(0);
     forcing_innovations_.push_back(
         {cycle, e.trajectory, e.x, e.y, forcing_error.real(), forcing_error.imag()});
@@ -376,7 +480,7 @@ void CycledAnalysis::analyse(const Model& model) {
   {
     std::vector<std::size_t> rows;
     for (std::size_t row = first; row < innovations_.size(); ++row) rows.push_back(row);
-    startCyclePoints(analysis_points_, std::move(rows), t0, t1, model);
+    startCyclePoints(analysis_points_, std::move(rows), t0, model);
   }
   // What the smoother needs of this cycle (the misfits after the analysis run, in smooth()).
   SmootherCycle record;
@@ -518,8 +622,10 @@ void CycledAnalysis::analyse(const Model& model) {
         remaining += std::norm(d(r));
         continue;
       }
-      const std::complex<double> left((ends[q][2] - again[q].x) / length,
-                                      (ends[q][3] - again[q].y) / length);
+      const CycleInnovation& e = innovations_[used_rows[r]];
+      const std::complex<double> left = std::complex<double>((e.end_x - again[q].x) / e.interval,
+                                                             (e.end_y - again[q].y) / e.interval) -
+                                        past_offset[r];
       misfit(r) += left;
       remaining += std::norm(left);
     }
@@ -536,8 +642,13 @@ void CycledAnalysis::analyse(const Model& model) {
     }
     filter_->z = zf + update.gain * misfit;
   }
+  // The change the analysis run should show at each used buoy: for a fix interval (1') only this
+  // cycle's share of it moves (the past is run), so beta is fitted on s_k H.
   const Eigen::VectorXcd predicted = h * (filter_->z - zf);
-  for (std::size_t r = 0; r < m; ++r) innovations_[used_rows[r]].predicted = predicted(r);
+  for (std::size_t r = 0; r < m; ++r) {
+    CycleInnovation& e = innovations_[used_rows[r]];
+    e.predicted = e.share * predicted(r);
+  }
   filter_->p = update.posterior;
   setFields(filter_->z);
   diag.analysed = true;

@@ -18,19 +18,18 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 void CycledAnalysis::startCyclePoints(CyclePoints& points, std::vector<std::size_t> rows, double t0,
-                                      double t1, const Model& model) const {
-  // Every row of a cycle had fixes at both of its ends when the forecast made it.
+                                      const Model& model) const {
+  // Each row's point starts where the forecast's did (a fix interval begun before the cycle: at
+  // the analysis run's carried point at t0; the smoothed run takes the same start).
   points.tracker = std::make_unique<PassivePointTracker>(settings_.model_operator);
   points.rows = std::move(rows);
-  points.ends.clear();
-  points.length = t1 - t0;
   for (std::size_t row : points.rows) {
-    const ObservedTrajectory& t = observations_.trajectories[innovations_[row].trajectory];
-    double x0, y0, x1, y1;
-    t.positionAt(t0, settings_.max_gap, x0, y0);
-    t.positionAt(t1, settings_.max_gap, x1, y1);
-    points.tracker->add({t.id, t0, x0, y0, {t1}});
-    points.ends.push_back({x1, y1});
+    const CycleInnovation& e = innovations_[row];
+    points.tracker->add({observations_.trajectories[e.trajectory].id,
+                         e.start_time,
+                         e.start_x,
+                         e.start_y,
+                         {e.end_time}});
   }
   points.tracker->start(t0, model.cells());
 }
@@ -41,8 +40,8 @@ std::vector<std::complex<double>> CycledAnalysis::harvestCyclePoints(CyclePoints
   for (std::size_t q = 0; q < points.rows.size(); ++q) {
     const auto& rec = points.tracker->recorded(q);
     if (rec.empty() || !rec.back().valid) continue;
-    misfit[q] = {(points.ends[q][0] - rec.back().x) / points.length,
-                 (points.ends[q][1] - rec.back().y) / points.length};
+    const CycleInnovation& e = innovations_[points.rows[q]];
+    misfit[q] = {(e.end_x - rec.back().x) / e.interval, (e.end_y - rec.back().y) / e.interval};
   }
   points.tracker.reset();
   return misfit;
@@ -156,9 +155,9 @@ const SmootherResult& CycledAnalysis::smooth() {
     if (!c.analysed) continue;
     if (relinearise_) {
       const std::complex<double> m = smoothed_misfit_[row];
-      if (std::isfinite(m.real())) c.observations.push_back({e.x, e.y, m});
+      if (std::isfinite(m.real())) c.observations.push_back({e.x, e.y, m, e.share});
     } else if (std::isfinite(e.analysis_u)) {
-      c.observations.push_back({e.x, e.y, {e.analysis_u, e.analysis_v}});
+      c.observations.push_back({e.x, e.y, {e.analysis_u, e.analysis_v}, e.share});
     }
   }
   smoothed_ = smoothCorrections(grid_, cycles, settings_.smoother);
@@ -196,8 +195,7 @@ void CycledAnalysis::beginSmoothedCycle(const Model& model) {
   for (std::size_t row = 0; row < innovations_.size(); ++row) {
     if (innovations_[row].cycle == k && innovations_[row].used) rows.push_back(row);
   }
-  startCyclePoints(smoothed_points_, std::move(rows), t0, std::min(t0 + settings_.cycle, end_),
-                   model);
+  startCyclePoints(smoothed_points_, std::move(rows), t0, model);
 }
 
 void CycledAnalysis::harvestSmoothedCycle() {

@@ -143,7 +143,7 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
         for (int i = 0; i < n; ++i) {
           const double dx = o.x - grid.centreX(i), dy = o.y - grid.centreY(i);
           if (dx * dx + dy * dy > support2) continue;
-          const double phi = grid.basis(i, o.x, o.y);
+          const double phi = o.share * grid.basis(i, o.x, o.y);
           const std::complex<double> on_current = c.response * phi;
           const std::complex<double> on_wind = c.response * c.wind_response * phi;
           Eigen::MatrixXd j(2, kBlock);

@@ -7,9 +7,12 @@
 // must recover the wind error where the buoys see it, within 20% RMS over the used buoys, and cut
 // the daily-velocity RMS at the withheld buoys by at least 50% against the free run (the issue's
 // twin targets). The truth with a current error instead, analysed as a current correction, must
-// be recovered the same way.
+// be recovered the same way. And with the used buoys observed RGPS-style (a fix every 1.5-3
+// days at any hour, cycled_analysis.h (1')) the analysis must still cut the withheld error.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -78,21 +81,57 @@ ObservationSet truthObservations(const Scene& scene, const std::shared_ptr<const
   return observations;
 }
 
+// The used buoys thinned to RGPS-style fixes: buoy j's first fix at hour 5 j mod 24 (and 7 min),
+// then every 1.5, 2.25 or 3 days in turn (positions interpolated from the hourly truth fixes,
+// which carry the noise); the withheld buoys keep their hourly fixes, for the daily scores.
+void thinUsedToIrregularFixes(ObservationSet& observations) {
+  const std::array<double, 3> intervals = {1.5 * 86400.0, 2.25 * 86400.0, 3.0 * 86400.0};
+  int j = 0;
+  for (ObservedTrajectory& t : observations.trajectories) {
+    if (!t.used) continue;
+    ObservedTrajectory thin = t;
+    thin.time.clear();
+    thin.x.clear();
+    thin.y.clear();
+    thin.longitude.clear();
+    thin.latitude.clear();
+    int step = j;
+    for (double when = ((5 * j) % 24) * 3600.0 + 420.0; when <= t.time.back(); ++step) {
+      double x, y;
+      if (t.positionAt(when, 2.0 * 3600.0, x, y)) {
+        thin.time.push_back(when);
+        thin.x.push_back(x);
+        thin.y.push_back(y);
+        thin.longitude.push_back(std::nan(""));
+        thin.latitude.push_back(std::nan(""));
+      }
+      when += intervals[static_cast<std::size_t>(step) % intervals.size()];
+    }
+    t = std::move(thin);
+    ++j;
+  }
+}
+
 struct Twin {
   AssimilationResult result;
   double truth_rms = 0.0, error_rms = 0.0;  // m/s, at the used buoys' last-cycle positions
 };
 
-Twin runTwin(bool wind_error, const std::string& name) {
+// `irregular`: the used buoys thinned (thinUsedToIrregularFixes), analysed with fix intervals of
+// up to `max_fix_interval_days` (0: not analysed).
+Twin runTwin(bool wind_error, const std::string& name, bool irregular = false,
+             double max_fix_interval_days = 0.0) {
   const Scene scene = boxScene();
   const auto base = ModelInputs::load(scene);
   const auto error = errorField(
       scene, wind_error ? std::complex<double>(3.0, -2.0) : std::complex<double>(0.06, -0.04));
-  const ObservationSet observations = truthObservations(scene, base, error, wind_error);
+  ObservationSet observations = truthObservations(scene, base, error, wind_error);
+  if (irregular) thinUsedToIrregularFixes(observations);
 
-  const Scene model_scene =
-      boxScene({"assimilation.method=analysis",
-                std::string("assimilation.analysis_current_fraction=") + (wind_error ? "0" : "1")});
+  const Scene model_scene = boxScene(
+      {"assimilation.method=analysis",
+       std::string("assimilation.analysis_current_fraction=") + (wind_error ? "0" : "1"),
+       "assimilation.analysis_max_fix_interval_days=" + std::to_string(max_fix_interval_days)});
   AssimilateOptions options;
   options.method = "analysis";
   options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
@@ -110,14 +149,14 @@ Twin runTwin(bool wind_error, const std::string& name) {
   double s_truth = 0.0, s_error = 0.0;
   long n = 0;
   for (const CycleInnovation& e : analysis.innovations()) {
-    if (e.cycle != last || !e.used) continue;
+    if ((!irregular && e.cycle != last) || !e.used) continue;
     const Eigen::Vector2d t = error->exactAt(e.x, e.y), a = analysed.exactAt(e.x, e.y);
     s_truth += t.squaredNorm();
     s_error += (a - t).squaredNorm();
     ++n;
   }
-  twin.truth_rms = std::sqrt(s_truth / n);
-  twin.error_rms = std::sqrt(s_error / n);
+  twin.truth_rms = n > 0 ? std::sqrt(s_truth / n) : 0.0;
+  twin.error_rms = n > 0 ? std::sqrt(s_error / n) : 0.0;
   return twin;
 }
 
@@ -163,6 +202,60 @@ TEST(CycledAnalysisTwin, RecoversACurrentError) {
       "%.4f m/s RMS at the used buoys\n",
       r.free_withheld.rms, r.nudged_withheld.rms, -100.0 * r.reduction_withheld, twin.error_rms,
       twin.truth_rms);
+}
+
+// The wind twin with the used buoys observed every 1.5-3 days at any hour: without fix intervals
+// (the default) no cycle has a used buoy observed at both its ends, so nothing is analysed; with
+// intervals of up to 4 days every fix interval is analysed in the cycle it ends in, and the
+// analysis cuts the withheld daily-velocity error by at least 30% (measured 46%; hourly buoys
+// 72%, above) and recovers the wind error within 40% RMS over the cycles' used buoys (0.47 of
+// 1.84 m/s, the first cycle's unanalysed error included).
+TEST(CycledAnalysisTwin, AnalysesFixesAtIrregularTimes) {
+  const Twin none = runTwin(true, "irregular_off", true, 0.0);
+  EXPECT_EQ(none.result.analysis->innovations().size() > 0, true);  // the withheld buoys' scores
+  for (const CycleDiagnostics& c : none.result.analysis->cycles()) {
+    EXPECT_EQ(c.used, 0) << c.time;
+    EXPECT_FALSE(c.analysed) << c.time;
+  }
+  // Nothing analysed: the analysis run is the free run but for its correction fields (zero, but
+  // not steady, so the model samples the current at every stage instead of once per step).
+  EXPECT_NEAR(none.result.reduction_withheld, 0.0, 0.05);
+
+  const Twin twin = runTwin(true, "irregular", true, 4.0);
+  const AssimilationResult& r = twin.result;
+  long used = 0, carried = 0;
+  for (const CycleInnovation& e : r.analysis->innovations()) {
+    if (!e.used) {
+      EXPECT_DOUBLE_EQ(e.interval, 86400.0);  // hourly buoys: the cycle
+      EXPECT_DOUBLE_EQ(e.share, 1.0);
+      continue;
+    }
+    ++used;
+    // A fix interval of the thinning, ending in its cycle: (1').
+    EXPECT_TRUE(std::abs(e.interval - 1.5 * 86400.0) < 1.0 ||
+                std::abs(e.interval - 2.25 * 86400.0) < 1.0 ||
+                std::abs(e.interval - 3.0 * 86400.0) < 1.0)
+        << e.interval;
+    EXPECT_GT(e.end_time, e.cycle * 86400.0);
+    EXPECT_LE(e.end_time, (e.cycle + 1) * 86400.0 + 1e-6);
+    EXPECT_NEAR(e.share, (e.end_time - e.start_time) / e.interval, 1e-12);
+    EXPECT_GT(e.share, 0.0);
+    EXPECT_LE(e.share, 1.0 / 1.5 + 1e-12);             // at most one day of the shortest interval
+    if (e.start_time == e.cycle * 86400.0) ++carried;  // began before the cycle
+  }
+  EXPECT_GT(used, 20);
+  EXPECT_GT(carried, used / 2);
+  long analysed = 0;
+  for (const CycleDiagnostics& c : r.analysis->cycles()) analysed += c.analysed ? 1 : 0;
+  EXPECT_GE(analysed, 4);
+  EXPECT_EQ(r.free_withheld.count, none.result.free_withheld.count);
+  EXPECT_GE(r.reduction_withheld, 0.3) << r.free_withheld.rms << " -> " << r.nudged_withheld.rms;
+  EXPECT_LT(twin.error_rms, 0.4 * twin.truth_rms) << twin.error_rms << " of " << twin.truth_rms;
+  std::printf(
+      "irregular fixes: %ld used intervals (%ld begun before their cycle), %ld cycles analysed; "
+      "withheld RMS free %.4f, analysis %.4f (%.0f%%); wind error %.3f of %.3f m/s\n",
+      used, carried, analysed, r.free_withheld.rms, r.nudged_withheld.rms,
+      -100.0 * r.reduction_withheld, twin.error_rms, twin.truth_rms);
 }
 
 // Forecasts from the analysis of the current-error twin (forecast.h): the error is steady, so the

@@ -193,6 +193,15 @@ std::vector<KeySpec> assimilationKeys() {
        {},
        "day",
        "innovations the Hollingsworth-Loennberg covariance fit uses (the last days of them)"},
+      {"assimilation.analysis_max_fix_interval_days",
+       0.0,
+       0.0,
+       30.0,
+       {},
+       "day",
+       "longest interval between two fixes analysed as one displacement where a buoy has no fix "
+       "within max_gap_hours of a cycle's ends (RGPS-style points every 1-6 days at any hour; "
+       "intervals shorter than a cycle are not; 0: such a buoy is not analysed in that cycle)"},
       {"assimilation.analysis_mode",
        std::string("filter"),
        0,

@@ -12,6 +12,22 @@
 // placed at the middle of the observed displacement. Withheld buoys get innovations too (the
 // one-cycle forecast's score there); only the used ones are analysed.
 //
+// Fixes at irregular times (RGPS-style points every 1-6 days at any hour; a buoy's outage).
+// A buoy without a fix within max_gap of both ends of the cycle is analysed, when
+// analysis_max_fix_interval_days D > 0, through each pair of consecutive fixes (t_a, p_a),
+// (t_b, p_b) with t_b in (t_k, t_k + T] and t_b - t_a > max_gap, >= T and <= D (a shorter
+// interval's velocity holds sub-daily motion that R does not describe): its point starts at
+// p_a at t_a if t_a lies in the cycle, else at the position at t_k of a point that the analysis
+// run has carried from p_a since t_a (the past cycles' analyses are fixed: only this cycle's
+// corrections can move it). The innovation is the observed minus forecast displacement over the
+// fixes' own interval, per time, less what the past cycles' corrections z^a_j, where they differ
+// from today's z^f, made of it (s_j the share of the interval in cycle j, H_b of (2)):
+//   d_b = (p_b - q_b(t_b)) / (t_b - t_a) - sum_{j<k} s_j H_b (z^f - z^a_j).              (1')
+// The forcing error is taken as persistent over the interval, so d_b observes H_b (e - z^f) for
+// today's error e, as (1) does (docs/assimilation.md says why not an AR(1) weighting). beta is
+// fitted on the share s_k H_b that the analysis run can move, and the smoother uses s_k H_b for
+// the cycle's controls.
+//
 // State. Two correction fields on one grid of Gaussian radial basis functions
 // (current_correction.h: centres S = assimilation.analysis_spacing_km apart over the used buoys'
 // box, width R = correction_width_factor S), with complex coefficients (u + i v):
@@ -80,18 +96,19 @@
 namespace seaice {
 
 struct CycledAnalysisSettings {
-  double cycle = 86400.0;                      // s, T
-  double spacing = 150e3;                      // m, S
-  double width_factor = 1.0;                   // R / S
-  double current_time = 20.0 * 86400.0;        // s, tau_w
-  double wind_time = 2.0 * 86400.0;            // s, tau_a
-  double current_fraction = -1.0;              // f; < 0: from the innovations' lag correlation
-  double history = 30.0 * 86400.0;             // s, innovations the covariance fit uses
-  int iterations = 2;                          // outer iterations of the update (1: linear)
-  double current_sd_max = 0.2;                 // m/s, the current correction's largest prior sd
-  double wind_sd_max = 5.0;                    // m/s, the wind correction's
-  double max_gap = 6.0 * 3600.0;               // s, longest gap between fixes bridged
-  double position_error = 250.0;               // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
+  double cycle = 86400.0;                // s, T
+  double spacing = 150e3;                // m, S
+  double width_factor = 1.0;             // R / S
+  double current_time = 20.0 * 86400.0;  // s, tau_w
+  double wind_time = 2.0 * 86400.0;      // s, tau_a
+  double current_fraction = -1.0;        // f; < 0: from the innovations' lag correlation
+  double history = 30.0 * 86400.0;       // s, innovations the covariance fit uses
+  int iterations = 2;                    // outer iterations of the update (1: linear)
+  double current_sd_max = 0.2;           // m/s, the current correction's largest prior sd
+  double wind_sd_max = 5.0;              // m/s, the wind correction's
+  double max_gap = 6.0 * 3600.0;         // s, longest gap between fixes bridged
+  double max_fix_interval = 0.0;         // s, D of (1'): longest fix interval analysed (0: none)
+  double position_error = 250.0;         // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
   ObservationOperatorSettings model_operator;  // the passive points' SPH operator
   std::string mode = "filter";                 // or "smoother" (window_smoother.h)
   WindowSmootherSettings smoother;             // windows and stride in cycles
@@ -184,7 +201,16 @@ struct CycleInnovation {
   std::size_t trajectory = 0;
   bool used = true;
   double x = 0.0, y = 0.0;  // m
-  double u = 0.0, v = 0.0;  // m/s
+  double u = 0.0, v = 0.0;  // m/s, observed minus forecast (before the past offset of (1'))
+  // The observed displacement the innovation compares: a model point starts at (start_x,
+  // start_y) at start_time (the observed position, or for a fix interval that began before the
+  // cycle the analysis run's carried point at t_k) and is compared with the observed (end_x,
+  // end_y) at end_time; the misfit per time divides by `interval` (t1 - t0, or the fixes'
+  // interval of (1')), and the cycle's corrections act on the share `share` of it.
+  double start_time = 0.0, start_x = 0.0, start_y = 0.0;  // s, m
+  double end_time = 0.0, end_x = 0.0, end_y = 0.0;        // s, m
+  double interval = 0.0;                                  // s
+  double share = 1.0;                                     // 1
   // The analysis's predicted change at the buoy, H_b (z^a - z^f) without beta (used buoys of
   // analysed cycles; 0 otherwise), and the observed minus analysis displacement (NaN until the
   // analysis run has finished the cycle, or when its point left the ice).
@@ -281,16 +307,22 @@ class CycledAnalysis {
   std::shared_ptr<const ModelInputs> inputs_;
   void harvestAnalysisCycle();  // the analysis run's points of the cycle that just ended
   std::unique_ptr<Model> forecast_;
-  // Passive points of a run over one cycle [t0, t1], started at the observed positions of some
-  // innovation rows at t0 (what the analysis run and the smoothed run carry).
+  // Passive points of a run over one cycle [t0, t1], started where the innovation rows say
+  // (CycleInnovation::start_*: what the analysis run and the smoothed run carry).
   struct CyclePoints {
     std::unique_ptr<PassivePointTracker> tracker;
-    std::vector<std::size_t> rows;            // point q is innovations_[rows[q]]'s
-    std::vector<std::array<double, 2>> ends;  // m, observed end positions
-    double length = 0.0;                      // s, t1 - t0
+    std::vector<std::size_t> rows;  // point q is innovations_[rows[q]]'s
   };
-  void startCyclePoints(CyclePoints& points, std::vector<std::size_t> rows, double t0, double t1,
+  void startCyclePoints(CyclePoints& points, std::vector<std::size_t> rows, double t0,
                         const Model& model) const;
+  // The fix intervals of (1') that begin before the cycle they end in: the analysis run carries
+  // a point from each interval's first fix (started at the first analysis; freed by finish()).
+  struct CarriedFix {
+    std::size_t trajectory = 0, fix = 0;  // the interval (fix - 1, fix) of that trajectory
+  };
+  std::unique_ptr<PassivePointTracker> carried_points_;
+  std::vector<CarriedFix> carried_fixes_;  // point q's interval
+  void startCarriedPoints(const Model& model);
   // Observed minus model displacement per time of each point (NaN where it left the ice); frees
   // the tracker.
   std::vector<std::complex<double>> harvestCyclePoints(CyclePoints& points) const;

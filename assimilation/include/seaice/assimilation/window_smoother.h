@@ -13,7 +13,9 @@
 //   observations, at each used buoy b of cycle k (cycled_analysis.h (1)-(2), linearised about the
 //     filter's analysis run, which ran with z^a_k and left the misfit d^a_b = observed minus
 //     analysis displacement per time):
-//       (d^a_b - beta_k phi_b^T [(c_k - c^a_k) + gamma_k (w_k - w^a_k)]) / sqrt(R_k);
+//       (d^a_b - s_b beta_k phi_b^T [(c_k - c^a_k) + gamma_k (w_k - w^a_k)]) / sqrt(R_k),
+//     s_b the share of the buoy's observed interval in the cycle (1 but for the fix intervals of
+//     cycled_analysis.h (1'));
 //   background at k0: the long part against z^f_k0 and the short part against 0, with sd^f
 //     sqrt(1 - f_s) and sd^f sqrt(f_s), sd^f the filter's forecast standard deviation of each
 //     coefficient (sqrt of P^f's diagonal): what the observations before the window say;
@@ -54,6 +56,7 @@ struct SmootherCycle {
   struct Misfit {
     double x = 0.0, y = 0.0;                // m, the innovation's position
     std::complex<double> misfit{0.0, 0.0};  // m/s, d^a_b
+    double share = 1.0;  // of the observed interval in the cycle (cycled_analysis.h (1'))
   };
   std::vector<Misfit> observations;  // used buoys; empty: not analysed (no observation term)
   bool analysed = false;             // false: the priors alone (z^a = z^f)
