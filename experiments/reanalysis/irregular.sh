@@ -1,0 +1,117 @@
+#!/bin/sh
+# The cycled analysis with RGPS-style observation times on real buoys (docs/assimilation.md,
+# "Fixes at irregular times"; report docs/assimilation/irregular.md). January 2024 (DAYS, 30), the
+# hourly IABP buoys, split 1/2 by id: the used half thinned to a fix every 1.5, 2.25 or 3 days in
+# turn, each buoy's first fix at its own hour (5 j h, j its rank among the used ids), the withheld
+# half kept hourly for the daily-velocity scores. Three analyses, scored at the same withheld
+# buoy-days:
+#
+#   hourly        the used half as observed (every fix)
+#   thinned, D=0  the thinned half with analysis_max_fix_interval_days = 0 (the default: a buoy
+#                 needs fixes within max_gap_hours of both ends of a cycle)
+#   thinned, D=4  the thinned half with fix intervals of up to 4 days analysed, (A1')
+#
+# From the repository root, after building; about 3 minutes on 2 cores.
+#
+#   experiments/reanalysis/irregular.sh
+#
+# Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
+# (default runs/irregular), REPORT (default docs/assimilation/irregular.md), DAYS (default 30).
+set -eu
+SEAICE=${SEAICE:-build/bin/seaice}
+BUOYS=${BUOYS:-../shared/data/iabp-2024}
+OUT=${OUT:-runs/irregular}
+REPORT=${REPORT:-docs/assimilation/irregular.md}
+DAYS=${DAYS:-30}
+SCENE=experiments/scenes/arctic-2024.toml
+mkdir -p "$OUT" "$(dirname "$REPORT")"
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+# The thinned copy: BuoySelection's split (FNV-1a 64-bit hash of the id text, mod 2, plus 1).
+/usr/bin/python3 - "$BUOYS" "$OUT/buoys-thinned" <<'PY'
+import csv, datetime, os, sys
+src, dst = sys.argv[1:]
+os.makedirs(dst, exist_ok=True)
+def part(text, parts=2):
+    h = 0xcbf29ce484222325
+    for b in text.encode():
+        h = ((h ^ b) * 0x100000001b3) % (1 << 64)
+    return h % parts + 1
+intervals = [1.5, 2.25, 3.0]  # days, in turn
+used = sorted(f[:-4] for f in os.listdir(src) if f.endswith(".csv") and part(f[:-4]) == 1)
+for name in sorted(os.listdir(src)):
+    if not name.endswith(".csv"):
+        continue
+    with open(os.path.join(src, name), newline="") as f:
+        rows = list(csv.reader(f))
+    bid = name[:-4]
+    if bid in used:
+        j = used.index(bid)
+        header, body = rows[0], rows[1:]
+        year, doy = header.index("Year"), header.index("POS_DOY")
+        # Fix times in days since the start of the buoy's first year.
+        t = [float(r[doy]) - 1.0 for r in body]
+        kept, step = [], j
+        when = ((5 * j) % 24) / 24.0
+        i = 0
+        while i < len(t) and when <= t[-1]:
+            # The first fix at or after `when`, within an hour of it.
+            while i < len(t) and t[i] < when - 1e-9:
+                i += 1
+            if i < len(t) and t[i] - when <= 1.0 / 24.0:
+                kept.append(body[i])
+            when += intervals[step % len(intervals)]
+            step += 1
+        rows = [header] + kept
+    with open(os.path.join(dst, name), "w", newline="") as f:
+        csv.writer(f).writerows(rows)
+PY
+run() {  # name buoys D
+  "$SEAICE" assimilate "$SCENE" --buoys "$2" --days "$DAYS" --split 1/2 --method analysis \
+    --threads 1 --quiet --set "assimilation.analysis_max_fix_interval_days=$3" --output "$OUT/$1"
+}
+run hourly "$BUOYS" 0
+run thinned-0 "$OUT/buoys-thinned" 0
+run thinned-4 "$OUT/buoys-thinned" 4
+load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+/usr/bin/python3 - "$OUT" "$REPORT" "$DAYS" "$load_before" "$load_after" <<'PY'
+import json, subprocess, sys
+out, report, days, before, after = sys.argv[1:]
+commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                        text=True).stdout.strip()
+rows = [("hourly", "the used half hourly", "0"), ("thinned-0", "thinned, D = 0", "0"),
+        ("thinned-4", "thinned, D = 4 days", "4")]
+with open(report, "w") as f:
+    f.write("# The cycled analysis with RGPS-style observation times, January 2024\n\n")
+    f.write(f"`experiments/reanalysis/irregular.sh` at commit {commit}, {days} days, load {before} "
+            f"before and {after} after. `seaice assimilate experiments/scenes/arctic-2024.toml "
+            f"--method analysis --split 1/2 --set assimilation.analysis_max_fix_interval_days=D`; "
+            f"the used half of the hourly IABP buoys thinned to a fix every 1.5, 2.25 or 3 days "
+            f"in turn (each buoy's first at its own hour), the withheld half hourly; every row "
+            f"scored at the same withheld buoy-days (daily velocities). Method: "
+            f"`docs/assimilation.md`, \"Fixes at irregular times\".\n\n")
+    f.write("| used buoys | D | used observations (cycles analysed) | withheld buoy-days | free run "
+            "| analysis | change | interpolation of the used buoys | free run + interpolated "
+            "innovations |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+    for name, label, d in rows:
+        j = json.load(open(f"{out}/{name}/assimilation.json"))
+        cycles = j["analysis"]["cycles"]
+        used = sum(c["used"] for c in cycles)
+        analysed = sum(1 for c in cycles if c["analysed"])
+        b = j.get("baselines") or {}
+        def base(key):
+            v = b.get(key) or {}
+            r = v.get("withheld_rms_m_per_s") if isinstance(v, dict) else None
+            return f"{r:.4f}" if isinstance(r, (int, float)) else "none"
+        n = j["skill"]["analysis"]["withheld"].get("n_observations", "")
+        f.write(f"| {label} | {d} | {used} ({analysed}) | {n} | "
+                f"{j['withheld_rms_free_m_per_s']:.4f} | {j['withheld_rms_analysis_m_per_s']:.4f} | "
+                f"{-100 * j['withheld_rms_reduction']:+.1f}% | {base('interpolation')} | "
+                f"{base('free_plus_interpolated_innovations')} |\n")
+    f.write("\nThe baselines interpolate the used buoys' daily velocities; the thinned buoys have "
+            "none (a daily velocity needs fixes within 12 h of both ends of a UTC day), so they "
+            "have no baseline (\"none\") where the analysis still uses them.\n\n"
+            "No statistical baseline is computed for the thinned buoys yet: the simplest one "
+            "(each used fix\ninterval's mean velocity on the days it spans, interpolated to the "
+            "withheld buoys) is not built.\n")
+print(open(report).read())
+PY
