@@ -59,6 +59,77 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   return true;
 }
 
+bool CycledAnalysisSettings::isFixInterval(double gap) const {
+  return max_fix_interval > 0.0 && gap > max_gap && gap >= cycle && gap <= max_fix_interval;
+}
+
+std::vector<CarriedFixInterval> carriedFixIntervals(const ObservationSet& observations,
+                                                    const CycledAnalysisSettings& settings,
+                                                    double start, double first, double end) {
+  std::vector<CarriedFixInterval> out;
+  if (settings.max_fix_interval <= 0.0) return out;
+  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const double ta = t.time[i - 1], tb = t.time[i];
+      if (!settings.isFixInterval(tb - ta) || ta < first - 1e-6 || tb > end + 1e-6) continue;
+      // The start of the cycle (t_k, t_k + T] that holds t_b.
+      const double cycle_start =
+          start + (std::ceil((tb - start) / settings.cycle - 1e-9) - 1.0) * settings.cycle;
+      if (ta >= cycle_start - 1e-6) continue;  // begins in that cycle: the forecast starts it
+      out.push_back({k, i, cycle_start});
+    }
+  }
+  return out;
+}
+
+std::vector<CycleDisplacement> cycleDisplacements(const ObservationSet& observations,
+                                                  const CycledAnalysisSettings& settings,
+                                                  const std::vector<CarriedFixInterval>& carried,
+                                                  double t0, double t1) {
+  std::vector<CycleDisplacement> out;
+  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    CycleDisplacement e;
+    e.trajectory = k;
+    e.used = t.used;
+    if (t.positionAt(t0, settings.max_gap, e.start_x, e.start_y) &&
+        t.positionAt(t1, settings.max_gap, e.end_x, e.end_y)) {
+      e.start_time = t0;
+      e.end_time = t1;
+      e.interval = t1 - t0;
+      out.push_back(e);
+      continue;
+    }
+    if (settings.max_fix_interval <= 0.0) continue;
+    const auto after_t0 = std::upper_bound(t.time.begin(), t.time.end(), t0 + 1e-6);
+    for (auto it = std::max(after_t0, t.time.begin() + 1); it != t.time.end() && *it <= t1 + 1e-6;
+         ++it) {
+      const auto i = static_cast<std::size_t>(it - t.time.begin());
+      const double ta = t.time[i - 1], tb = t.time[i];
+      if (!settings.isFixInterval(tb - ta)) continue;
+      e.start_time = ta;
+      e.start_x = t.x[i - 1];
+      e.start_y = t.y[i - 1];
+      e.end_time = tb;
+      e.end_x = t.x[i];
+      e.end_y = t.y[i];
+      e.interval = tb - ta;
+      e.carried = -1;
+      if (ta < t0 - 1e-6) {
+        const auto at = std::lower_bound(carried.begin(), carried.end(), std::make_pair(k, i),
+                                         [](const CarriedFixInterval& a, const auto& key) {
+                                           return std::make_pair(a.trajectory, a.fix) < key;
+                                         });
+        if (at == carried.end() || at->trajectory != k || at->fix != i) continue;
+        e.carried = static_cast<long>(at - carried.begin());
+      }
+      out.push_back(e);
+    }
+  }
+  return out;
+}
+
 CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   CycledAnalysisSettings s;
   s.cycle = scene.number("assimilation.analysis_cycle_hours") * 3600.0;
@@ -192,36 +263,35 @@ void CycledAnalysis::observe(const SubstepView& view) {
   if (carried_points_ && !carried_fixes_.empty()) carried_points_->observe(view);
 }
 
-// Is (t_a, t_b] an interval of (1'): longer than the gap bridged and at least a cycle, at most
-// the longest analysed? A shorter interval's mean velocity holds the sub-daily motion (inertial
-// and tidal) that a cycle's displacement averages out, and R is a cycle's: measured on the
-// 6-hourly IABP subset (January 2024, split 1/2), admitting its 6-7 h intervals raised the
-// withheld RMS from 0.0346 to 0.0392 m/s (their innovations 0.056 m/s RMS against 0.043).
-namespace {
-bool isFixInterval(double gap, const CycledAnalysisSettings& settings) {
-  return settings.max_fix_interval > 0.0 && gap > settings.max_gap && gap >= settings.cycle &&
-         gap <= settings.max_fix_interval;
-}
-}  // namespace
-
 void CycledAnalysis::startCarriedPoints(const Model& model) {
   const double first = model.time();
   carried_points_ = std::make_unique<PassivePointTracker>(settings_.model_operator);
-  carried_fixes_.clear();
-  if (settings_.max_fix_interval > 0.0) {
-    for (std::size_t k = 0; k < observations_.trajectories.size(); ++k) {
-      const ObservedTrajectory& t = observations_.trajectories[k];
+  carried_fixes_ = carriedFixIntervals(observations_, settings_, start_, first, end_);
+  if (settings_.max_fix_interval <= 0.0) {
+    // Say what is left out: a user of RGPS-style data would otherwise see nothing analysed.
+    long intervals = 0, buoys = 0;
+    for (const ObservedTrajectory& t : observations_.trajectories) {
+      if (!t.used) continue;
+      long n = 0;
       for (std::size_t i = 1; i < t.size(); ++i) {
-        const double ta = t.time[i - 1], tb = t.time[i];
-        if (!isFixInterval(tb - ta, settings_) || ta < first - 1e-6 || tb > end_ + 1e-6) continue;
-        // The start of the cycle (t_k, t_k + T] that holds t_b.
-        const double cycle_start =
-            start_ + (std::ceil((tb - start_) / settings_.cycle - 1e-9) - 1.0) * settings_.cycle;
-        if (ta >= cycle_start - 1e-6) continue;  // begins in that cycle: the forecast starts it
-        carried_points_->add({t.id, ta, t.x[i - 1], t.y[i - 1], {cycle_start}});
-        carried_fixes_.push_back({k, i});
+        const double gap = t.time[i] - t.time[i - 1];
+        if (gap > settings_.max_gap && gap >= settings_.cycle && t.time[i] > first) ++n;
       }
+      intervals += n;
+      buoys += n > 0 ? 1 : 0;
     }
+    if (intervals > 0) {
+      spdlog::warn(
+          "cycled analysis: {} intervals of {} used buoys between fixes more than max_gap_hours "
+          "and at least a cycle apart are not analysed (assimilation."
+          "analysis_max_fix_interval_days = 0); set it (RGPS-style data: 6) to analyse them",
+          intervals, buoys);
+    }
+  }
+  for (const CarriedFixInterval& c : carried_fixes_) {
+    const ObservedTrajectory& t = observations_.trajectories[c.trajectory];
+    carried_points_->add(
+        {t.id, t.time[c.fix - 1], t.x[c.fix - 1], t.y[c.fix - 1], {c.cycle_start}});
   }
   if (!carried_fixes_.empty()) carried_points_->start(first, model.cells());
 }
@@ -275,60 +345,31 @@ void CycledAnalysis::analyse(const Model& model) {
   }
   if (!carried_points_) startCarriedPoints(model);
   std::vector<CycleInnovation> segments;  // the displacements compared (geometry only)
-  for (std::size_t k = 0; k < observations_.trajectories.size(); ++k) {
-    const ObservedTrajectory& t = observations_.trajectories[k];
+  for (const CycleDisplacement& o :
+       cycleDisplacements(observations_, settings_, carried_fixes_, t0, t1)) {
     CycleInnovation e;
     e.cycle = cycle;
-    e.trajectory = k;
-    e.used = t.used;
-    double x0, y0;
-    if (t.positionAt(t0, settings_.max_gap, x0, y0) &&
-        t.positionAt(t1, settings_.max_gap, e.end_x, e.end_y)) {
+    e.trajectory = o.trajectory;
+    e.used = o.used;
+    e.start_time = o.start_time;
+    e.start_x = o.start_x;
+    e.start_y = o.start_y;
+    e.end_time = o.end_time;
+    e.end_x = o.end_x;
+    e.end_y = o.end_y;
+    e.interval = o.interval;
+    e.x = 0.5 * (o.start_x + o.end_x);
+    e.y = 0.5 * (o.start_y + o.end_y);
+    if (o.carried >= 0) {
+      // The analysis run's point carried from the first fix, at t0.
+      const auto& rec = carried_points_->recorded(static_cast<std::size_t>(o.carried));
+      if (rec.empty() || !rec.back().valid || std::abs(rec.back().time - t0) > 1.0) continue;
       e.start_time = t0;
-      e.start_x = x0;
-      e.start_y = y0;
-      e.end_time = t1;
-      e.interval = length;
-      e.x = 0.5 * (x0 + e.end_x);
-      e.y = 0.5 * (y0 + e.end_y);
-      segments.push_back(e);
-      continue;
+      e.start_x = rec.back().x;
+      e.start_y = rec.back().y;
     }
-    if (settings_.max_fix_interval <= 0.0) continue;
-    const auto after_t0 = std::upper_bound(t.time.begin(), t.time.end(), t0 + 1e-6);
-    for (auto it = std::max(after_t0, t.time.begin() + 1); it != t.time.end() && *it <= t1 + 1e-6;
-         ++it) {
-      const auto i = static_cast<std::size_t>(it - t.time.begin());
-      const double ta = t.time[i - 1], tb = t.time[i];
-      if (!isFixInterval(tb - ta, settings_)) continue;
-      e.end_time = tb;
-      e.end_x = t.x[i];
-      e.end_y = t.y[i];
-      e.interval = tb - ta;
-      e.x = 0.5 * (t.x[i - 1] + t.x[i]);
-      e.y = 0.5 * (t.y[i - 1] + t.y[i]);
-      if (ta >= t0 - 1e-6) {
-        e.start_time = ta;
-        e.start_x = t.x[i - 1];
-        e.start_y = t.y[i - 1];
-      } else {
-        // The analysis run's point carried from the first fix, at t0.
-        const auto at = std::lower_bound(
-            carried_fixes_.begin(), carried_fixes_.end(), CarriedFix{k, i},
-            [](const CarriedFix& a, const CarriedFix& b) {
-              return a.trajectory != b.trajectory ? a.trajectory < b.trajectory : a.fix < b.fix;
-            });
-        if (at == carried_fixes_.end() || at->trajectory != k || at->fix != i) continue;
-        const auto& rec =
-            carried_points_->recorded(static_cast<std::size_t>(at - carried_fixes_.begin()));
-        if (rec.empty() || !rec.back().valid || std::abs(rec.back().time - t0) > 1.0) continue;
-        e.start_time = t0;
-        e.start_x = rec.back().x;
-        e.start_y = rec.back().y;
-      }
-      e.share = (tb - e.start_time) / e.interval;
-      segments.push_back(e);
-    }
+    if (o.interval != length) e.share = (o.end_time - e.start_time) / o.interval;
+    segments.push_back(e);
   }
   // One forecast over the cycle from the analysis model's state with the fields as set: each
   // point's model position at t1 (valid false where it left the ice), and with `gamma_sums` the

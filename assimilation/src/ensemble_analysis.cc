@@ -24,7 +24,6 @@ namespace seaice {
 
 namespace {
 
-using ensemble::ObservedCycle;
 using ensemble::Stream;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -297,21 +296,12 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
     }
   }
 
-  // The buoys observed at both ends of the cycle.
-  std::vector<ObservedCycle> buoys;
-  for (std::size_t q = 0; q < observations_.trajectories.size(); ++q) {
-    const ObservedTrajectory& t = observations_.trajectories[q];
-    ObservedCycle b;
-    b.trajectory = q;
-    b.used = t.used;
-    if (!t.positionAt(t0, settings_.cycling.max_gap, b.x0, b.y0) ||
-        !t.positionAt(t1, settings_.cycling.max_gap, b.x1, b.y1)) {
-      continue;
-    }
-    buoys.push_back(b);
-  }
+  // The buoys observed at both ends of the cycle, and the fix intervals that end in it
+  // (cycled_analysis.h (1'): each member's value is its own displacement over the whole interval,
+  // from its carried point, so the ensemble's covariances relate the past part to today's state).
+  const std::vector<CycleDisplacement> buoys =
+      cycleDisplacements(observations_, settings_.cycling, carried_, t0, t1);
 
-  // Every member's run over the cycle, side by side (each member's own objects only).
   // Every member's run over the cycle, side by side on the threads and across MPI ranks; each
   // member's result (its points' displacements, then in the analysis run its daily field: the
   // cell count and seven arrays) reaches every rank in member order.
@@ -328,7 +318,7 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
           DailyModelField field;
           std::vector<double> out =
               m.runCycle(buoys, observations_, settings_.cycling.model_operator, t0, t1, rerun,
-                         daily ? day : -1, &field);
+                         last, daily ? day : -1, &field);
           if (daily) {
             out.push_back(static_cast<double>(field.size()));
             for (const std::vector<double>* a : {&field.x, &field.y, &field.area, &field.u,
@@ -372,8 +362,8 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
     if (forecast.row(2 * q).allFinite() && forecast.row(2 * q + 1).allFinite()) rows.push_back(q);
   }
   const auto observed = [&](std::size_t q, int component) {
-    const ObservedCycle& b = buoys[q];
-    return component == 0 ? (b.x1 - b.x0) / length : (b.y1 - b.y0) / length;
+    const CycleDisplacement& b = buoys[q];
+    return component == 0 ? (b.end_x - b.start_x) / b.interval : (b.end_y - b.start_y) / b.interval;
   };
   const auto scores = [&](const Eigen::MatrixXd& values, bool used) {
     EnsembleScores s;
@@ -453,7 +443,8 @@ void EnsembleAnalysis::analyse(const Model& mean_run) {
         y_perturbations.row(row) = (y.array() - y.mean()).matrix().transpose();
         departure(row) = observed(q, c) - y.mean();
       }
-      where[r] = {0.5 * (buoys[q].x0 + buoys[q].x1), 0.5 * (buoys[q].y0 + buoys[q].y1)};
+      where[r] = {0.5 * (buoys[q].start_x + buoys[q].end_x),
+                  0.5 * (buoys[q].start_y + buoys[q].end_y)};
     }
   };
   observe(forecast);

@@ -1,7 +1,6 @@
 #pragma once
 // The ensemble filter's members (ensemble_analysis.h), private to the assimilation library:
-// EnsembleAnalysis::Member, the random streams every draw comes from, and the record of a buoy
-// observed at both ends of a cycle.
+// EnsembleAnalysis::Member and the random streams every draw comes from.
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
@@ -43,13 +42,6 @@ struct Stream {
   double normal() { return gsl_ran_gaussian_ziggurat(rng, 1.0); }
 };
 
-// A buoy observed at both ends of the cycle: its observed positions.
-struct ObservedCycle {
-  std::size_t trajectory = 0;
-  bool used = true;
-  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;  // m
-};
-
 }  // namespace seaice::ensemble
 
 namespace seaice {
@@ -64,6 +56,10 @@ struct EnsembleAnalysis::Member {
   std::shared_ptr<CycledCorrectionField> current, wind;
   std::unique_ptr<Model> model;
   ModelState start;  // at t_k
+  // The member's points carried from the first fix of each fix interval that began before the
+  // cycle it ends in (cycled_analysis.h (1'), EnsembleAnalysis::carried_), advanced by the
+  // member's analysis run of each cycle only.
+  std::unique_ptr<PassivePointTracker> carried;
   // The analysis runs' UTC days (one-day cycles only), on every rank (from the members' results).
   std::vector<DailyModelField> daily;
   // The cells that cover the day: position, area, thickness and compactness the mean of the two
@@ -75,32 +71,56 @@ struct EnsembleAnalysis::Member {
     current->set(std::vector<std::complex<double>>(z.data(), z.data() + centres));
     wind->set(std::vector<std::complex<double>>(z.data() + centres, z.data() + 2 * centres));
   }
-  // The model over [t0, t1] from its state (from `start` when `restart`), with a passive point from
-  // each buoy's observed t0 position; each point's displacement per time (m/s, u and v; NaN where
-  // it left the ice).
-  std::vector<double> runCycle(const std::vector<ensemble::ObservedCycle>& buoys,
+  // The model over [t0, t1] from its state (from `start` when `restart`), with a passive point for
+  // each observed displacement: from its observed start, or for a carried fix interval from the
+  // member's carried point at t0; each point's displacement from the observed start per time
+  // over the observed interval (m/s, u and v; NaN where it left the ice or its carried point
+  // did). `advance_carried`: the member's analysis run, which carries its points on to t1.
+  std::vector<double> runCycle(const std::vector<CycleDisplacement>& buoys,
                                const ObservationSet& observations,
                                const ObservationOperatorSettings& op, double t0, double t1,
-                               bool restart, long day = -1, DailyModelField* kept = nullptr) {
+                               bool restart, bool advance_carried, long day = -1,
+                               DailyModelField* kept = nullptr) {
     if (restart) {
       model->restore(start);
     } else {
       model->copyStateTo(start);
     }
     PassivePointTracker tracker(op);
-    for (const ensemble::ObservedCycle& b : buoys) {
-      tracker.add({observations.trajectories[b.trajectory].id, t0, b.x0, b.y0, {t1}});
+    std::vector<bool> started(buoys.size(), true);
+    for (std::size_t q = 0; q < buoys.size(); ++q) {
+      const CycleDisplacement& b = buoys[q];
+      PassivePoint p{observations.trajectories[b.trajectory].id,
+                     b.start_time,
+                     b.start_x,
+                     b.start_y,
+                     {b.end_time}};
+      if (b.carried >= 0) {
+        const TrackedPosition at = carried->current(static_cast<std::size_t>(b.carried));
+        started[q] = at.valid && std::abs(at.time - t0) < 1.0;
+        p = {p.label, t0, at.x, at.y, {b.end_time}};
+      }
+      tracker.add(std::move(p));
     }
     tracker.start(t0, model->cells());
     const IceCells before = day >= 0 ? model->cells() : IceCells{};
-    model->advanceTo(t1, tracker.observer());
+    const bool carry = advance_carried && carried && carried->size() > 0;
+    if (carry) {
+      carried->start(t0, model->cells());
+      model->advanceTo(t1, [&](const SubstepView& view) {
+        tracker.observe(view);
+        carried->observe(view);
+      });
+    } else {
+      model->advanceTo(t1, tracker.observer());
+    }
     if (day >= 0 && kept != nullptr) *kept = dayField(before, model->cells(), day, t1 - t0);
     std::vector<double> out(2 * buoys.size(), std::numeric_limits<double>::quiet_NaN());
     for (std::size_t q = 0; q < buoys.size(); ++q) {
       const auto& rec = tracker.recorded(q);
-      if (rec.empty() || !rec.back().valid) continue;
-      out[2 * q] = (rec.back().x - buoys[q].x0) / (t1 - t0);
-      out[2 * q + 1] = (rec.back().y - buoys[q].y0) / (t1 - t0);
+      if (!started[q] || rec.empty() || !rec.back().valid) continue;
+      out[2 * q] = (rec.back().x - buoys[q].start_x) / buoys[q].interval;
+      out[2 * q + 1] = (rec.back().y - buoys[q].start_y) / buoys[q].interval;
     }
     return out;
   }

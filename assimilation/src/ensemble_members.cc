@@ -105,6 +105,7 @@ void EnsembleAnalysis::createMembers(const Model& mean_run) {
     theta_mean += m->theta / static_cast<double>(k);
   }
   const ModelState initial = mean_run.state();
+  carried_ = carriedFixIntervals(observations_, settings_.cycling, start_, mean_run.time(), end_);
   for (int i = 0; i < k; ++i) {
     Member& m = *members_[i];
     m.z -= z_mean;
@@ -140,6 +141,11 @@ void EnsembleAnalysis::createMembers(const Model& mean_run) {
       state.ice_volume_start += change;
     }
     m.model->restore(state);
+    m.carried = std::make_unique<PassivePointTracker>(settings_.cycling.model_operator);
+    for (const CarriedFixInterval& c : carried_) {
+      const ObservedTrajectory& t = observations_.trajectories[c.trajectory];
+      m.carried->add({t.id, t.time[c.fix - 1], t.x[c.fix - 1], t.y[c.fix - 1], {c.cycle_start}});
+    }
   }
 }
 

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "irregular_fixes.h"
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/forecast.h"
@@ -81,43 +82,12 @@ ObservationSet truthObservations(const Scene& scene, const std::shared_ptr<const
   return observations;
 }
 
-// The used buoys thinned to RGPS-style fixes: buoy j's first fix at hour 5 j mod 24 (and 7 min),
-// then every 1.5, 2.25 or 3 days in turn (positions interpolated from the hourly truth fixes,
-// which carry the noise); the withheld buoys keep their hourly fixes, for the daily scores.
-void thinUsedToIrregularFixes(ObservationSet& observations) {
-  const std::array<double, 3> intervals = {1.5 * 86400.0, 2.25 * 86400.0, 3.0 * 86400.0};
-  int j = 0;
-  for (ObservedTrajectory& t : observations.trajectories) {
-    if (!t.used) continue;
-    ObservedTrajectory thin = t;
-    thin.time.clear();
-    thin.x.clear();
-    thin.y.clear();
-    thin.longitude.clear();
-    thin.latitude.clear();
-    int step = j;
-    for (double when = ((5 * j) % 24) * 3600.0 + 420.0; when <= t.time.back(); ++step) {
-      double x, y;
-      if (t.positionAt(when, 2.0 * 3600.0, x, y)) {
-        thin.time.push_back(when);
-        thin.x.push_back(x);
-        thin.y.push_back(y);
-        thin.longitude.push_back(std::nan(""));
-        thin.latitude.push_back(std::nan(""));
-      }
-      when += intervals[static_cast<std::size_t>(step) % intervals.size()];
-    }
-    t = std::move(thin);
-    ++j;
-  }
-}
-
 struct Twin {
   AssimilationResult result;
   double truth_rms = 0.0, error_rms = 0.0;  // m/s, at the used buoys' last-cycle positions
 };
 
-// `irregular`: the used buoys thinned (thinUsedToIrregularFixes), analysed with fix intervals of
+// `irregular`: the used buoys thinned (irregular_fixes.h), analysed with fix intervals of
 // up to `max_fix_interval_days` (0: not analysed).
 Twin runTwin(bool wind_error, const std::string& name, bool irregular = false,
              double max_fix_interval_days = 0.0) {
@@ -126,7 +96,7 @@ Twin runTwin(bool wind_error, const std::string& name, bool irregular = false,
   const auto error = errorField(
       scene, wind_error ? std::complex<double>(3.0, -2.0) : std::complex<double>(0.06, -0.04));
   ObservationSet observations = truthObservations(scene, base, error, wind_error);
-  if (irregular) thinUsedToIrregularFixes(observations);
+  if (irregular) testing::thinUsedToIrregularFixes(observations);
 
   const Scene model_scene = boxScene(
       {"assimilation.method=analysis",

@@ -15,7 +15,8 @@
 //    0.7-1.6 at the withheld buoys and the mean run's withheld RMS below 0.4 of the free run's,
 //    and over the three an RMS error of at most 5% and 2.5 deg. (Six realisations, measured, are in
 //    docs/ensemble.md: the 5% and 3 deg hold for most, not all.)
-// Besides: the ensemble does not depend on the threads that run its members.
+// Besides: the ensemble does not depend on the threads that run its members; and it analyses
+// RGPS-style fixes (every 1.5-3 days at any hour) through their own intervals.
 #include "seaice/assimilation/ensemble_twin.h"
 
 #include <gtest/gtest.h>
@@ -26,7 +27,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "irregular_fixes.h"
 #include "seaice/assimilation/ensemble_analysis.h"
+#include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/engine/model_inputs.h"
 #include "seaice/model/scene/scene.h"
@@ -161,6 +164,80 @@ TEST(EnsembleAnalysis, DoesNotDependOnTheThreads) {
   EXPECT_EQ(parameters[0], parameters[1]);
   EXPECT_EQ(scores[0], scores[1]);
   EXPECT_NE(parameters[0][0], parameters[0][1]);
+}
+
+// Fixes at irregular times (cycled_analysis.h (1')): the known-forcing twin over 10 days with the
+// used buoys thinned to a fix every 1.5-3 days (irregular_fixes.h), 8 members. Without fix
+// intervals (the default) no cycle has a used buoy and the parameters keep their prior mean;
+// with intervals of up to 4 days every member carries a point from each interval's first fix and
+// the filter holds C_a within 3% and alpha within 1 deg over the last four cycles, and halves the
+// withheld forecast error; on 1 and 2 threads bit for bit.
+TEST(EnsembleAnalysis, AnalysesFixesAtIrregularTimes) {
+  constexpr int kIrregularDays = 10;
+  const Scene scene = twinScene(0.0, {"scene.duration_days=" + std::to_string(kIrregularDays)});
+  const auto base = ModelInputs::load(scene);
+  Model truth(
+      withOverrides(scene, {{"physics.air_drag_coefficient", std::to_string(kTruthDrag)},
+                            {"physics.air_turning_angle_deg", std::to_string(kTruthTurning)}}),
+      base, ModelOptions{.threads = 1});
+  ObservationSet observations = syntheticObservations(truth, kIrregularDays * 86400.0,
+                                                      SyntheticBuoySettings{}, ObservationErrors{});
+  BuoySelection split;
+  split.split_part = 1;
+  split.split_parts = 2;
+  applySelection(observations, split);
+  testing::thinUsedToIrregularFixes(observations);
+  const auto run = [&](double max_fix_interval_days, int threads) {
+    EnsembleSettings settings = EnsembleSettings::fromScene(scene);
+    settings.members = 8;
+    settings.cycling.max_fix_interval = max_fix_interval_days * 86400.0;
+    EnsembleAnalysis ensemble(scene, observations, base, settings, 0.0, kIrregularDays * 86400.0,
+                              threads);
+    Model mean(scene, ensemble.inputs(), ModelOptions{.threads = 1});
+    for (int day = 0; day < kIrregularDays; ++day) {
+      ensemble.analyse(mean);
+      mean.setPhysicsParameters(ensemble.meanParameters());
+      mean.advanceTo((day + 1) * 86400.0);
+    }
+    return ensemble.cycles();
+  };
+  const std::vector<EnsembleCycle> none = run(0.0, 2);
+  for (const EnsembleCycle& c : none) {
+    EXPECT_FALSE(c.analysed) << c.time;
+    EXPECT_EQ(c.forecast_used.count, 0) << c.time;
+  }
+  // The parameters keep the prior ensemble's mean (the arithmetic mean of a lognormal C_a).
+  EXPECT_DOUBLE_EQ(none.back().parameter_mean[0], none.front().parameter_forecast_mean[0]);
+  EXPECT_DOUBLE_EQ(none.back().parameter_mean[1], none.front().parameter_forecast_mean[1]);
+  const std::vector<EnsembleCycle> fixes = run(4.0, 2);
+  long used = 0, analysed = 0;
+  for (const EnsembleCycle& c : fixes) {
+    used += c.forecast_used.count;
+    analysed += c.analysed ? 1 : 0;
+  }
+  EXPECT_GT(used, 20);
+  EXPECT_GE(analysed, 4);
+  const EnsembleCycle& last = fixes.back();
+  std::printf(
+      "irregular fixes in the ensemble: %ld used intervals, %ld cycles analysed; C_a %.6f "
+      "(truth %.4f), alpha %.2f deg (truth %.1f); withheld forecast RMSE %.4f -> %.4f\n",
+      used, analysed, last.parameter_mean[0], kTruthDrag, last.parameter_mean[1], kTruthTurning,
+      none.back().forecast_withheld.rmse, last.forecast_withheld.rmse);
+  // Measured: C_a -0.3%, alpha +0.1 deg; the last four cycles within 1.4% and 0.6 deg.
+  for (std::size_t c = fixes.size() - 4; c < fixes.size(); ++c) {
+    EXPECT_NEAR(fixes[c].parameter_mean[0], kTruthDrag, 0.03 * kTruthDrag) << c;
+    EXPECT_NEAR(fixes[c].parameter_mean[1], kTruthTurning, 1.0) << c;
+  }
+  EXPECT_LT(last.forecast_withheld.rmse, 0.5 * none.back().forecast_withheld.rmse);
+  const std::vector<EnsembleCycle> one_thread = run(4.0, 1);
+  ASSERT_EQ(one_thread.size(), fixes.size());
+  for (std::size_t c = 0; c < fixes.size(); ++c) {
+    EXPECT_EQ(one_thread[c].member_parameters, fixes[c].member_parameters) << c;
+    EXPECT_EQ(one_thread[c].analysis_used.count, fixes[c].analysis_used.count) << c;
+    if (fixes[c].analysed) {
+      EXPECT_EQ(one_thread[c].analysis_used.rmse, fixes[c].analysis_used.rmse) << c;
+    }
+  }
 }
 
 // The adaptive inflation's bookkeeping: each forecast takes the value the previous cycle's

@@ -108,7 +108,10 @@ struct CycledAnalysisSettings {
   double wind_sd_max = 5.0;              // m/s, the wind correction's
   double max_gap = 6.0 * 3600.0;         // s, longest gap between fixes bridged
   double max_fix_interval = 0.0;         // s, D of (1'): longest fix interval analysed (0: none)
-  double position_error = 250.0;         // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
+  // Is a gap between two fixes an interval of (1')? Longer than max_gap, at least a cycle (a
+  // shorter interval's mean velocity holds sub-daily motion that R does not describe), at most D.
+  bool isFixInterval(double gap) const;
+  double position_error = 250.0;               // m, of a fix: floor of sigma_o^2 (2 sigma^2 / T^2)
   ObservationOperatorSettings model_operator;  // the passive points' SPH operator
   std::string mode = "filter";                 // or "smoother" (window_smoother.h)
   WindowSmootherSettings smoother;             // windows and stride in cycles
@@ -168,6 +171,38 @@ CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid,
 // grid's centre: the ensemble's perturbations and its twins' truth errors.
 Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double spacing,
                                       double field_length);
+
+// The observed displacements of one cycle [t0, t1] ((1) and (1')), for the deterministic and the
+// ensemble filters. A fix interval of (1') that began before the cycle is carried: the analysis
+// run (each member's, in the ensemble) carries a point from its first fix, and the cycle's
+// forecast starts from that point's position at t0.
+struct CarriedFixInterval {
+  std::size_t trajectory = 0, fix = 0;  // the interval (fix - 1, fix) of that trajectory
+  double cycle_start = 0.0;             // s, t_k of the cycle it ends in
+};
+// Every fix interval of (1') of `observations` that begins at or after `first` (s, the first
+// analysis), ends by `end` and begins before the cycle it ends in (cycles of settings.cycle from
+// `start`), ordered by trajectory and fix. Empty when settings.max_fix_interval is 0.
+std::vector<CarriedFixInterval> carriedFixIntervals(const ObservationSet& observations,
+                                                    const CycledAnalysisSettings& settings,
+                                                    double start, double first, double end);
+struct CycleDisplacement {
+  std::size_t trajectory = 0;
+  bool used = true;
+  // Observed: the start (the position at t0, or the interval's first fix) and the end (at t1, or
+  // the second fix), and the interval between them.
+  double start_time = 0.0, start_x = 0.0, start_y = 0.0;  // s, m
+  double end_time = 0.0, end_x = 0.0, end_y = 0.0;        // s, m
+  double interval = 0.0;                                  // s
+  long carried = -1;  // index into carriedFixIntervals' list when it began before t0; else -1
+};
+// A buoy with fixes within settings.max_gap of t0 and of t1 gives one displacement over the
+// cycle; one without gives each fix interval of (1') that ends in (t0, t1] (`carried`: the list of
+// carriedFixIntervals, which those that begin before t0 must be in; others are skipped).
+std::vector<CycleDisplacement> cycleDisplacements(const ObservationSet& observations,
+                                                  const CycledAnalysisSettings& settings,
+                                                  const std::vector<CarriedFixInterval>& carried,
+                                                  double t0, double t1);
 
 // One cycle's analysis, as assimilation.json reports it.
 struct CycleDiagnostics {
@@ -317,11 +352,8 @@ class CycledAnalysis {
                         const Model& model) const;
   // The fix intervals of (1') that begin before the cycle they end in: the analysis run carries
   // a point from each interval's first fix (started at the first analysis; freed by finish()).
-  struct CarriedFix {
-    std::size_t trajectory = 0, fix = 0;  // the interval (fix - 1, fix) of that trajectory
-  };
   std::unique_ptr<PassivePointTracker> carried_points_;
-  std::vector<CarriedFix> carried_fixes_;  // point q's interval
+  std::vector<CarriedFixInterval> carried_fixes_;  // point q's interval
   void startCarriedPoints(const Model& model);
   // Observed minus model displacement per time of each point (NaN where it left the ice); frees
   // the tracker.

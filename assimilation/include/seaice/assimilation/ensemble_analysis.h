@@ -220,6 +220,9 @@ class EnsembleAnalysis {
   std::shared_ptr<CycledCorrectionField> mean_current_, mean_wind_;
   std::shared_ptr<const ModelInputs> base_, inputs_;
   std::vector<std::unique_ptr<Member>> members_;
+  // The fix intervals of cycled_analysis.h (1') that begin before the cycle they end in: each
+  // member carries a point from their first fixes (from the first analysis on).
+  std::vector<CarriedFixInterval> carried_;
   std::vector<EnsembleCycle> cycles_;
   std::vector<long> rank_used_, rank_withheld_;
   void createMembers(const Model& mean_run);
