@@ -373,7 +373,16 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
   result.model_wall_seconds = model_wall;
   result.analysis = analysis;
   result.ensemble = ensemble;
-  const nlohmann::ordered_json baselines = withheldBaselines(scored, observations, result);
+  // An analysis that takes fix intervals (cycled_analysis.h (1')) gets baselines from them too.
+  const std::vector<ScoredDay> used_intervals =
+      analysis || ensemble
+          ? usedFixIntervalDays(scene, observations,
+                                static_cast<long>(std::floor(start / 86400.0 + 1e-9)), days,
+                                free_dir.string(), nudging.model_operator,
+                                CycledAnalysisSettings::fromScene(scene), scored)
+          : std::vector<ScoredDay>{};
+  const nlohmann::ordered_json baselines =
+      withheldBaselines(scored, observations, result, used_intervals);
 
   // The assimilating run's name in the keys: "nudged" or "analysis".
   const std::string assimilated = analysis || ensemble ? "analysis" : "nudged";

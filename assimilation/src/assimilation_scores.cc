@@ -85,17 +85,69 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
   return out;
 }
 
+std::vector<ScoredDay> usedFixIntervalDays(const Scene& scene, const ObservationSet& observations,
+                                           long first_day, double days, const std::string& free_dir,
+                                           const ObservationOperatorSettings& operator_settings,
+                                           const CycledAnalysisSettings& settings,
+                                           const std::vector<ScoredDay>& scored) {
+  std::vector<ScoredDay> out;
+  if (settings.max_fix_interval <= 0.0) return out;
+  const ModelRun free_run = ModelRun::read(free_dir, ModelVelocityKind::kDisplacement);
+  const ModelVelocityOperator free_op(free_run, operator_settings);
+  const long first_epoch_day = static_cast<long>(daysFromDateString(scene.info.start_date));
+  const long whole_days = static_cast<long>(std::floor(days + 1e-9));
+  std::map<std::pair<std::size_t, long>, bool> has_day;  // (trajectory, model day) scored
+  for (const ScoredDay& s : scored) has_day[{s.trajectory, s.model_day}] = true;
+  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
+    const ObservedTrajectory& t = observations.trajectories[k];
+    if (!t.used) continue;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const double ta = t.time[i - 1], tb = t.time[i];
+      if (!settings.isFixInterval(tb - ta)) continue;
+      const double u = (t.x[i] - t.x[i - 1]) / (tb - ta), v = (t.y[i] - t.y[i - 1]) / (tb - ta);
+      // The days whose noon lies in [t_a, t_b).
+      for (long d = static_cast<long>(std::ceil((ta - 43200.0) / 86400.0 - 1e-9));
+           d * 86400.0 + 43200.0 < tb; ++d) {
+        if (d < first_day || d >= first_day + whole_days || has_day.count({k, d})) continue;
+        const double s = (d * 86400.0 + 43200.0 - ta) / (tb - ta);
+        const double x = t.x[i - 1] + s * (t.x[i] - t.x[i - 1]);
+        const double y = t.y[i - 1] + s * (t.y[i] - t.y[i - 1]);
+        const long epoch_day = first_epoch_day + d;
+        const ModelSample f = free_op.at(epoch_day, x, y);
+        if (!f.valid) continue;
+        VelocityPair pair;
+        pair.id = t.id;
+        pair.day = epoch_day;
+        pair.time = epoch_day * 86400.0 + 43200.0;
+        pair.x = x;
+        pair.y = y;
+        pair.buoy_u = u;
+        pair.buoy_v = v;
+        pair.model_u = f.u;
+        pair.model_v = f.v;
+        out.push_back({k, d, pair, pair});
+      }
+    }
+  }
+  return out;
+}
+
 // The statistical baselines at the withheld buoy-days, from the used ones
 // (interpolation_baseline.h), into `result` and as assimilation.json's "baselines" (null when
 // nothing is withheld or no day has two used buoys).
 nlohmann::ordered_json withheldBaselines(const std::vector<ScoredDay>& scored,
                                          const ObservationSet& observations,
-                                         AssimilationResult& result) {
+                                         AssimilationResult& result,
+                                         const std::vector<ScoredDay>& used_intervals) {
   std::vector<BuoyDayVelocity> used, withheld;
   for (const ScoredDay& s : scored) {
     const VelocityPair& p = s.free;
     (observations.trajectories[s.trajectory].used ? used : withheld)
         .push_back({p.id, p.day, p.x, p.y, p.buoy_u, p.buoy_v, p.model_u, p.model_v});
+  }
+  for (const ScoredDay& s : used_intervals) {
+    const VelocityPair& p = s.free;
+    used.push_back({p.id, p.day, p.x, p.y, p.buoy_u, p.buoy_v, p.model_u, p.model_v});
   }
   if (withheld.empty()) return nullptr;
   nlohmann::ordered_json out;
@@ -143,11 +195,13 @@ nlohmann::ordered_json withheldBaselines(const std::vector<ScoredDay>& scored,
          {"interpolation_rms_m_per_s", std::sqrt(sums[0] / sums[2])},
          {"free_plus_interpolated_innovations_rms_m_per_s", std::sqrt(sums[1] / sums[2])}});
   }
+  out["used_fix_interval_days"] = used_intervals.size();
   out["method"] =
       "optimal interpolation of the used buoys' daily velocities, and of the free run's "
       "innovations "
       "at them added to the free run; L and the noise ratio fitted by leave-one-buoy-out "
-      "cross-validation on the used buoys (docs/validation-methods.md)";
+      "cross-validation on the used buoys (docs/validation-methods.md); a used buoy's fix "
+      "intervals, where the analysis takes them, give its mean velocity on the days they span";
   return out;
 }
 

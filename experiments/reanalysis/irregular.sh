@@ -16,16 +16,19 @@
 #   experiments/reanalysis/irregular.sh
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
-# (default runs/irregular), REPORT (default docs/assimilation/irregular.md), DAYS (default 30).
+# (default runs/irregular), REPORT (default docs/assimilation/irregular.md), DAYS (default 30),
+# REPORT_ONLY (1: write the report from OUT's runs).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
 OUT=${OUT:-runs/irregular}
 REPORT=${REPORT:-docs/assimilation/irregular.md}
 DAYS=${DAYS:-30}
+REPORT_ONLY=${REPORT_ONLY:-0}
 SCENE=experiments/scenes/arctic-2024.toml
 mkdir -p "$OUT" "$(dirname "$REPORT")"
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+if [ "$REPORT_ONLY" != 1 ]; then
 # The thinned copy: BuoySelection's split (FNV-1a 64-bit hash of the id text, mod 2, plus 1).
 /usr/bin/python3 - "$BUOYS" "$OUT/buoys-thinned" <<'PY'
 import csv, datetime, os, sys
@@ -72,7 +75,10 @@ run() {  # name buoys D
 run hourly "$BUOYS" 0
 run thinned-0 "$OUT/buoys-thinned" 0
 run thinned-4 "$OUT/buoys-thinned" 4
-load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+printf '%s\n%s\n' "$load_before" "$(cut -d' ' -f1-3 /proc/loadavg)" > "$OUT/load.txt"
+fi
+load_before=$(sed -n 1p "$OUT/load.txt")
+load_after=$(sed -n 2p "$OUT/load.txt")
 /usr/bin/python3 - "$OUT" "$REPORT" "$DAYS" "$load_before" "$load_after" <<'PY'
 import json, subprocess, sys
 out, report, days, before, after = sys.argv[1:]
@@ -107,11 +113,10 @@ with open(report, "w") as f:
                 f"{j['withheld_rms_free_m_per_s']:.4f} | {j['withheld_rms_analysis_m_per_s']:.4f} | "
                 f"{-100 * j['withheld_rms_reduction']:+.1f}% | {base('interpolation')} | "
                 f"{base('free_plus_interpolated_innovations')} |\n")
-    f.write("\nThe baselines interpolate the used buoys' daily velocities; the thinned buoys have "
-            "none (a daily velocity needs fixes within 12 h of both ends of a UTC day), so they "
-            "have no baseline (\"none\") where the analysis still uses them.\n\n"
-            "No statistical baseline is computed for the thinned buoys yet: the simplest one "
-            "(each used fix\ninterval's mean velocity on the days it spans, interpolated to the "
-            "withheld buoys) is not built.\n")
+    f.write("\nThe baselines interpolate the used buoys' daily velocities and, where the "
+            "analysis takes fix intervals (D > 0), each used interval's mean velocity on the days "
+            "it spans (`usedFixIntervalDays`, assimilation_scores.h). The thinned buoys have no "
+            "daily velocity (it needs fixes within 12 h of both ends of a UTC day), so with D = 0 "
+            "there is no baseline (\"none\").\n")
 print(open(report).read())
 PY

@@ -221,6 +221,15 @@ TEST(CycledAnalysisTwin, AnalysesFixesAtIrregularTimes) {
   EXPECT_EQ(r.free_withheld.count, none.result.free_withheld.count);
   EXPECT_GE(r.reduction_withheld, 0.3) << r.free_withheld.rms << " -> " << r.nudged_withheld.rms;
   EXPECT_LT(twin.error_rms, 0.4 * twin.truth_rms) << twin.error_rms << " of " << twin.truth_rms;
+  // The baselines take the used buoys' fix intervals (assimilation_scores.h usedFixIntervalDays):
+  // without them the thinned buoys have no daily velocity, and there is no baseline at all.
+  EXPECT_FALSE(std::isfinite(none.result.withheld_rms_interpolation));
+  ASSERT_TRUE(std::isfinite(r.withheld_rms_interpolation));
+  ASSERT_TRUE(std::isfinite(r.withheld_rms_free_plus_innovations));
+  std::printf(
+      "irregular fixes: baselines at the withheld buoys: interpolation %.4f, free run + "
+      "interpolated innovations %.4f m/s\n",
+      r.withheld_rms_interpolation, r.withheld_rms_free_plus_innovations);
   std::printf(
       "irregular fixes: %ld used intervals (%ld begun before their cycle), %ld cycles analysed; "
       "withheld RMS free %.4f, analysis %.4f (%.0f%%); wind error %.3f of %.3f m/s\n",
