@@ -3,7 +3,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -17,6 +16,7 @@
 
 #include "seaice/assimilation/assimilate.h"
 #include "seaice/assimilation/gridded_daily.h"
+#include "seaice/assimilation/member_runner.h"
 #include "seaice/assimilation/region_blocks.h"
 #include "seaice/assimilation/synthetic_buoys.h"
 #include "seaice/model/engine/simulation.h"
@@ -291,45 +291,71 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
     job.options.member_threads = threads;
     job.options.member_mpi = false;  // the jobs run on worker threads, which do not talk to MPI
   }
-  // The free run is the same for every job: run once into DIR/free (the product's), first, and
-  // scored by all.
+  // The jobs go through the member runner (member_runner.h): under mpirun job j runs on rank
+  // j % size, within a rank `at_once` at a time on threads, and every rank receives every job's
+  // scores. Each job writes its own directory (a file system all ranks share); rank 0 writes
+  // DIR/reanalysis.json and report.md.
+  const MemberRunner runner(MemberRunnerOptions{.threads = at_once, .use_mpi = true});
+  const bool writer = MpiSession::rank() == 0;
+  // The free run is the same for every job: run once into DIR/free (the product's), first (on
+  // rank 0; the others wait for it), and scored by all.
   {
-    SimulationOptions free;
-    free.output_dir = (dir / "free").string();
-    free.days = options.days;
-    free.threads = threads;
-    free.quiet = true;
-    free.inputs = inputs;
-    runSimulation(scene, free);
-    writeSceneGriddedDaily(free.output_dir, scene);
+    const std::vector<MemberResult> free_run = runner.run(1, [&](std::size_t) {
+      SimulationOptions free;
+      free.output_dir = (dir / "free").string();
+      free.days = options.days;
+      free.threads = threads;
+      free.quiet = true;
+      free.inputs = inputs;
+      runSimulation(scene, free);
+      writeSceneGriddedDaily(free.output_dir, scene);
+      return std::string();
+    });
+    if (!free_run[0].ok) throw std::runtime_error("reanalysis: the free run: " + free_run[0].error);
   }
   for (Job& job : jobs) job.options.free_run = (dir / "free").string();
-  std::vector<AssimilationResult> results(jobs.size());
-  std::vector<std::exception_ptr> failures(jobs.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex log;
-  const auto worker = [&] {
-    for (std::size_t j = next++; j < jobs.size(); j = next++) {
-      try {
-        results[j] = runAssimilation(scene, jobs[j].observations, jobs[j].options, inputs);
-        if (!options.quiet) {
-          const std::lock_guard<std::mutex> lock(log);
-          spdlog::info("reanalysis: {} done", jobs[j].kind == Kind::kProduct
-                                                  ? std::string("the product")
-                                              : jobs[j].kind == Kind::kFold
-                                                  ? "fold " + std::to_string(jobs[j].fold)
-                                                  : "region fold " + std::to_string(jobs[j].fold));
-        }
-      } catch (...) {
-        failures[j] = std::current_exception();
-      }
-    }
+  const auto nameOf = [&](const Job& job) {
+    return job.kind == Kind::kProduct ? std::string("the product")
+           : job.kind == Kind::kFold  ? "fold " + std::to_string(job.fold)
+                                      : "region fold " + std::to_string(job.fold);
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < at_once; ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& f : failures) {
-    if (f) std::rethrow_exception(f);
+  // A job's scores that the pooling needs (poolScores), as numbers; an exception on this rank is
+  // kept as it was thrown (a refusal stays a refusal), one on another rank arrives as its text.
+  std::vector<std::exception_ptr> failures(jobs.size());
+  std::mutex log;
+  const std::vector<MemberResult> done = runner.run(jobs.size(), [&](std::size_t j) {
+    try {
+      const AssimilationResult r =
+          runAssimilation(scene, jobs[j].observations, jobs[j].options, inputs);
+      if (!options.quiet) {
+        const std::lock_guard<std::mutex> lock(log);
+        spdlog::info("reanalysis: {} done", nameOf(jobs[j]));
+      }
+      return packDoubles({static_cast<double>(r.used), static_cast<double>(r.withheld),
+                          static_cast<double>(r.nudged_withheld.count), r.nudged_withheld.rms,
+                          r.free_withheld.rms, r.withheld_rms_interpolation,
+                          r.withheld_rms_free_plus_innovations});
+    } catch (...) {
+      failures[j] = std::current_exception();
+      throw;
+    }
+  });
+  std::vector<AssimilationResult> results(jobs.size());
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    if (failures[j]) std::rethrow_exception(failures[j]);
+    if (!done[j].ok) {
+      throw std::runtime_error("reanalysis: " + nameOf(jobs[j]) + ": " + done[j].error);
+    }
+    const std::vector<double> v = unpackDoubles(done[j].payload);
+    if (v.size() != 7) throw std::runtime_error("reanalysis: bad result of " + nameOf(jobs[j]));
+    AssimilationResult& r = results[j];
+    r.used = static_cast<std::size_t>(v[0]);
+    r.withheld = static_cast<std::size_t>(v[1]);
+    r.nudged_withheld.count = static_cast<long>(v[2]);
+    r.nudged_withheld.rms = v[3];
+    r.free_withheld.rms = v[4];
+    r.withheld_rms_interpolation = v[5];
+    r.withheld_rms_free_plus_innovations = v[6];
   }
 
   // The scores, pooled over the folds (and over the region folds) and per month.
@@ -361,8 +387,10 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   }
   md << ". Daily-velocity RMS (m/s) at the withheld buoy-days; the baselines from the "
         "used buoys alone on the same buoy-days (docs/validation-methods.md). "
-     << "Wall time " << number(result.wall_seconds) << " s, " << at_once
-     << " runs at a time.\n\n## Folds by buoy id\n\n";
+     << "Wall time " << number(result.wall_seconds) << " s, " << at_once << " runs at a time"
+     << (MpiSession::size() > 1 ? " on each of " + std::to_string(MpiSession::size()) + " MPI ranks"
+                                : std::string())
+     << ".\n\n## Folds by buoy id\n\n";
   writeTables(md, folds, "fold");
   if (options.region_folds > 0) {
     md << "## Leave-region-out\n\n";
@@ -386,7 +414,9 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   j["region_pooled"] = pooledJson(regions.pooled);
   j["region_monthly"] = regions.monthly_json;
   j["wall_seconds"] = result.wall_seconds;
-  j["runs_at_once"] = at_once;
+  j["runs_at_once"] = at_once;  // per MPI rank
+  j["ranks"] = MpiSession::size();
+  if (!writer) return result;
   writeFileAtomically(dir / "report.md", md.str());
   writeFileAtomically(dir / "reanalysis.json", j.dump(2) + "\n");
   spdlog::info(

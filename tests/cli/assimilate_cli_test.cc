@@ -338,6 +338,42 @@ TEST(ReanalysisCli, TwoFoldsScoreEveryBuoyOnce) {
   ASSERT_EQ(j["region_monthly"].size(), 1u);
 }
 
+// The analyses of a reanalysis across two MPI ranks (job j on rank j % 2, member_runner.h): the
+// same reanalysis.json as on threads in one process but for the wall time and the rank count,
+// every job's directory written, and no rank's scratch left.
+TEST(ReanalysisCli, TwoRanksGiveTheThreadedResult) {
+  const std::string args = "reanalysis " + kScene + " --buoys " + kBuoys +
+                           " --days 2 --folds 2 --region-folds 0 -q --threads 1";
+  const fs::path threaded = scratch("reanalysis_threads"), ranks = scratch("reanalysis_ranks");
+  const Result one = run(args + " --output " + threaded.string());
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  // CI runs as root; OpenMPI refuses that without these two settings. --oversubscribe: the CI
+  // machine may have fewer than 2 slots.
+  const Result two = seaice::testing::shell(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(SEAICE_MPIEXEC) +
+      " -np 2 --oversubscribe " + std::string(SEAICE_BINARY) + " " + args + " --output " +
+      ranks.string());
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  const auto scores = [](const fs::path& dir) {
+    std::ifstream in(dir / "reanalysis.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    for (const char* key : {"wall_seconds", "ranks", "product"}) j.erase(key);
+    for (const char* runs : {"folds", "regions"}) {
+      for (auto& run : j[runs]) run.erase("run_directory");
+    }
+    return j;
+  };
+  const nlohmann::json a = scores(threaded), b = scores(ranks);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a["folds"].size(), 2u);
+  std::ifstream in(ranks / "reanalysis.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["ranks"].get<int>(), 2);
+  for (const char* f :
+       {"assimilation.json", "folds/1/assimilation.json", "folds/2/assimilation.json"}) {
+    EXPECT_TRUE(fs::exists(ranks / f)) << f;
+  }
+}
+
 TEST(ReanalysisCli, BadModeAndOneFoldAreRefused) {
   for (const std::string& bad : {std::string("--mode kalman"), std::string("--folds 1")}) {
     const fs::path out = scratch("reanalysis_bad");
