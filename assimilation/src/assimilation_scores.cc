@@ -35,6 +35,22 @@ double finalPositionRms(const ObservationSet& observations,
   return count > 0 ? std::sqrt(sum / count) : 0.0;
 }
 
+namespace {
+// An observed buoy-day velocity (m/s) at (x, y) (m), placed at the day's 12 UTC; no model value.
+VelocityPair observedDay(const std::string& id, long epoch_day, double x, double y, double u,
+                         double v) {
+  VelocityPair pair;
+  pair.id = id;
+  pair.day = epoch_day;
+  pair.time = epoch_day * 86400.0 + 43200.0;
+  pair.x = x;
+  pair.y = y;
+  pair.buoy_u = u;
+  pair.buoy_v = v;
+  return pair;
+}
+}  // namespace
+
 // The observed daily velocities (positions.h's definition: displacement from 00 to 24 UTC over
 // one day, at the 12 UTC position, positions bridged over gaps up to 12 h) of every trajectory on
 // every day of the run, with the free and nudged models' daily velocity there (model_run.h), where
@@ -66,14 +82,7 @@ std::vector<ScoredDay> scoreDays(const Scene& scene, const ObservationSet& obser
       const ModelSample f = free_op.at(epoch_day, xm, ym);
       const ModelSample n = nudged_op.at(epoch_day, xm, ym);
       if (!f.valid || !n.valid) continue;
-      VelocityPair pair;
-      pair.id = t.id;
-      pair.day = epoch_day;
-      pair.time = epoch_day * 86400.0 + 43200.0;
-      pair.x = xm;
-      pair.y = ym;
-      pair.buoy_u = buoy_u;
-      pair.buoy_v = buoy_v;
+      const VelocityPair pair = observedDay(t.id, epoch_day, xm, ym, buoy_u, buoy_v);
       ScoredDay s{k, d, pair, pair};
       s.free.model_u = f.u;
       s.free.model_v = f.v;
@@ -115,14 +124,7 @@ std::vector<ScoredDay> usedFixIntervalDays(const Scene& scene, const Observation
         const long epoch_day = first_epoch_day + d;
         const ModelSample f = free_op.at(epoch_day, x, y);
         if (!f.valid) continue;
-        VelocityPair pair;
-        pair.id = t.id;
-        pair.day = epoch_day;
-        pair.time = epoch_day * 86400.0 + 43200.0;
-        pair.x = x;
-        pair.y = y;
-        pair.buoy_u = u;
-        pair.buoy_v = v;
+        VelocityPair pair = observedDay(t.id, epoch_day, x, y, u, v);
         pair.model_u = f.u;
         pair.model_v = f.v;
         out.push_back({k, d, pair, pair});

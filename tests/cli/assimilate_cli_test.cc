@@ -347,12 +347,7 @@ TEST(ReanalysisCli, TwoRanksGiveTheThreadedResult) {
   const fs::path threaded = scratch("reanalysis_threads"), ranks = scratch("reanalysis_ranks");
   const Result one = run(args + " --output " + threaded.string());
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  // CI runs as root; OpenMPI refuses that without these two settings. --oversubscribe: the CI
-  // machine may have fewer than 2 slots.
-  const Result two = seaice::testing::shell(
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(SEAICE_MPIEXEC) +
-      " -np 2 --oversubscribe " + std::string(SEAICE_BINARY) + " " + args + " --output " +
-      ranks.string());
+  const Result two = seaice::testing::seaiceOnRanks(2, args + " --output " + ranks.string());
   ASSERT_EQ(two.exit_code, 0) << two.output;
   const auto scores = [](const fs::path& dir) {
     std::ifstream in(dir / "reanalysis.json");

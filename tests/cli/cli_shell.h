@@ -28,4 +28,13 @@ inline ShellResult seaice(const std::string& args) {
   return shell(std::string(SEAICE_BINARY) + " " + args);
 }
 
+// The `seaice` program with `args` on `ranks` MPI ranks (FindMPI's mpirun). CI runs as root;
+// OpenMPI refuses that without the two ALLOW settings. --oversubscribe: the CI machine may have
+// fewer slots than ranks.
+inline ShellResult seaiceOnRanks(int ranks, const std::string& args) {
+  return shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
+               std::string(SEAICE_MPIEXEC) + " -np " + std::to_string(ranks) + " --oversubscribe " +
+               std::string(SEAICE_BINARY) + " " + args);
+}
+
 }  // namespace seaice::testing

@@ -92,11 +92,7 @@ TEST_F(SweepIdentity, SerialThreadsAndTwoRanksGiveTheSameSweep) {
   ASSERT_EQ(serial.exit_code, 0) << serial.output;
   const Result threads = seaice(sweepArgs(dir / "threads") + " --threads 2");
   ASSERT_EQ(threads.exit_code, 0) << threads.output;
-  // CI runs as root; OpenMPI refuses that without these two settings. --oversubscribe: the CI
-  // machine may have fewer than 2 slots.
-  const Result ranks = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
-                             std::string(SEAICE_MPIEXEC) + " -np 2 --oversubscribe " +
-                             std::string(SEAICE_BINARY) + " " + sweepArgs(dir / "ranks"));
+  const Result ranks = seaice::testing::seaiceOnRanks(2, sweepArgs(dir / "ranks"));
   ASSERT_EQ(ranks.exit_code, 0) << ranks.output;
 
   const auto reference = csvWithoutTimes(dir / "serial" / "sweep.csv");
