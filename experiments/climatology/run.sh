@@ -27,5 +27,11 @@ comparison $((end - run_end)) s, load average after $(cut -d' ' -f1-3 /proc/load
 experiments/climatology/run.sh at commit $(git -C "$root" rev-parse --short HEAD) on $(date -u +%Y-%m-%d)."
 /usr/bin/python3 "$root/experiments/climatology/figures.py" "$work/comparison" --output "$out" \
   --header "$header"
-cp "$work/comparison/climatology.json" "$out/climatology.json"
+# The comparison's paths relative to the repository (the page names no machine's folders).
+/usr/bin/python3 - "$work/comparison/climatology.json" "$out/climatology.json" "$root" <<'PY'
+import sys
+src, dst, root = sys.argv[1:]
+text = open(src).read().replace(root.rstrip("/") + "/", "")
+open(dst, "w").write(text)
+PY
 echo "results in $out (results.md, monthly_skill.png, drift_maps.png, climatology.json)"
