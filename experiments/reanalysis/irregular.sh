@@ -10,8 +10,10 @@
 #   thinned, D=0  the thinned half with analysis_max_fix_interval_days = 0 (the default: a buoy
 #                 needs fixes within max_gap_hours of both ends of a cycle)
 #   thinned, D=4  the thinned half with fix intervals of up to 4 days analysed, (A1')
+#   the same with the ensemble filter (--method letkf, 20 members on the machine's cores;
+#                 docs/ensemble.md, "Observations")
 #
-# From the repository root, after building; about 3 minutes on 2 cores.
+# From the repository root, after building; about 8 minutes on 2 cores.
 #
 #   experiments/reanalysis/irregular.sh
 #
@@ -68,13 +70,14 @@ for name in sorted(os.listdir(src)):
     with open(os.path.join(dst, name), "w", newline="") as f:
         csv.writer(f).writerows(rows)
 PY
-run() {  # name buoys D
-  "$SEAICE" assimilate "$SCENE" --buoys "$2" --days "$DAYS" --split 1/2 --method analysis \
+run() {  # name buoys D method
+  "$SEAICE" assimilate "$SCENE" --buoys "$2" --days "$DAYS" --split 1/2 --method "$4" \
     --threads 1 --quiet --set "assimilation.analysis_max_fix_interval_days=$3" --output "$OUT/$1"
 }
-run hourly "$BUOYS" 0
-run thinned-0 "$OUT/buoys-thinned" 0
-run thinned-4 "$OUT/buoys-thinned" 4
+run hourly "$BUOYS" 0 analysis
+run thinned-0 "$OUT/buoys-thinned" 0 analysis
+run thinned-4 "$OUT/buoys-thinned" 4 analysis
+run thinned-4-letkf "$OUT/buoys-thinned" 4 letkf
 printf '%s\n%s\n' "$load_before" "$(cut -d' ' -f1-3 /proc/loadavg)" > "$OUT/load.txt"
 fi
 load_before=$(sed -n 1p "$OUT/load.txt")
@@ -85,7 +88,8 @@ out, report, days, before, after = sys.argv[1:]
 commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                         text=True).stdout.strip()
 rows = [("hourly", "the used half hourly", "0"), ("thinned-0", "thinned, D = 0", "0"),
-        ("thinned-4", "thinned, D = 4 days", "4")]
+        ("thinned-4", "thinned, D = 4 days", "4"),
+        ("thinned-4-letkf", "thinned, D = 4 days, ensemble filter (20 members)", "4")]
 with open(report, "w") as f:
     f.write("# The cycled analysis with RGPS-style observation times, January 2024\n\n")
     f.write(f"`experiments/reanalysis/irregular.sh` at commit {commit}, {days} days, load {before} "
@@ -100,8 +104,12 @@ with open(report, "w") as f:
             "innovations |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
     for name, label, d in rows:
         j = json.load(open(f"{out}/{name}/assimilation.json"))
-        cycles = j["analysis"]["cycles"]
-        used = sum(c["used"] for c in cycles)
+        if "analysis" in j:
+            cycles = j["analysis"]["cycles"]
+            used = sum(c["used"] for c in cycles)
+        else:  # the ensemble filter's cycles
+            cycles = j["ensemble"]["cycles"]
+            used = sum(c["forecast"]["used"]["count"] for c in cycles)
         analysed = sum(1 for c in cycles if c["analysed"])
         b = j.get("baselines") or {}
         def base(key):
@@ -113,6 +121,12 @@ with open(report, "w") as f:
                 f"{j['withheld_rms_free_m_per_s']:.4f} | {j['withheld_rms_analysis_m_per_s']:.4f} | "
                 f"{-100 * j['withheld_rms_reduction']:+.1f}% | {base('interpolation')} | "
                 f"{base('free_plus_interpolated_innovations')} |\n")
+    e = json.load(open(f"{out}/thinned-4-letkf/assimilation.json"))
+    f.write(f"\nThe ensemble filter's spread-skill ratio (spread over the RMSE of its mean, daily "
+            f"cycles after the spin-up): {e['ensemble']['spread_skill_ratio_used']:.2f} at the "
+            f"used buoys' intervals, {e['ensemble']['spread_skill_ratio_withheld']:.2f} at the "
+            f"withheld buoys; its run {e['wall_seconds']['total']:.0f} s, the deterministic "
+            f"analysis's {json.load(open(f'{out}/thinned-4/assimilation.json'))['wall_seconds']['total']:.0f} s.\n")
     f.write("\nThe baselines interpolate the used buoys' daily velocities and, where the "
             "analysis takes fix intervals (D > 0), each used interval's mean velocity on the days "
             "it spans (`usedFixIntervalDays`, assimilation_scores.h). The thinned buoys have no "
