@@ -6,7 +6,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -59,77 +58,6 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   return true;
 }
 
-bool CycledAnalysisSettings::isFixInterval(double gap) const {
-  return max_fix_interval > 0.0 && gap > max_gap && gap >= cycle && gap <= max_fix_interval;
-}
-
-std::vector<CarriedFixInterval> carriedFixIntervals(const ObservationSet& observations,
-                                                    const CycledAnalysisSettings& settings,
-                                                    double start, double first, double end) {
-  std::vector<CarriedFixInterval> out;
-  if (settings.max_fix_interval <= 0.0) return out;
-  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
-    const ObservedTrajectory& t = observations.trajectories[k];
-    for (std::size_t i = 1; i < t.size(); ++i) {
-      const double ta = t.time[i - 1], tb = t.time[i];
-      if (!settings.isFixInterval(tb - ta) || ta < first - 1e-6 || tb > end + 1e-6) continue;
-      // The start of the cycle (t_k, t_k + T] that holds t_b.
-      const double cycle_start =
-          start + (std::ceil((tb - start) / settings.cycle - 1e-9) - 1.0) * settings.cycle;
-      if (ta >= cycle_start - 1e-6) continue;  // begins in that cycle: the forecast starts it
-      out.push_back({k, i, cycle_start});
-    }
-  }
-  return out;
-}
-
-std::vector<CycleDisplacement> cycleDisplacements(const ObservationSet& observations,
-                                                  const CycledAnalysisSettings& settings,
-                                                  const std::vector<CarriedFixInterval>& carried,
-                                                  double t0, double t1) {
-  std::vector<CycleDisplacement> out;
-  for (std::size_t k = 0; k < observations.trajectories.size(); ++k) {
-    const ObservedTrajectory& t = observations.trajectories[k];
-    CycleDisplacement e;
-    e.trajectory = k;
-    e.used = t.used;
-    if (t.positionAt(t0, settings.max_gap, e.start_x, e.start_y) &&
-        t.positionAt(t1, settings.max_gap, e.end_x, e.end_y)) {
-      e.start_time = t0;
-      e.end_time = t1;
-      e.interval = t1 - t0;
-      out.push_back(e);
-      continue;
-    }
-    if (settings.max_fix_interval <= 0.0) continue;
-    const auto after_t0 = std::upper_bound(t.time.begin(), t.time.end(), t0 + 1e-6);
-    for (auto it = std::max(after_t0, t.time.begin() + 1); it != t.time.end() && *it <= t1 + 1e-6;
-         ++it) {
-      const auto i = static_cast<std::size_t>(it - t.time.begin());
-      const double ta = t.time[i - 1], tb = t.time[i];
-      if (!settings.isFixInterval(tb - ta)) continue;
-      e.start_time = ta;
-      e.start_x = t.x[i - 1];
-      e.start_y = t.y[i - 1];
-      e.end_time = tb;
-      e.end_x = t.x[i];
-      e.end_y = t.y[i];
-      e.interval = tb - ta;
-      e.carried = -1;
-      if (ta < t0 - 1e-6) {
-        const auto at = std::lower_bound(carried.begin(), carried.end(), std::make_pair(k, i),
-                                         [](const CarriedFixInterval& a, const auto& key) {
-                                           return std::make_pair(a.trajectory, a.fix) < key;
-                                         });
-        if (at == carried.end() || at->trajectory != k || at->fix != i) continue;
-        e.carried = static_cast<long>(at - carried.begin());
-      }
-      out.push_back(e);
-    }
-  }
-  return out;
-}
-
 CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   CycledAnalysisSettings s;
   s.cycle = scene.number("assimilation.analysis_cycle_hours") * 3600.0;
@@ -166,56 +94,6 @@ double cycleFullStep(const Scene& scene, double cycle) {
         std::to_string(full_step / 86400.0) + ")");
   }
   return full_step;
-}
-
-CurrentCorrectionGrid analysisCorrectionGrid(const ObservationSet& observations, double start,
-                                             double end, double spacing, double width_factor) {
-  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
-         y_max = -x_min;
-  for (const ObservedTrajectory& t : observations.trajectories) {
-    if (!t.used) continue;
-    for (std::size_t j = 0; j < t.size(); ++j) {
-      if (t.time[j] < start || t.time[j] > end) continue;
-      x_min = std::min(x_min, t.x[j]);
-      x_max = std::max(x_max, t.x[j]);
-      y_min = std::min(y_min, t.y[j]);
-      y_max = std::max(y_max, t.y[j]);
-    }
-  }
-  if (!(x_max >= x_min)) throw std::invalid_argument("cycled analysis: no used buoy in the run");
-  CurrentCorrectionGrid prior;
-  prior.width_factor = width_factor;
-  return correctionGridCovering(x_min - spacing, x_max + spacing, y_min - spacing, y_max + spacing,
-                                spacing, prior);
-}
-
-CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid, double spacing,
-                                              double field_length) {
-  const int centres = grid.centres();
-  const double radius = grid.radius();
-  const double lc2 = std::max(field_length * field_length - 2.0 * radius * radius,
-                              0.25 * spacing * spacing);  // m^2
-  CoefficientCorrelation out;
-  out.term.resize(centres, centres);
-  for (int k = 0; k < centres; ++k) {
-    for (int l = 0; l < centres; ++l) {
-      const double dx = grid.centreX(k) - grid.centreX(l);
-      const double dy = grid.centreY(k) - grid.centreY(l);
-      out.term(k, l) = std::exp(-(dx * dx + dy * dy) / (2.0 * lc2));
-    }
-  }
-  const double cx = 0.5 * (grid.x_min + grid.x_max), cy = 0.5 * (grid.y_min + grid.y_max);
-  Eigen::VectorXd phi(centres);
-  for (int k = 0; k < centres; ++k) phi(k) = grid.basis(k, cx, cy);
-  out.centre_variance = phi.dot(out.term * phi);
-  return out;
-}
-
-Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double spacing,
-                                      double field_length) {
-  const CoefficientCorrelation c = coefficientCorrelation(grid, spacing, field_length);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c.term / c.centre_variance);
-  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
 struct CycledAnalysis::Filter {
@@ -261,39 +139,6 @@ void CycledAnalysis::observe(const SubstepView& view) {
     if (points->tracker) points->tracker->observe(view);
   }
   if (carried_points_ && !carried_fixes_.empty()) carried_points_->observe(view);
-}
-
-void CycledAnalysis::startCarriedPoints(const Model& model) {
-  const double first = model.time();
-  carried_points_ = std::make_unique<PassivePointTracker>(settings_.model_operator);
-  carried_fixes_ = carriedFixIntervals(observations_, settings_, start_, first, end_);
-  if (settings_.max_fix_interval <= 0.0) {
-    // Say what is left out: a user of RGPS-style data would otherwise see nothing analysed.
-    long intervals = 0, buoys = 0;
-    for (const ObservedTrajectory& t : observations_.trajectories) {
-      if (!t.used) continue;
-      long n = 0;
-      for (std::size_t i = 1; i < t.size(); ++i) {
-        const double gap = t.time[i] - t.time[i - 1];
-        if (gap > settings_.max_gap && gap >= settings_.cycle && t.time[i] > first) ++n;
-      }
-      intervals += n;
-      buoys += n > 0 ? 1 : 0;
-    }
-    if (intervals > 0) {
-      spdlog::warn(
-          "cycled analysis: {} intervals of {} used buoys between fixes more than max_gap_hours "
-          "and at least a cycle apart are not analysed (assimilation."
-          "analysis_max_fix_interval_days = 0); set it (RGPS-style data: 6) to analyse them",
-          intervals, buoys);
-    }
-  }
-  for (const CarriedFixInterval& c : carried_fixes_) {
-    const ObservedTrajectory& t = observations_.trajectories[c.trajectory];
-    carried_points_->add(
-        {t.id, t.time[c.fix - 1], t.x[c.fix - 1], t.y[c.fix - 1], {c.cycle_start}});
-  }
-  if (!carried_fixes_.empty()) carried_points_->start(first, model.cells());
 }
 
 void CycledAnalysis::setForecastCorrections(int cycles_ahead) {

@@ -1,6 +1,9 @@
-// The analysed correction fields on their raster (cycled_analysis.h, CycledCorrectionField).
+// The analysed correction fields (cycled_analysis.h): CycledCorrectionField on its raster, the
+// grid of an analysis and its coefficients' correlation and draw factor.
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "seaice/assimilation/cycled_analysis.h"
@@ -60,6 +63,56 @@ Eigen::Vector2d CycledCorrectionField::at(double x, double y, double) const {
   const std::complex<double> value = (1.0 - sy) * ((1.0 - sx) * node(i, j) + sx * node(i + 1, j)) +
                                      sy * ((1.0 - sx) * node(i, j + 1) + sx * node(i + 1, j + 1));
   return {value.real(), value.imag()};
+}
+
+CurrentCorrectionGrid analysisCorrectionGrid(const ObservationSet& observations, double start,
+                                             double end, double spacing, double width_factor) {
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min, y_min = x_min,
+         y_max = -x_min;
+  for (const ObservedTrajectory& t : observations.trajectories) {
+    if (!t.used) continue;
+    for (std::size_t j = 0; j < t.size(); ++j) {
+      if (t.time[j] < start || t.time[j] > end) continue;
+      x_min = std::min(x_min, t.x[j]);
+      x_max = std::max(x_max, t.x[j]);
+      y_min = std::min(y_min, t.y[j]);
+      y_max = std::max(y_max, t.y[j]);
+    }
+  }
+  if (!(x_max >= x_min)) throw std::invalid_argument("cycled analysis: no used buoy in the run");
+  CurrentCorrectionGrid prior;
+  prior.width_factor = width_factor;
+  return correctionGridCovering(x_min - spacing, x_max + spacing, y_min - spacing, y_max + spacing,
+                                spacing, prior);
+}
+
+CoefficientCorrelation coefficientCorrelation(const CurrentCorrectionGrid& grid, double spacing,
+                                              double field_length) {
+  const int centres = grid.centres();
+  const double radius = grid.radius();
+  const double lc2 = std::max(field_length * field_length - 2.0 * radius * radius,
+                              0.25 * spacing * spacing);  // m^2
+  CoefficientCorrelation out;
+  out.term.resize(centres, centres);
+  for (int k = 0; k < centres; ++k) {
+    for (int l = 0; l < centres; ++l) {
+      const double dx = grid.centreX(k) - grid.centreX(l);
+      const double dy = grid.centreY(k) - grid.centreY(l);
+      out.term(k, l) = std::exp(-(dx * dx + dy * dy) / (2.0 * lc2));
+    }
+  }
+  const double cx = 0.5 * (grid.x_min + grid.x_max), cy = 0.5 * (grid.y_min + grid.y_max);
+  Eigen::VectorXd phi(centres);
+  for (int k = 0; k < centres; ++k) phi(k) = grid.basis(k, cx, cy);
+  out.centre_variance = phi.dot(out.term * phi);
+  return out;
+}
+
+Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double spacing,
+                                      double field_length) {
+  const CoefficientCorrelation c = coefficientCorrelation(grid, spacing, field_length);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c.term / c.centre_variance);
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
 }  // namespace seaice
