@@ -1,5 +1,6 @@
 // `seaice validate --run RUNDIR --buoys PATH --output DIR [--exclude-buoys FILE|LIST] [--split K/N]
-// [--from DATE --to DATE] [--model-velocity displacement|instantaneous]`
+// [--from DATE --to DATE] [--model-velocity displacement|instantaneous]
+// [--max-fix-interval-days D]`
 #include <spdlog/spdlog.h>
 
 #include <stdexcept>
@@ -37,8 +38,13 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
                   "model velocity compared with the buoys' daily displacement: displacement "
                   "(cells.nc u_mean/v_mean, default) or instantaneous (u/v)")
       ->check(CLI::IsMember({"displacement", "instantaneous"}));
-  cmd->callback([options, exclude, split, velocity, &exit_code] {
+  auto max_fix_interval_days = std::make_shared<double>(0.0);
+  cmd->add_option("--max-fix-interval-days", *max_fix_interval_days,
+                  "also score records further apart than 12 h (RGPS-style fixes) by their mean "
+                  "velocity over intervals of 1 to D days (0: daily velocities only)");
+  cmd->callback([options, exclude, split, velocity, max_fix_interval_days, &exit_code] {
     options->model_velocity = modelVelocityKindFromString(*velocity);
+    options->max_fix_interval = *max_fix_interval_days * 86400.0;  // s
     try {
       if (!exclude->empty()) options->selection.exclude = parseBuoyList(*exclude);
       if (!split->empty()) parseSplit(*split, options->selection);

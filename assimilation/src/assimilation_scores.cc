@@ -114,11 +114,10 @@ std::vector<ScoredDay> usedFixIntervalDays(const Scene& scene, const Observation
       const double ta = t.time[i - 1], tb = t.time[i];
       if (!settings.isFixInterval(tb - ta)) continue;
       const double u = (t.x[i] - t.x[i - 1]) / (tb - ta), v = (t.y[i] - t.y[i - 1]) / (tb - ta);
-      // The days whose noon lies in [t_a, t_b).
-      for (long d = static_cast<long>(std::ceil((ta - 43200.0) / 86400.0 - 1e-9));
-           d * 86400.0 + 43200.0 < tb; ++d) {
+      for (const IntervalDay& noon : noonsOfInterval(ta, tb)) {
+        const long d = noon.day;
         if (d < first_day || d >= first_day + whole_days || has_day.count({k, d})) continue;
-        const double s = (d * 86400.0 + 43200.0 - ta) / (tb - ta);
+        const double s = noon.share;
         const double x = t.x[i - 1] + s * (t.x[i] - t.x[i - 1]);
         const double y = t.y[i - 1] + s * (t.y[i] - t.y[i - 1]);
         const long epoch_day = first_epoch_day + d;

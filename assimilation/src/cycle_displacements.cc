@@ -10,11 +10,13 @@
 
 #include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/passive_points.h"
+#include "seaice/observations/positions.h"
 
 namespace seaice {
 
 bool CycledAnalysisSettings::isFixInterval(double gap) const {
-  return max_fix_interval > 0.0 && gap > max_gap && gap >= cycle && gap <= max_fix_interval;
+  // The rule of the validation's fix intervals (positions.h), with the cycle as shortest.
+  return FixIntervalSettings{max_gap, cycle, max_fix_interval}.isFixInterval(gap);
 }
 
 std::vector<CarriedFixInterval> carriedFixIntervals(const ObservationSet& observations,

@@ -103,4 +103,71 @@ std::vector<DailyVelocity> dailyVelocities(const FixedTimePositions& positions,
   return out;
 }
 
+bool FixIntervalSettings::isFixInterval(double gap) const {
+  return max_interval > 0.0 && gap > max_gap && gap >= min_interval && gap <= max_interval;
+}
+
+bool FixIntervalSettings::IsValid(std::string* error) const {
+  auto fail = [error](const char* message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!(max_gap > 0.0)) return fail("fix intervals: max_gap must be > 0 s");
+  if (!(min_interval > 0.0)) return fail("fix intervals: min_interval must be > 0 s");
+  if (!(max_interval >= 0.0) || !std::isfinite(max_interval)) {
+    return fail("fix intervals: the longest interval must be >= 0 s (0: none)");
+  }
+  if (max_interval > 0.0 && max_interval < min_interval) {
+    return fail("fix intervals: the longest interval is shorter than the shortest (1 day)");
+  }
+  return true;
+}
+
+std::vector<FixInterval> fixIntervals(const Trajectory& t, const MapProjection& projection,
+                                      const FixIntervalSettings& settings) {
+  std::string error;
+  if (!settings.IsValid(&error)) throw std::invalid_argument(error);
+  std::vector<FixInterval> out;
+  if (settings.max_interval <= 0.0) return out;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (!settings.isFixInterval(t.time[i] - t.time[i - 1])) continue;
+    const Point2 a = projection.forward(t.longitude[i - 1], t.latitude[i - 1]);
+    const Point2 b = projection.forward(t.longitude[i], t.latitude[i]);
+    FixInterval f;
+    f.id = t.id;
+    f.start = t.time[i - 1];
+    f.end = t.time[i];
+    f.x0 = a.x();
+    f.y0 = a.y();
+    f.x1 = b.x();
+    f.y1 = b.y();
+    f.u = (f.x1 - f.x0) / f.duration();
+    f.v = (f.y1 - f.y0) / f.duration();
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<IntervalDay> noonsOfInterval(double start, double end) {
+  std::vector<IntervalDay> out;
+  for (long d = static_cast<long>(std::ceil((start - 43200.0) / kSecondsPerDay - 1e-9));
+       d * kSecondsPerDay + 43200.0 < end; ++d) {
+    out.push_back({d, (d * kSecondsPerDay + 43200.0 - start) / (end - start), 1.0});
+  }
+  return out;
+}
+
+std::vector<IntervalDay> daysOfInterval(double start, double end) {
+  std::vector<IntervalDay> out;
+  const double length = end - start;  // s
+  for (long d = static_cast<long>(std::floor(start / kSecondsPerDay)); d * kSecondsPerDay < end;
+       ++d) {
+    const double from = std::max(start, d * kSecondsPerDay);
+    const double to = std::min(end, (d + 1) * kSecondsPerDay);
+    if (to <= from) continue;
+    out.push_back({d, (0.5 * (from + to) - start) / length, (to - from) / length});
+  }
+  return out;
+}
+
 }  // namespace seaice

@@ -18,8 +18,10 @@
 #include "seaice/observations/climatology_baseline.h"
 #include "seaice/observations/time.h"
 #include "validate_deformation.h"
+#include "validate_fix_intervals.h"
 #include "validate_interpolation.h"
 #include "validate_qc.h"
+#include "validate_tables.h"
 
 namespace seaice {
 
@@ -61,49 +63,11 @@ bool ValidateOptions::IsValid(std::string* error) const {
     return fail("validate: fixed-time interval must divide 12 h (00 and 12 UTC positions needed)");
   }
   if (time_series_buoys < 0) return fail("validate: time_series_buoys must be >= 0");
+  if (!fixIntervalSettings().IsValid(&inner)) return fail("validate: " + inner);
   return true;
 }
 
 namespace {
-
-json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
-json metricsJson(const SkillMetrics& s) {
-  return {{"n_observations", s.n_observations},
-          {"mean_buoy_speed_m_per_s", number(s.mean_buoy_speed)},
-          {"mean_model_speed_m_per_s", number(s.mean_model_speed)},
-          {"speed_bias_fraction", number(s.speed_bias_fraction)},
-          {"angle_bias_deg", number(s.angle_bias_deg)},
-          {"angle_bias_speed_weighted_deg", number(s.angle_bias_speed_weighted_deg)},
-          {"angle_bias_vector_deg", number(s.angle_bias_vector_deg)},
-          {"n_angles", s.n_angles},
-          {"rms_vector_difference_m_per_s", number(s.rms_vector_difference)},
-          {"vector_correlation", number(s.vector_correlation)},
-          {"median_binned_r2", number(s.median_binned_r2)},
-          {"n_bins", s.n_bins}};
-}
-
-std::string cell(double value, int precision) {
-  if (!std::isfinite(value)) return "n/a";
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*f", precision, value);
-  return buffer;
-}
-
-std::string tableRow(const std::string& name, const SkillMetrics& s) {
-  return "| " + name + " | " + std::to_string(s.n_observations) + " | " +
-         cell(s.mean_buoy_speed, 3) + " | " + cell(s.mean_model_speed, 3) + " | " +
-         cell(s.speed_bias_fraction, 3) + " | " + cell(s.angle_bias_deg, 1) + " | " +
-         cell(s.angle_bias_speed_weighted_deg, 1) + " | " + cell(s.angle_bias_vector_deg, 1) +
-         " | " + cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) + " | " +
-         cell(s.median_binned_r2, 3) + " | " + std::to_string(s.n_bins) + " |\n";
-}
-
-const char* kTableHeader =
-    "| run | n | mean buoy speed (m/s) | mean model speed (m/s) | mean speed bias (fraction of "
-    "mean) | mean angle bias (deg) | angle bias, buoy-speed weighted (deg) | angle bias, vector "
-    "phase (deg) | RMS difference (m/s) | vector correlation | median R^2 | "
-    "bins |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 struct Observation {
   DailyVelocity buoy;
@@ -140,17 +104,18 @@ std::string breakdownTable(const std::map<std::string, SkillMetrics>& groups) {
       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, s] : groups) {
     out += "| " + key + " | " + std::to_string(s.n_observations) + " | " +
-           cell(s.speed_bias_fraction, 3) + " | " + cell(s.angle_bias_deg, 1) + " | " +
-           cell(s.angle_bias_speed_weighted_deg, 1) + " | " + cell(s.angle_bias_vector_deg, 1) +
-           " | " + cell(s.rms_vector_difference, 3) + " | " + cell(s.vector_correlation, 3) +
-           " | " + cell(s.median_binned_r2, 3) + " | " + std::to_string(s.n_bins) + " |\n";
+           tableCell(s.speed_bias_fraction, 3) + " | " + tableCell(s.angle_bias_deg, 1) + " | " +
+           tableCell(s.angle_bias_speed_weighted_deg, 1) + " | " +
+           tableCell(s.angle_bias_vector_deg, 1) + " | " + tableCell(s.rms_vector_difference, 3) +
+           " | " + tableCell(s.vector_correlation, 3) + " | " + tableCell(s.median_binned_r2, 3) +
+           " | " + std::to_string(s.n_bins) + " |\n";
   }
   return out;
 }
 
 json breakdownJson(const std::map<std::string, SkillMetrics>& groups) {
   json out = json::object();
-  for (const auto& [key, s] : groups) out[key] = metricsJson(s);
+  for (const auto& [key, s] : groups) out[key] = skillMetricsJson(s);
   return out;
 }
 
@@ -293,6 +258,11 @@ void runValidationOrThrow(const ValidateOptions& options) {
     }
     std::set<std::string> used_buoys;
     for (const auto& o : observations) used_buoys.insert(o.buoy.id);
+    if (observations.empty() && options.max_fix_interval <= 0.0) {
+      spdlog::warn(
+          "validate: no buoy-day has a daily velocity (fixes within 12 h of 00 and 24 "
+          "UTC); observations days apart (RGPS) need --max-fix-interval-days");
+    }
 
     // Statistics.
     std::vector<std::vector<VelocityPair>> run_pairs;
@@ -321,11 +291,12 @@ void runValidationOrThrow(const ValidateOptions& options) {
     // scores the same observations.
     std::optional<std::vector<VelocityPair>> climatology_pairs;
     long climatology_unavailable = 0;
+    std::optional<MotionClimatology> climatology;
     if (!options.climatology_directory.empty() &&
         fs::exists(options.climatology_directory + "/icemotion.grid.monthlyclim.01.n.v3.bin")) {
-      const MotionClimatology climatology(options.climatology_directory);
+      climatology.emplace(options.climatology_directory);
       climatology_pairs = pairsFrom(observations, [&](const Observation& o) {
-        const ClimatologyPrediction p = climatologyVelocity(o.buoy, climatology, projection);
+        const ClimatologyPrediction p = climatologyVelocity(o.buoy, *climatology, projection);
         if (!p.available) ++climatology_unavailable;
         return std::make_pair(p.u, p.v);
       });
@@ -343,11 +314,16 @@ void runValidationOrThrow(const ValidateOptions& options) {
     if (climatology_pairs) climatology_skill = computeSkill(*climatology_pairs, options.skill);
     // Optimal interpolation of the other buoys (or each buoy from the rest), on the same
     // buoy-days; none when no day has two of them.
+    // Their analysis holds the fix intervals' days too (of the buoys it interpolates).
+    std::optional<BaselineAnalysis> analysis;
     std::optional<InterpolationBaselines> interpolation;
     std::optional<SkillMetrics> interpolation_skill, innovation_skill;
     try {
-      interpolation = interpolationBaselines(run_pairs[0], others, *operators[0], projection,
-                                             options.fixed_times, from, to);
+      analysis = baselineAnalysis(
+          run_pairs[0], others, *operators[0], projection, options.fixed_times, from, to,
+          fixIntervalBuoyDays(others.empty() ? buoys : others, options.fixIntervalSettings(),
+                              projection, *operators[0], from, to));
+      interpolation = interpolationBaselines(run_pairs[0], *analysis);
       interpolation_skill = computeSkill(interpolation->velocity_pairs, options.skill);
       innovation_skill = computeSkill(interpolation->innovation_pairs, options.skill);
     } catch (const std::invalid_argument& e) {
@@ -361,13 +337,13 @@ void runValidationOrThrow(const ValidateOptions& options) {
     metrics["angle_bias_in_paper_tables"] = "angle_bias_deg (unweighted mean)";
     metrics["n_observations"] = observations.size();
     metrics["n_buoys"] = used_buoys.size();
-    metrics["model"] = metricsJson(run_skill[0]);
+    metrics["model"] = skillMetricsJson(run_skill[0]);
     metrics["model"]["run"] = options.runs[0];
     metrics["baselines"] = {
-        {"free_drift", free_skill ? metricsJson(*free_skill) : json(nullptr)},
-        {"linear_geostrophic", geo_skill ? metricsJson(*geo_skill) : json(nullptr)},
-        {"zero", metricsJson(zero_skill)},
-        {"climatology", climatology_skill ? metricsJson(*climatology_skill) : json(nullptr)}};
+        {"free_drift", free_skill ? skillMetricsJson(*free_skill) : json(nullptr)},
+        {"linear_geostrophic", geo_skill ? skillMetricsJson(*geo_skill) : json(nullptr)},
+        {"zero", skillMetricsJson(zero_skill)},
+        {"climatology", climatology_skill ? skillMetricsJson(*climatology_skill) : json(nullptr)}};
     if (climatology_skill) {
       metrics["baselines"]["climatology"]["source"] = "NSIDC-0116 v3 monthly climatology";
       metrics["baselines"]["climatology"]["n_without_value"] = climatology_unavailable;
@@ -375,15 +351,15 @@ void runValidationOrThrow(const ValidateOptions& options) {
     metrics["baselines"]["interpolation"] = nullptr;
     metrics["baselines"]["model_plus_interpolated_innovations"] = nullptr;
     if (interpolation) {
-      metrics["baselines"]["interpolation"] = metricsJson(*interpolation_skill);
+      metrics["baselines"]["interpolation"] = skillMetricsJson(*interpolation_skill);
       metrics["baselines"]["interpolation"].update(interpolationFitJson(*interpolation, false));
       auto& innovations = metrics["baselines"]["model_plus_interpolated_innovations"];
-      innovations = metricsJson(*innovation_skill);
+      innovations = skillMetricsJson(*innovation_skill);
       innovations.update(interpolationFitJson(*interpolation, true));
     }
     json run_list = json::array();
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      json entry = metricsJson(run_skill[r]);
+      json entry = skillMetricsJson(run_skill[r]);
       entry["run"] = options.runs[r];
       run_list.push_back(entry);
     }
@@ -402,6 +378,24 @@ void runValidationOrThrow(const ValidateOptions& options) {
                            {"to", options.to},
                            {"projection", options.projection}};
     metrics["deformation"] = deformationJson(run_pairs, options.runs, options.triangles);
+    FixIntervalScores fix_intervals;
+    if (options.max_fix_interval > 0.0) {
+      FixIntervalScoring scoring;
+      scoring.settings = options.fixIntervalSettings();
+      scoring.from = from;
+      scoring.to = to;
+      for (const auto& op : operators) scoring.runs.push_back(op.get());
+      scoring.run_names = options.runs;
+      scoring.free_drift = free_operator.get();
+      scoring.free_drift_name = options.free_drift_run;
+      scoring.climatology = climatology ? &*climatology : nullptr;
+      scoring.interpolation = analysis ? &*analysis : nullptr;
+      scoring.projection = &projection;
+      scoring.skill = options.skill;
+      scoring.triangles = options.triangles;
+      fix_intervals = scoreFixIntervals(buoys, scoring);
+    }
+    metrics["fix_intervals"] = fix_intervals.json;  // null without fix intervals
 
     const json qc_json = qcJson(qc, options.qc, validation_drops, no_wind);
 
@@ -443,6 +437,8 @@ void runValidationOrThrow(const ValidateOptions& options) {
     writeFileAtomically(out_dir / "deformation.csv",
                         deformationCsv(run_pairs[0], options.triangles));
     writeFileAtomically(out_dir / "bins.csv", bins_csv.str());
+    if (!fix_intervals.csv.empty())
+      writeFileAtomically(out_dir / "fix_intervals.csv", fix_intervals.csv);
 
     // Figures.
     std::string figures_note;
@@ -494,21 +490,23 @@ void runValidationOrThrow(const ValidateOptions& options) {
           "daily angle differences (the paper's \"mean angle bias\" of Tables 2 and 3), the mean "
           "weighted by buoy speed, and the phase of the complex vector correlation "
           "arg(sum conj(buoy) model). Definitions: docs/validation-methods.md.\n\n";
-    md << "## Model against buoys (layout of the paper's Tables 2 and 3)\n\n" << kTableHeader;
+    md << "## Model against buoys (layout of the paper's Tables 2 and 3)\n\n" << kSkillTableHeader;
     for (std::size_t r = 0; r < runs.size(); ++r)
-      md << tableRow("`" + options.runs[r] + "`", run_skill[r]);
-    md << "\n## Baselines on the same observations\n\n" << kTableHeader;
+      md << skillTableRow("`" + options.runs[r] + "`", run_skill[r]);
+    md << "\n## Baselines on the same observations\n\n" << kSkillTableHeader;
     if (free_skill) {
-      md << tableRow("free drift (`" + options.free_drift_run + "`)", *free_skill);
+      md << skillTableRow("free drift (`" + options.free_drift_run + "`)", *free_skill);
     }
-    if (geo_skill) md << tableRow("linear geostrophic wind (fitted per bin and month)", *geo_skill);
-    md << tableRow("zero motion", zero_skill);
+    if (geo_skill)
+      md << skillTableRow("linear geostrophic wind (fitted per bin and month)", *geo_skill);
+    md << skillTableRow("zero motion", zero_skill);
     if (climatology_skill) {
-      md << tableRow("buoy climatology (NSIDC-0116 monthly)", *climatology_skill);
+      md << skillTableRow("buoy climatology (NSIDC-0116 monthly)", *climatology_skill);
     }
     if (interpolation) {
-      md << tableRow(interpolationRowLabel(*interpolation), *interpolation_skill);
-      md << tableRow("`" + options.runs[0] + "` + interpolated innovations", *innovation_skill);
+      md << skillTableRow(interpolationRowLabel(*interpolation), *interpolation_skill);
+      md << skillTableRow("`" + options.runs[0] + "` + interpolated innovations",
+                          *innovation_skill);
     }
     md << "\n";
     if (interpolation) md << interpolationNote(*interpolation);
@@ -532,7 +530,7 @@ void runValidationOrThrow(const ValidateOptions& options) {
        << breakdownTable(skillBySeason(run_pairs[0], options.skill)) << "\n### By month\n\n"
        << breakdownTable(skillByMonth(run_pairs[0], options.skill)) << "\n### By region\n\n"
        << breakdownTable(skillByRegion(run_pairs[0], options.skill)) << "\n"
-       << deformationSection(metrics["deformation"]);
+       << deformationSection(metrics["deformation"]) << fix_intervals.markdown;
     md << "## Quality control\n\n| rule | records |\n|---|---|\n";
     const json total = countsJson(qc.total);
     for (const auto& [key, value] : total.items()) md << "| " << key << " | " << value << " |\n";

@@ -78,7 +78,13 @@ std::string deformationSection(const nlohmann::ordered_json& deformation) {
      << " deg; over each, the velocity taken linear: divergence and shear of the buoys' daily "
         "velocities and of the model's at the same buoy-days (per day, 1/day). A model that "
         "drifts right but deforms wrong shows here.\n\n"
-     << "| run | triangles | divergence: observed mean | model mean | RMS difference | "
+     << deformationTable(deformation) << "\n";
+  return md.str();
+}
+
+std::string deformationTable(const nlohmann::ordered_json& deformation) {
+  std::ostringstream md;
+  md << "| run | triangles | divergence: observed mean | model mean | RMS difference | "
         "correlation | shear: observed mean | model mean | RMS difference | correlation |\n"
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& run : deformation["runs"]) {
@@ -90,7 +96,6 @@ std::string deformationSection(const nlohmann::ordered_json& deformation) {
        << perDay(h["mean_observed_per_s"]) << " | " << perDay(h["mean_model_per_s"]) << " | "
        << perDay(h["rms_difference_per_s"]) << " | " << plain(h["correlation"]) << " |\n";
   }
-  md << "\n";
   return md.str();
 }
 

@@ -18,6 +18,8 @@ nlohmann::ordered_json deformationJson(const std::vector<std::vector<VelocityPai
                                        const TriangleSettings& settings);
 // report.md's section from that block.
 std::string deformationSection(const nlohmann::ordered_json& deformation);
+// Its table of runs (divergence and shear: observed and model mean, RMS difference, correlation).
+std::string deformationTable(const nlohmann::ordered_json& deformation);
 // deformation.csv of the first run: day, the three ids, area, observed and model divergence and
 // shear.
 std::string deformationCsv(const std::vector<VelocityPair>& pairs,

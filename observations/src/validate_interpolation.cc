@@ -23,24 +23,18 @@ std::vector<VelocityPair> withPredictions(std::vector<VelocityPair> pairs,
 
 }  // namespace
 
-InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& scored,
-                                              const std::vector<Trajectory>& others,
-                                              const ModelVelocityOperator& first_run,
-                                              const MapProjection& projection,
-                                              const FixedTimeSettings& fixed_times, double from,
-                                              double to) {
-  std::vector<BuoyDayVelocity> targets;
-  targets.reserve(scored.size());
-  for (const auto& p : scored) targets.push_back(buoyDayOf(p));
-  InterpolationBaselines out;
-  std::vector<BuoyDayVelocity> analysis;
-  std::set<std::string> analysis_ids;
+BaselineAnalysis baselineAnalysis(const std::vector<VelocityPair>& scored,
+                                  const std::vector<Trajectory>& others,
+                                  const ModelVelocityOperator& first_run,
+                                  const MapProjection& projection,
+                                  const FixedTimeSettings& fixed_times, double from, double to,
+                                  const std::vector<BuoyDayVelocity>& interval_days) {
+  BaselineAnalysis out;
   if (others.empty()) {
-    out.analysis = "leave-one-buoy-out";
-    analysis = targets;
-    for (const auto& t : targets) analysis_ids.insert(t.buoy);
+    out.kind = "leave-one-buoy-out";
+    for (const auto& p : scored) out.days.push_back(buoyDayOf(p));
   } else {
-    out.analysis = "other buoys";
+    out.kind = "other buoys";
     for (const auto& t : others) {
       for (const auto& d :
            dailyVelocities(positionsAtFixedTimes(t, projection, fixed_times), projection)) {
@@ -48,21 +42,36 @@ InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& s
         if (day_start < from || day_start >= to) continue;
         const ModelSample m = first_run.at(d.day, d.x, d.y);
         if (!m.valid) continue;
-        analysis.push_back({d.id, d.day, d.x, d.y, d.u, d.v, m.u, m.v});
-        analysis_ids.insert(d.id);
+        out.days.push_back({d.id, d.day, d.x, d.y, d.u, d.v, m.u, m.v});
       }
     }
   }
-  out.analysis_buoys = analysis_ids.size();
-  out.analysis_buoy_days = analysis.size();
-  out.velocity_fit = fitInterpolation(analysis, InterpolatedQuantity::kVelocity);
-  out.innovation_fit = fitInterpolation(analysis, InterpolatedQuantity::kInnovation);
+  out.days.insert(out.days.end(), interval_days.begin(), interval_days.end());
+  std::set<std::string> ids;
+  for (const auto& d : out.days) ids.insert(d.buoy);
+  out.buoys = ids.size();
+  out.velocity_fit = fitInterpolation(out.days, InterpolatedQuantity::kVelocity);
+  out.innovation_fit = fitInterpolation(out.days, InterpolatedQuantity::kInnovation);
+  return out;
+}
+
+InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& scored,
+                                              const BaselineAnalysis& analysis) {
+  std::vector<BuoyDayVelocity> targets;
+  targets.reserve(scored.size());
+  for (const auto& p : scored) targets.push_back(buoyDayOf(p));
+  InterpolationBaselines out;
+  out.analysis = analysis.kind;
+  out.analysis_buoys = analysis.buoys;
+  out.analysis_buoy_days = analysis.days.size();
+  out.velocity_fit = analysis.velocity_fit;
+  out.innovation_fit = analysis.innovation_fit;
   out.velocity_pairs =
-      withPredictions(scored, interpolateAt(targets, analysis, InterpolatedQuantity::kVelocity,
+      withPredictions(scored, interpolateAt(targets, analysis.days, InterpolatedQuantity::kVelocity,
                                             out.velocity_fit, &out.velocity_without_analysis));
-  out.innovation_pairs =
-      withPredictions(scored, interpolateAt(targets, analysis, InterpolatedQuantity::kInnovation,
-                                            out.innovation_fit, &out.innovation_without_analysis));
+  out.innovation_pairs = withPredictions(
+      scored, interpolateAt(targets, analysis.days, InterpolatedQuantity::kInnovation,
+                            out.innovation_fit, &out.innovation_without_analysis));
   return out;
 }
 

@@ -11,8 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include "model_run_writer.h"
-#include "seaice/model/engine/interval_velocity.h"
-#include "seaice/model/io/trajectory_output.h"
 #include "seaice/observations/time.h"
 #include "validation_case.h"
 
@@ -241,62 +239,6 @@ TEST_F(ValidateTest, InterpolationBaselinesAreNullWithoutTwoAnalysisBuoysAndExac
   const std::string text((std::istreambuf_iterator<char>(report)),
                          std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("interpolated innovations"), std::string::npos);
-}
-
-// An accelerating uniform ice field, p(t) = p0 + c t + a t^2 / 2 from Mar 1 00 UTC, written by the
-// model's own cells.nc writer and interval tracker, with the instantaneous velocity written at half
-// its true value (as the coastal smoothing does), and buoys that move exactly with the ice. The
-// buoys' daily velocity is c + a (t_d + 12 h); the displacement velocity is the same, exactly
-// (speed bias 0, RMS 0); the instantaneous velocity, time-averaged over the same day, is half of
-// it (speed bias -0.5, RMS half the mean buoy speed, as every day points the same way).
-const Eigen::Vector2d kStart(0.05, -0.03);        // m/s at Mar 1 00 UTC
-const Eigen::Vector2d kAcceleration(2e-7, 1e-7);  // m/s^2
-
-Eigen::Vector2d acceleratedShift(double seconds_since_march) {
-  return kStart * seconds_since_march +
-         0.5 * kAcceleration * seconds_since_march * seconds_since_march;
-}
-
-void writeAcceleratingRun(const std::string& dir) {
-  fs::create_directories(dir);
-  TrajectoryOutputOptions options;
-  options.start_date = "2024-03-01 00:00:00";
-  options.projection = "EPSG:3413";
-  options.output_interval = 43200.0;
-  TrajectoryWriter writer(dir + "/cells.nc", options);
-  IntervalVelocityTracker tracker;
-  for (int step = 0; step <= 28; ++step) {
-    const double t = step * 43200.0;
-    const Eigen::Vector2d shift = acceleratedShift(t), velocity = kStart + kAcceleration * t;
-    IceCells cells;
-    std::int64_t id = 0;
-    for (int i = -8; i <= 8; ++i)
-      for (int j = -8; j <= 8; ++j)
-        cells.push_back(id++, -1000e3 + i * 50e3 + shift.x(), 1000e3 + j * 50e3 + shift.y(),
-                        0.5 * velocity.x(), 0.5 * velocity.y(), 2.5e9, 5e9, 2.5e9, 0.0, 0);
-    std::vector<double> wind(cells.size(), 5.0), u_mean, v_mean, interval;
-    tracker.record(t, cells, u_mean, v_mean, interval);
-    TrajectoryExtras extras;
-    extras.wind_u = extras.wind_v = wind;
-    extras.u_mean = u_mean;
-    extras.v_mean = v_mean;
-    extras.mean_velocity_interval = interval;
-    writer.append(t, cells, extras);
-  }
-  writer.close();
-}
-
-Trajectory acceleratingBuoy(const std::string& id, double x0, double y0) {
-  const MapProjection projection;
-  Trajectory t;
-  t.id = id;
-  const double march = unixTime({2024, 3, 1});
-  for (int h = -24; h < 24 * 15; ++h) {
-    const Point2 p = Point2(x0, y0) + acceleratedShift(h * 3600.0);
-    const LonLat geographic = projection.inverse(p);
-    t.append(march + h * 3600.0, geographic.lat_deg, geographic.lon_deg);
-  }
-  return t;
 }
 
 TEST_F(ValidateTest, DisplacementVelocityMatchesTheBuoysDayAndInstantaneousIsHalf) {

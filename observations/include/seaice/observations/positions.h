@@ -76,4 +76,46 @@ struct DailyVelocity {
 std::vector<DailyVelocity> dailyVelocities(const FixedTimePositions& positions,
                                            const MapProjection& projection);
 
+// Fix intervals: observations as they come (RGPS-style points observed every 1-6 days at any hour,
+// or a buoy's longer gaps). Two consecutive records further apart than max_gap (so that the
+// fixed-time positions above do not bridge them), at least min_interval and at most max_interval
+// apart, observe the mean velocity over their own interval, (p_b - p_a) / (t_b - t_a).
+struct FixIntervalSettings {
+  double max_gap = 12.0 * 3600.0;  // s, the fixed-time rule's longest bridged gap
+  double min_interval = 86400.0;   // s, shortest interval (a shorter one holds sub-daily motion)
+  double max_interval = 0.0;       // s, D, longest interval (0: no fix intervals)
+  bool isFixInterval(double gap) const;  // > max_gap, >= min_interval, <= max_interval
+  bool IsValid(std::string* error) const;
+};
+
+struct FixInterval {
+  std::string id;
+  double start = 0.0, end = 0.0;  // s since epoch, t_a and t_b
+  double x0 = 0.0, y0 = 0.0;      // m, model plane, p_a
+  double x1 = 0.0, y1 = 0.0;      // m, model plane, p_b
+  double u = 0.0, v = 0.0;        // m/s, (p_b - p_a) / (t_b - t_a)
+  double duration() const { return end - start; }
+  double xAt(double share) const { return x0 + share * (x1 - x0); }  // m, linear along
+  double yAt(double share) const { return y0 + share * (y1 - y0); }  // m
+};
+
+// The trajectory's fix intervals in time order (records projected to the plane).
+std::vector<FixInterval> fixIntervals(const Trajectory& trajectory, const MapProjection& projection,
+                                      const FixIntervalSettings& settings);
+
+// The UTC days of [t_a, t_b) (s on a clock whose day 0 starts at 00 UTC: epoch or model time).
+struct IntervalDay {
+  long day = 0;         // days on that clock
+  double share = 0.0;   // (t - t_a) / (t_b - t_a) at the point of the day taken
+  double weight = 0.0;  // the day's weight
+};
+// The days whose noon lies in [t_a, t_b), each at its noon, weight 1: one value per day, for an
+// interval's velocity used as a day's observation (the baselines' analysis buoy-days).
+std::vector<IntervalDay> noonsOfInterval(double start, double end);
+// Every day that [t_a, t_b) overlaps, at its overlap's midpoint, weighted by the overlap's share of
+// the interval (the weights sum to 1): the interval mean of a quantity given per day (the model's
+// daily fields) is sum weight_d q_d(p(share_d)). Exact for a uniform field whose velocity is linear
+// in time when the interval is a whole number of days (the partial first and last days cancel).
+std::vector<IntervalDay> daysOfInterval(double start, double end);
+
 }  // namespace seaice

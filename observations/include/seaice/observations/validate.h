@@ -11,7 +11,9 @@
 // free drift (a run with rheology off), the linear geostrophic-wind model (fitted per 160 km x
 // month bin, wind from the first run's cells), zero motion, and the NSIDC-0116 monthly motion
 // climatology at the buoy (climatology_baseline.h); and the divergence and shear of triangles of
-// buoys against the model's over the same triangles and days (triangle_deformation.h).
+// buoys against the model's over the same triangles and days (triangle_deformation.h). With
+// max_fix_interval > 0, the same rows again at the observations' own intervals where they have no
+// daily velocity (RGPS-style fixes every 1-6 days; positions.h, "Fix intervals").
 #include <string>
 #include <vector>
 
@@ -46,7 +48,14 @@ struct ValidateOptions {
   QcSettings qc;
   FixedTimeSettings fixed_times;
   SkillSettings skill;
-  TriangleSettings triangles;    // deformation of buoy triangles (triangle_deformation.h)
+  TriangleSettings triangles;  // deformation of buoy triangles (triangle_deformation.h)
+  // D (s): also score each pair of consecutive records further apart than fixed_times.max_gap, at
+  // least a day and at most D apart, by its mean velocity over its own interval (RGPS-style
+  // points; metrics.json "fix_intervals", validate_fix_intervals.h); 0: daily velocities only.
+  double max_fix_interval = 0.0;
+  FixIntervalSettings fixIntervalSettings() const {
+    return {fixed_times.max_gap, 86400.0, max_fix_interval};
+  }
   CsvColumnMapping csv_mapping;  // for generic CSV buoy files
   bool figures = true;
   std::string python = "/usr/bin/python3";
