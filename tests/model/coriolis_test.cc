@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "seaice/model/engine/model.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/scene/scene.h"
 
 namespace seaice {

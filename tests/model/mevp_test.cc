@@ -13,7 +13,7 @@
 
 #include "hunke_box.h"
 #include "seaice/model/engine/model.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/scene/scene.h"
 
 namespace seaice {

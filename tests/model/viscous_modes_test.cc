@@ -17,7 +17,7 @@
 
 #include "seaice/model/inputs/forcing.h"
 #include "seaice/model/numerics/neighbours.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/dynamics.h"
 #include "seaice/model/processes/rheology.h"
 #include "seaice/model/scene/scene.h"

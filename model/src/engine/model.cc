@@ -139,7 +139,7 @@ void Model::initialiseCells() {
   const auto& init = scene_.initial;
   const std::unique_ptr<InitialState> initial = makeInitialState(scene_, piomas_, month());
   std::vector<Point2> positions;
-  for (const Point2& p : cellLattice(scene_, *shore_)) {
+  for (const Point2& p : cellLattice(scene_, shore_->tessellationDomain())) {
     if (shore_->classify(p) != Shore::Place::kWater) continue;
     if (!init.ice_region.contains(p)) continue;
     if (shore_->distanceToCoastline(p) < init.coast_distance_fraction * scene_.localSpacing(p)) {

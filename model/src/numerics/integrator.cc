@@ -8,8 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seaice/model/processes/dynamics.h"
-
 namespace seaice {
 
 namespace {
@@ -32,14 +30,14 @@ const gsl_odeiv2_step_type* stepperType(const std::string& name) {
 }
 
 struct RhsContext {
-  MomentumEquation* equation;
+  const OdeSystem* system;
   long long bad_component = -1;  // first non-finite tendency, for the error message
 };
 
 int rhs(double t, const double y[], double dydt[], void* params) {
   auto* context = static_cast<RhsContext*>(params);
-  context->equation->evaluate(t, y, dydt);
-  for (std::size_t i = 0; i < context->equation->dimension(); ++i) {
+  context->system->rhs(t, y, dydt);
+  for (std::size_t i = 0; i < context->system->dimension; ++i) {
     if (!std::isfinite(dydt[i])) {
       // A trial stage of a too-long step can overshoot a stiff cell (thin ice, quadratic drag) to
       // overflow. GSL_FAILURE (unlike GSL_EBADFUNC) makes evolve_apply retry with a shorter step;
@@ -91,10 +89,10 @@ AdaptiveIntegrator::AdaptiveIntegrator(const Options& options) : options_(option
 }
 
 IntegrationStats AdaptiveIntegrator::integrate(
-    MomentumEquation& equation, double& t, double t_end, std::vector<double>& y, double& step,
+    const OdeSystem& ode, double& t, double t_end, std::vector<double>& y, double& step,
     const std::function<void(double, double, const double*)>& after_step) {
   IntegrationStats stats;
-  const std::size_t dim = equation.dimension();
+  const std::size_t dim = ode.dimension;
   if (dim == 0) {
     t = t_end;
     return stats;
@@ -111,7 +109,7 @@ IntegrationStats AdaptiveIntegrator::integrate(
   std::unique_ptr<gsl_odeiv2_control, ControlDeleter> control(
       gsl_odeiv2_control_scaled_new(1.0, 0.0, 0.0, 0.0, scale.data(), dim));
   std::unique_ptr<gsl_odeiv2_evolve, EvolveDeleter> evolve(gsl_odeiv2_evolve_alloc(dim));
-  RhsContext context{&equation};
+  RhsContext context{&ode};
   gsl_odeiv2_system system{rhs, nullptr, dim, &context};
 
   while (t < t_end) {
@@ -137,9 +135,9 @@ IntegrationStats AdaptiveIntegrator::integrate(
     }
     context.bad_component = -1;  // a retried stage that recovered is not an error
     ++stats.accepted;
-    // Walls in contact stop the motion into them (dynamics.h); the next step starts from there
-    // (GSL's explicit Runge-Kutta steppers keep no derivative from one apply to the next).
-    equation.stopAtWalls(y.data());
+    // The system's correction of an accepted state (the walls, dynamics.h); the next step starts
+    // from it (GSL's explicit Runge-Kutta steppers keep no derivative from one apply to the next).
+    if (ode.after_accept) ode.after_accept(y.data());
     if (after_step) after_step(t, t - t_before, y.data());
     if (stats.accepted > options_.max_substeps) {
       std::ostringstream msg;

@@ -20,13 +20,13 @@ void addLattice(double x_min, double y_min, double x_max, double y_max, double d
 }
 }  // namespace
 
-std::vector<Point2> cellLattice(const Scene& scene, const Shore& shore) {
+std::vector<Point2> cellLattice(const Scene& scene, const Polygon& tessellation_domain) {
   double x_min = scene.domain.x_min, x_max = scene.domain.x_max;
   double y_min = scene.domain.y_min, y_max = scene.domain.y_max;
   if (scene.domain.type == "coastline") {
     x_min = y_min = std::numeric_limits<double>::infinity();
     x_max = y_max = -x_min;
-    for (const auto& v : shore.tessellationDomain().vertices) {
+    for (const auto& v : tessellation_domain.vertices) {
       x_min = std::min(x_min, v.x());
       x_max = std::max(x_max, v.x());
       y_min = std::min(y_min, v.y());

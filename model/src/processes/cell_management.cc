@@ -119,7 +119,7 @@ void FullCellManagement::createInOpenWater(const CellManagementInputs& in, IceCe
   y.insert(y.end(), in.coast.y.begin(), in.coast.y.end());
   if (x.empty()) return;
   NeighbourSearch search(x, y);
-  for (const Point2& p : cellLattice(in.scene, in.shore)) {
+  for (const Point2& p : cellLattice(in.scene, in.shore.tessellationDomain())) {
     if (in.shore.classify(p) != Shore::Place::kWater) continue;
     const double spacing = in.scene.localSpacing(p);  // m
     const double gap = options_.creation_distance_fraction * spacing;

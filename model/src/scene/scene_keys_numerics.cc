@@ -5,7 +5,7 @@
 // Choice lists come from the factories that build the processes.
 #include "seaice/model/numerics/integrator.h"
 #include "seaice/model/numerics/kernel.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/cell_management.h"
 
 // Only the estimable keys give KeySpec::estimation; every other entry leaves it empty on purpose.

@@ -37,7 +37,7 @@
 #include "seaice/model/io/restart.h"
 #include "seaice/model/numerics/integrator.h"
 #include "seaice/model/numerics/neighbours.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/cell_management.h"
 #include "seaice/model/processes/coriolis.h"
 #include "seaice/model/processes/dynamics.h"

@@ -11,7 +11,7 @@
 
 #include "seaice/model/engine/threads.h"
 #include "seaice/model/numerics/sph.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 
 namespace seaice {
 bool MevpStressSolver::Options::IsValid(std::string* error) const {

@@ -10,7 +10,7 @@
 
 #include "seaice/model/engine/threads.h"
 #include "seaice/model/numerics/sph.h"
-#include "seaice/model/numerics/stress_solver.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/scene/named_choice.h"
 
 namespace seaice {
@@ -54,7 +54,14 @@ ExplicitStressSolver::ExplicitStressSolver(const AdaptiveIntegrator::Options& op
 StressSolverStats ExplicitStressSolver::advance(MomentumEquation& equation, double& t, double t_end,
                                                 std::vector<double>& y, double& step,
                                                 const AfterStep& after_step) {
-  const IntegrationStats s = integrator_.integrate(equation, t, t_end, y, step, after_step);
+  OdeSystem system;
+  system.dimension = equation.dimension();
+  system.rhs = [&equation](double time, const double* state, double* rate) {
+    equation.evaluate(time, state, rate);
+  };
+  // Walls in contact stop the motion into them (dynamics.h).
+  system.after_accept = [&equation](double* state) { equation.stopAtWalls(state); };
+  const IntegrationStats s = integrator_.integrate(system, t, t_end, y, step, after_step);
   StressSolverStats stats;
   stats.steps = s.accepted;
   stats.rejected = s.rejected;
