@@ -27,7 +27,6 @@
 #include "seaice/model/engine/model.h"
 #include "seaice/model/engine/simulation.h"
 #include "seaice/model/io/atomic_file.h"
-#include "seaice/model/io/restart.h"
 #include "seaice/model/io/time_utils.h"
 #include "seaice/observations/interpolation_baseline.h"
 #include "seaice/observations/model_run.h"
@@ -78,7 +77,7 @@ bool AssimilateOptions::IsValid(std::string* error) const {
 double assimilationStartTime(const AssimilateOptions& options) {
   if (options.restart_file.empty()) return 0.0;
   try {
-    return readRestart(options.restart_file).time;
+    return restartTime(options.restart_file);
   } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("--restart: ") + e.what());
   }
@@ -162,7 +161,7 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
                             fs::path(options.restart_file).filename();
     free_restart = fs::is_regular_file(beside) ? beside.string() : options.restart_file;
   }
-  if (!free_restart.empty() && readRestart(free_restart).time != start) {
+  if (!free_restart.empty() && restartTime(free_restart) != start) {
     throw std::invalid_argument("--free-restart " + free_restart +
                                 " is not at the time of --restart " + options.restart_file);
   }

@@ -8,13 +8,11 @@
 #include <optional>
 #include <stdexcept>
 
+#include "seaice/model/engine/cell_field.h"
 #include "seaice/model/geometry/projection.h"
 #include "seaice/model/io/atomic_file.h"
 #include "seaice/model/io/cf_grid_mapping.h"
 #include "seaice/model/io/netcdf_file.h"
-#include "seaice/model/numerics/kernel.h"
-#include "seaice/model/numerics/neighbours.h"
-#include "seaice/model/numerics/sph.h"
 #include "seaice/observations/model_run.h"
 
 namespace seaice {
@@ -65,30 +63,24 @@ GriddedFields gridCells(const GridSpec& grid, const GriddingSettings& settings,
   f.shear.assign(points, nan);
   f.count.assign(points, 0);
   if (n == 0) return f;
-  const Kernel kernel(KernelType::kGaussian, settings.length);
-  // The sums run over the cells within 3 L (weights below 1.2e-4 of the centre's are left out).
-  const double support = 3.0 * settings.length;  // m
-  const NeighbourSearch search(x, y);
-  const ParticleView particles{x, y, area};
+  // The sums run over the cells within 3 L (cell_field.h).
+  const CellField field(x, y, area, settings.length);
   for (int j = 0; j < grid.ny; ++j) {
     for (int i = 0; i < grid.nx; ++i) {
       const std::size_t g = static_cast<std::size_t>(j) * grid.nx + i;
       const double px = grid.x0 + i * grid.spacing, py = grid.y0 + j * grid.spacing;
-      const std::vector<std::int32_t> near = search.withinRadius(px, py, settings.coverage_radius);
-      if (static_cast<int>(near.size()) < settings.min_cells) continue;
-      const std::vector<std::int32_t> list = search.withinRadius(px, py, support);
-      const double up = sphInterpolate(kernel, px, py, list, particles, u, nan);
-      const double vp = sphInterpolate(kernel, px, py, list, particles, v, nan);
-      if (!std::isfinite(up) || !std::isfinite(vp)) continue;
-      const Eigen::Matrix2d grad =
-          sphVelocityGradientCorrected(kernel, px, py, up, vp, list, particles, u, v);
+      const std::size_t near = field.cellsWithin(px, py, settings.coverage_radius);
+      if (static_cast<int>(near) < settings.min_cells) continue;
+      const CellField::Velocity at = field.velocity(px, py, u, v);
+      if (!at.valid) continue;
+      const Eigen::Matrix2d& grad = at.gradient;
       const double ux = grad(0, 0), uy = grad(0, 1), vx = grad(1, 0), vy = grad(1, 1);  // 1/s
-      f.u[g] = up;
-      f.v[g] = vp;
+      f.u[g] = at.u;
+      f.v[g] = at.v;
       f.divergence[g] = ux + vy;
       f.vorticity[g] = vx - uy;
       f.shear[g] = std::hypot(ux - vy, uy + vx);
-      f.count[g] = static_cast<int>(near.size());
+      f.count[g] = static_cast<int>(near);
     }
   }
   return f;
@@ -106,19 +98,15 @@ std::vector<double> gridScalar(const GridSpec& grid, const GriddingSettings& set
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> out(static_cast<std::size_t>(grid.nx) * grid.ny, nan);
   if (n == 0) return out;
-  const Kernel kernel(KernelType::kGaussian, settings.length);
-  const NeighbourSearch search(x, y);
-  const ParticleView particles{x, y, area};
+  const CellField field(x, y, area, settings.length);
   for (int j = 0; j < grid.ny; ++j) {
     for (int i = 0; i < grid.nx; ++i) {
       const double px = grid.x0 + i * grid.spacing, py = grid.y0 + j * grid.spacing;
-      if (static_cast<int>(search.withinRadius(px, py, settings.coverage_radius).size()) <
+      if (static_cast<int>(field.cellsWithin(px, py, settings.coverage_radius)) <
           settings.min_cells) {
         continue;
       }
-      const std::vector<std::int32_t> list = search.withinRadius(px, py, 3.0 * settings.length);
-      out[static_cast<std::size_t>(j) * grid.nx + i] =
-          sphInterpolate(kernel, px, py, list, particles, values, nan);
+      out[static_cast<std::size_t>(j) * grid.nx + i] = field.value(px, py, values);
     }
   }
   return out;

@@ -96,6 +96,8 @@ class Progress {
 
 }  // namespace
 
+double restartTime(const std::string& restart_file) { return readRestart(restart_file).time; }
+
 double runLengthDays(const Scene& scene, double days) {
   const bool given = days >= 0.0;
   if (!given) days = scene.info.duration / 86400.0;

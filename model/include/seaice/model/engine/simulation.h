@@ -40,6 +40,11 @@ struct SimulationOptions {
 // runs).
 double runLengthDays(const Scene& scene, double days);
 
+// The model time (s since the scene start) a restart file continues from, for callers that line
+// runs up before they start them (an assimilation and its free run). Throws std::runtime_error
+// naming the file and the missing or malformed variable.
+double restartTime(const std::string& restart_file);
+
 struct SimulationResult {
   double model_days = 0.0;
   double wall_seconds = 0.0;
