@@ -15,12 +15,15 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
   j["mode"] = "filter";
   j["method"] =
       "cycled Kalman analysis of wind and ocean-current corrections on a radial basis, "
-      "covariances from the innovations (Hollingsworth-Loennberg), applied over each cycle "
-      "(cycled_analysis.h, docs/assimilation.md)";
-  j["settings"] = {{"cycle_hours", s.cycle / 3600.0},    {"spacing_km", s.spacing / 1e3},
-                   {"width_factor", s.width_factor},     {"current_days", s.current_time / 86400.0},
-                   {"wind_days", s.wind_time / 86400.0}, {"current_fraction", s.current_fraction},
-                   {"history_days", s.history / 86400.0}};
+      "covariances from the innovations (" +
+      std::string(s.covariance == "cross-validation" ? "cross-validated"
+                                                     : "Hollingsworth-Loennberg") +
+      "), applied over each cycle (cycled_analysis.h, docs/assimilation.md)";
+  j["settings"] = {
+      {"cycle_hours", s.cycle / 3600.0},     {"spacing_km", s.spacing / 1e3},
+      {"width_factor", s.width_factor},      {"current_days", s.current_time / 86400.0},
+      {"wind_days", s.wind_time / 86400.0},  {"current_fraction", s.current_fraction},
+      {"history_days", s.history / 86400.0}, {"covariance", s.covariance}};
   j["grid"] = {
       {"nx", g.nx},         {"ny", g.ny},         {"x_min_m", g.x_min},    {"x_max_m", g.x_max},
       {"y_min_m", g.y_min}, {"y_max_m", g.y_max}, {"radius_m", g.radius()}};
@@ -51,6 +54,7 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
     e["short_length_m"] = c.covariance.short_length;
     e["length_m"] = c.covariance.length;
     e["nugget_sd_m_per_s"] = std::sqrt(c.covariance.observation_variance);
+    e["cross_validation_rms_m_per_s"] = number(c.covariance.cross_validation_rms);
     e["observation_sd_m_per_s"] = std::sqrt(c.observation_variance);
     e["background_lag_correlation"] = number(c.covariance.background_lag_correlation);
     e["current_fraction"] = c.current_fraction;

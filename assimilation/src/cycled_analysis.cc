@@ -53,6 +53,9 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   if (!(max_gap > 0.0) || !(position_error > 0.0)) return fail("gap and error must be > 0");
   if (!(max_fix_interval >= 0.0)) return fail("the longest fix interval must be >= 0");
   if (mode != "filter" && mode != "smoother") return fail("mode " + mode + ": filter or smoother");
+  if (covariance != "cross-validation" && covariance != "hollingsworth-loennberg") {
+    return fail("covariance " + covariance + ": cross-validation or hollingsworth-loennberg");
+  }
   std::string why;
   if (mode == "smoother" && !smoother.IsValid(&why)) return fail(why);
   return true;
@@ -67,6 +70,7 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   s.wind_time = scene.number("assimilation.analysis_wind_days") * 86400.0;
   s.current_fraction = scene.number("assimilation.analysis_current_fraction");
   s.history = scene.number("assimilation.analysis_history_days") * 86400.0;
+  s.covariance = scene.text("assimilation.analysis_covariance");
   s.iterations = static_cast<int>(scene.number("assimilation.analysis_iterations"));
   s.current_sd_max = scene.number("assimilation.analysis_current_sd_max_m_per_s");
   s.wind_sd_max = scene.number("assimilation.analysis_wind_sd_max_m_per_s");
@@ -330,6 +334,7 @@ void CycledAnalysis::analyse(const Model& model) {
   // The covariances (innovation_covariance.h) and the split between the fields.
   // The shortest length fitted is the basis's spacing: a shorter error is one the corrections
   // cannot hold, so it belongs to the nugget (R), not to B.
+  const bool cross_validated = settings_.covariance == "cross-validation";
   InnovationCovarianceSettings fit_settings;
   fit_settings.min_length = settings_.spacing;
   fit_settings.min_observation_variance =
@@ -345,6 +350,10 @@ void CycledAnalysis::analyse(const Model& model) {
       c0 += 0.5 * (e.u * e.u + e.v * e.v);
       ++n;
     }
+    // The cross-validated nugget needs it too: it is what an interpolation of the innovations
+    // leaves, but the analysis also carries the error of its linear response H (measured over the
+    // season, split 1/2: without the floor the cross-validated R is 1-3% of C(0) and the withheld
+    // RMS 0.0578 m/s, with it 0.0544; the Hollingsworth-Loennberg fit 0.0555).
     if (n > 0) {
       fit_settings.min_observation_variance =
           std::max(fit_settings.min_observation_variance, kNuggetFloor * c0 / n);
@@ -353,7 +362,9 @@ void CycledAnalysis::analyse(const Model& model) {
   bool analysable = m >= 3 && std::abs(gamma) > 0.0;
   if (analysable) {
     try {
-      diag.covariance = fitInnovationCovariance(forcing_innovations_, fit_settings);
+      diag.covariance = cross_validated
+                            ? crossValidatedInnovationCovariance(forcing_innovations_, fit_settings)
+                            : fitInnovationCovariance(forcing_innovations_, fit_settings);
       diag.covariance.bins.clear();
     } catch (const std::invalid_argument& e) {
       spdlog::warn("analysis at {:.2f} d: no covariances ({}); the corrections carry on",
@@ -455,11 +466,12 @@ void CycledAnalysis::analyse(const Model& model) {
     keep = (1.0 - a.array().square()).sqrt().matrix();
   }
   const Eigen::MatrixXcd q = keep.asDiagonal() * b * keep.asDiagonal();
-  // sigma_o^2: Desroziers et al. (2005)'s <d^a . d^f> / 2 over the cycles of the history window
-  // that the analysis run has finished (it needs no shape for the covariance), else the
-  // Hollingsworth-Loennberg nugget; never below the fixes' own error.
+  // sigma_o^2: the cross-validated nugget; or (Hollingsworth-Loennberg) Desroziers et al.
+  // (2005)'s <d^a . d^f> / 2 over the cycles of the history window that the analysis run has
+  // finished (it needs no shape for the covariance), else the Hollingsworth-Loennberg nugget;
+  // never below the fixes' own error.
   double observation_variance = fit.observation_variance;
-  {
+  if (!cross_validated) {
     double sum = 0.0;
     long n = 0;
     for (const CycleInnovation& e : innovations_) {

@@ -1,4 +1,4 @@
-// Hollingsworth-Loennberg covariances from innovations (innovation_covariance.h).
+// Background and observation covariances from innovations (innovation_covariance.h).
 #include "seaice/assimilation/innovation_covariance.h"
 
 #include <Eigen/Dense>
@@ -7,7 +7,10 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <string>
 #include <utility>
+
+#include "seaice/observations/interpolation_baseline.h"
 
 namespace seaice {
 
@@ -130,7 +133,41 @@ InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> inno
   }
   fit.observation_variance =
       std::max(settings.min_observation_variance, fit.total_variance - fit.background_variance);
+  setBackgroundLagCorrelation(innovations, fit);
+  return fit;
+}
 
+InnovationCovarianceFit crossValidatedInnovationCovariance(
+    std::span<const Innovation> innovations, const InnovationCovarianceSettings& settings) {
+  std::string error;
+  if (!settings.IsValid(&error)) throw std::invalid_argument(error);
+  if (innovations.size() < 3) {
+    throw std::invalid_argument("innovation covariance: fewer than 3 innovations");
+  }
+  InnovationCovarianceFit fit;
+  fit.innovations = static_cast<long>(innovations.size());
+  std::vector<BuoyDayVelocity> values;  // a cycle as the interpolation's day, a buoy as its buoy
+  values.reserve(innovations.size());
+  double sum0 = 0.0;  // m^2/s^2
+  for (const Innovation& d : innovations) {
+    values.push_back({std::to_string(d.trajectory), d.cycle, d.x, d.y, d.u, d.v, 0.0, 0.0});
+    sum0 += 0.5 * (d.u * d.u + d.v * d.v);
+  }
+  fit.total_variance = sum0 / static_cast<double>(innovations.size());
+  // Throws std::invalid_argument when no cycle has two buoys.
+  const InterpolationFit cv = fitInterpolation(values, InterpolatedQuantity::kInnovation);
+  fit.length = cv.length / std::sqrt(2.0);  // exp(-r^2 / L_cv^2) = g(r; L_cv / sqrt 2)
+  fit.background_variance = fit.total_variance / (1.0 + cv.noise_ratio);
+  fit.observation_variance =
+      std::max(settings.min_observation_variance, cv.noise_ratio * fit.background_variance);
+  fit.cross_validation_rms = cv.rms_cross_validation;
+  setBackgroundLagCorrelation(innovations, fit);
+  return fit;
+}
+
+void setBackgroundLagCorrelation(std::span<const Innovation> innovations,
+                                 InnovationCovarianceFit& fit) {
+  fit.lag_pairs = 0;
   // The lag-one correlation of each buoy's innovations.
   std::map<std::pair<std::size_t, long>, const Innovation*> by_buoy;
   for (const Innovation& d : innovations) by_buoy[{d.trajectory, d.cycle}] = &d;
@@ -151,7 +188,6 @@ InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> inno
     fit.background_lag_correlation =
         std::clamp(rho * fit.total_variance / fit.background_variance, 0.0, 1.0);
   }
-  return fit;
 }
 
 }  // namespace seaice

@@ -1,6 +1,6 @@
-// The Hollingsworth-Loennberg fit (innovation_covariance.h) recovers the covariance that made its
-// innovations, the Kalman update (cycled_analysis.h) equals the information form, and the
-// analysed correction field's raster equals its exact sum.
+// The Hollingsworth-Loennberg fit and the cross-validated one (innovation_covariance.h) recover
+// the covariance that made their innovations, the Kalman update (cycled_analysis.h) equals the
+// information form, and the analysed correction field's raster equals its exact sum.
 #include "seaice/assimilation/innovation_covariance.h"
 
 #include <gtest/gtest.h>
@@ -15,10 +15,16 @@
 namespace seaice {
 namespace {
 
-// 60 fixed buoys on a 3000 km square, 120 cycles: a two-scale Gaussian field (s_1 = 1e-4 at
-// 150 km, s_2 = 4e-4 at 700 km, per component), AR(1) in time with rho = 0.6, plus white noise of
-// variance 1e-4: what the fit must give back.
-std::vector<Innovation> syntheticInnovations(double rho) {
+// 60 fixed buoys on a 3000 km square, 120 cycles: a field of covariance `covariance(r^2)` per
+// component, AR(1) in time with lag correlation rho, plus white noise of sd `noise_sd`. By
+// default a two-scale Gaussian field (s_1 = 1e-4 at 150 km, s_2 = 4e-4 at 700 km, per component)
+// and noise of variance 1e-4: what the fit must give back.
+double twoScales(double r2) {
+  return 1e-4 * std::exp(-r2 / (2.0 * 150e3 * 150e3)) +
+         4e-4 * std::exp(-r2 / (2.0 * 700e3 * 700e3));
+}
+std::vector<Innovation> syntheticInnovations(double rho, double (*covariance)(double) = twoScales,
+                                             double noise_sd = 0.01) {
   std::mt19937_64 random(20240101);
   std::uniform_real_distribution<double> where(0.0, 3.0e6);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -32,8 +38,7 @@ std::vector<Innovation> syntheticInnovations(double rho) {
   for (int i = 0; i < buoys; ++i) {
     for (int j = 0; j < buoys; ++j) {
       const double r2 = std::pow(x[i] - x[j], 2) + std::pow(y[i] - y[j], 2);
-      c(i, j) = 1e-4 * std::exp(-r2 / (2.0 * 150e3 * 150e3)) +
-                4e-4 * std::exp(-r2 / (2.0 * 700e3 * 700e3));
+      c(i, j) = covariance(r2);
     }
   }
   c.diagonal().array() += 1e-12;
@@ -50,8 +55,8 @@ std::vector<Innovation> syntheticInnovations(double rho) {
           keep * (l * Eigen::VectorXd::NullaryExpr(buoys, [&] { return normal(random); }));
     }
     for (int i = 0; i < buoys; ++i) {
-      out.push_back({k, static_cast<std::size_t>(i), x[i], y[i], u(i) + 0.01 * normal(random),
-                     v(i) + 0.01 * normal(random)});
+      out.push_back({k, static_cast<std::size_t>(i), x[i], y[i], u(i) + noise_sd * normal(random),
+                     v(i) + noise_sd * normal(random)});
     }
   }
   return out;
@@ -72,6 +77,32 @@ TEST(InnovationCovariance, RecoversTheVariancesLengthsAndMemoryOfATwoScaleField)
   EXPECT_NEAR(fit.background_lag_correlation, 0.6, 0.12);
   EXPECT_EQ(fit.lag_pairs, 60L * 119L);
   EXPECT_GT(fit.pairs, 100000);
+}
+
+// Cross-validation on a one-scale field whose length and nugget lie on the interpolation grid
+// (C(r) = 5e-4 exp(-r^2 / (450 km)^2), noise 5e-5: r = 0.1): it gives them back, the background
+// and observation variances with them, and the memory as the binned fit does.
+double oneScale(double r2) { return 5e-4 * std::exp(-r2 / (450e3 * 450e3)); }
+
+TEST(InnovationCovariance, CrossValidationRecoversTheLengthAndNuggetOfAOneScaleField) {
+  const std::vector<Innovation> innovations = syntheticInnovations(0.6, oneScale, std::sqrt(5e-5));
+  const InnovationCovarianceFit fit = crossValidatedInnovationCovariance(innovations);
+  EXPECT_NEAR(fit.length, 450e3 / std::sqrt(2.0), 1.0);  // the grid's 450 km, as g(r; L)
+  EXPECT_NEAR(fit.background_variance, 5e-4, 0.2 * 5e-4);
+  EXPECT_NEAR(fit.observation_variance, 5e-5, 0.5 * 5e-5);
+  EXPECT_EQ(fit.short_variance, 0.0);
+  EXPECT_EQ(fit.uniform_variance, 0.0);
+  EXPECT_NEAR(fit.total_variance, fit.background_variance + fit.observation_variance, 1e-12);
+  EXPECT_NEAR(fit.background_lag_correlation, 0.6, 0.12);
+  EXPECT_GT(fit.cross_validation_rms, 0.0);
+  // The nugget is at least the floor it is given.
+  InnovationCovarianceSettings floor;
+  floor.min_observation_variance = 2e-4;
+  EXPECT_EQ(crossValidatedInnovationCovariance(innovations, floor).observation_variance, 2e-4);
+  // One buoy per cycle: nothing to leave out.
+  std::vector<Innovation> lonely;
+  for (long k = 0; k < 5; ++k) lonely.push_back({k, 0, 0.0, 0.0, 0.1, 0.0});
+  EXPECT_THROW(crossValidatedInnovationCovariance(lonely), std::invalid_argument);
 }
 
 TEST(InnovationCovariance, RefusesTooFewInnovations) {

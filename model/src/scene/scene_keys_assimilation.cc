@@ -192,7 +192,17 @@ std::vector<KeySpec> assimilationKeys() {
        1.0e4,
        {},
        "day",
-       "innovations the Hollingsworth-Loennberg covariance fit uses (the last days of them)"},
+       "innovations the covariance fit and beta use (the last days of them)"},
+      {"assimilation.analysis_covariance",
+       std::string("cross-validation"),
+       0,
+       0,
+       {"cross-validation", "hollingsworth-loennberg"},
+       "",
+       "how the background and observation errors are estimated from the innovations: the "
+       "Gaussian length and nugget that best predict each used buoy from the others "
+       "(cross-validation), or binned pair covariances extrapolated to zero distance with "
+       "Desroziers' R (hollingsworth-loennberg; innovation_covariance.h)"},
       {"assimilation.analysis_max_fix_interval_days",
        0.0,
        0.0,

@@ -56,16 +56,20 @@
 //
 // Covariances from the innovations themselves. The innovations the forcing errors made, d_b +
 // H_b z^f (what the uncorrected model would have missed), of the last analysis_history_days give
-// by the Hollingsworth-Loennberg fit (innovation_covariance.h) the background variance sigma_b^2,
-// its length L and the observation (and unresolved) variance sigma_o^2, and the lag-one
-// correlation rho_b of their correlated part. rho_b splits sigma_b^2 between the fields: a mixture
-// of the two AR(1) processes has rho_b = f a_w + (1 - f) a_a, so the persistent (current) share
-// is f = (rho_b - a_a) / (a_w - a_a) (clipped to [0.05, 0.95]; analysis_current_fraction >= 0
-// sets it instead). Then B = diag(f sigma_b^2 G, (1 - f) sigma_b^2 / |gamma|^2 G), each variance
-// at most analysis_current_sd_max / analysis_wind_sd_max squared, G the coefficients' Gaussian
-// correlation with length L_c = sqrt(max(L^2 - 2 R^2, (S/2)^2)) (the basis adds 2 R^2 to the
-// field's squared length), scaled so that a field at the grid's centre has unit variance. The
-// fit's shortest length is S: a shorter error is one the corrections cannot hold (nugget, R).
+// the background variance sigma_b^2, its length L and the observation (and unresolved) variance
+// sigma_o^2 (innovation_covariance.h; analysis_covariance): by default cross-validated, the one
+// Gaussian length and nugget that best predict each used buoy's innovation from the others' of
+// the same cycle; or by the Hollingsworth-Loennberg fit of binned pair covariances (two scales
+// and a constant, its shortest length S: a shorter error is one the corrections cannot hold),
+// with Desroziers' R. Either way sigma_o^2 is at least a tenth of the innovations' variance and
+// the fixes' own error. And the lag-one correlation rho_b of their correlated part. rho_b splits
+// sigma_b^2 between the fields: a mixture of the two AR(1) processes has rho_b = f a_w + (1 - f)
+// a_a, so the persistent (current) share is f = (rho_b - a_a) / (a_w - a_a) (clipped to [0.05,
+// 0.95]; analysis_current_fraction >= 0 sets it instead). Then B = diag(f sigma_b^2 G, (1 - f)
+// sigma_b^2 / |gamma|^2 G), each variance at most analysis_current_sd_max / analysis_wind_sd_max
+// squared, G the coefficients' Gaussian correlation with length L_c = sqrt(max(L^2 - 2 R^2,
+// (S/2)^2)) (the basis adds 2 R^2 to the field's squared length), scaled so that a field at the
+// grid's centre has unit variance.
 //
 // Analysis (the Kalman filter on the coefficients): S = H P^f H^* + sigma_o^2 I,
 //   K = P^f H^* S^{-1},  z^a = z^f + K d,  P^a = P^f - K H P^f.
@@ -103,11 +107,14 @@ struct CycledAnalysisSettings {
   double wind_time = 2.0 * 86400.0;      // s, tau_a
   double current_fraction = -1.0;        // f; < 0: from the innovations' lag correlation
   double history = 30.0 * 86400.0;       // s, innovations the covariance fit uses
-  int iterations = 2;                    // outer iterations of the update (1: linear)
-  double current_sd_max = 0.2;           // m/s, the current correction's largest prior sd
-  double wind_sd_max = 5.0;              // m/s, the wind correction's
-  double max_gap = 6.0 * 3600.0;         // s, longest gap between fixes bridged
-  double max_fix_interval = 0.0;         // s, D of (1'): longest fix interval analysed (0: none)
+  // How B and R are estimated from them (innovation_covariance.h): "cross-validation" or
+  // "hollingsworth-loennberg" (with Desroziers' R).
+  std::string covariance = "cross-validation";
+  int iterations = 2;             // outer iterations of the update (1: linear)
+  double current_sd_max = 0.2;    // m/s, the current correction's largest prior sd
+  double wind_sd_max = 5.0;       // m/s, the wind correction's
+  double max_gap = 6.0 * 3600.0;  // s, longest gap between fixes bridged
+  double max_fix_interval = 0.0;  // s, D of (1'): longest fix interval analysed (0: none)
   // Is a gap between two fixes an interval of (1')? Longer than max_gap, at least a cycle (a
   // shorter interval's mean velocity holds sub-daily motion that R does not describe), at most D.
   bool isFixInterval(double gap) const;

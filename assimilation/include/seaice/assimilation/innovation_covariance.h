@@ -26,6 +26,16 @@
 // The memory of the errors: the correlation of one buoy's innovations one cycle apart, rho, is
 // that of the background part times its share of the variance, so the background's lag-one
 // correlation is rho_b = rho C(0) / sigma_b^2 (clipped to [0, 1]).
+//
+// Cross-validation (crossValidatedInnovationCovariance), the same model fitted instead by what it
+// predicts: one Gaussian C(r) = sigma_b^2 exp(-r^2 / L_cv^2) (g(r; L_cv / sqrt 2) above) and the
+// nugget r sigma_b^2, the (L_cv, r) of the grid of interpolation_baseline.h that best predicts
+// each buoy's innovation from the other buoys' of the same cycle (leave one buoy out; the fit of
+// the statistical baseline every analysis is scored against, fitInterpolation), and
+// sigma_b^2 = C(0) / (1 + r). No binning and no extrapolation to r = 0: the nugget is what the
+// neighbours cannot predict, not a difference of two estimates of C(0), and the length is the one
+// that interpolates best between the buoys, which is what an analysis is for.
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -68,6 +78,8 @@ struct InnovationCovarianceFit {
   // rho_b above; NaN when no buoy has innovations in two consecutive cycles.
   double background_lag_correlation = 0.0;
   long innovations = 0, pairs = 0, lag_pairs = 0;
+  // Cross-validation only: the leave-one-buoy-out vector RMS at the fit (m/s; NaN otherwise).
+  double cross_validation_rms = std::numeric_limits<double>::quiet_NaN();
   std::vector<CovarianceBin> bins;
 };
 
@@ -75,5 +87,13 @@ struct InnovationCovarianceFit {
 // bins (nothing to fit).
 InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> innovations,
                                                 const InnovationCovarianceSettings& settings = {});
+// By cross-validation (above): s_1 = c = 0, L = L_cv / sqrt 2, sigma_o^2 at least
+// settings.min_observation_variance, no bins; the lag correlation as above. Throws
+// std::invalid_argument for invalid settings, fewer than 3 innovations or no cycle with two buoys.
+InnovationCovarianceFit crossValidatedInnovationCovariance(
+    std::span<const Innovation> innovations, const InnovationCovarianceSettings& settings = {});
+// rho_b of the fit's background variance (background_lag_correlation, lag_pairs).
+void setBackgroundLagCorrelation(std::span<const Innovation> innovations,
+                                 InnovationCovarianceFit& fit);
 
 }  // namespace seaice
