@@ -17,7 +17,9 @@
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/ensemble-season), REPORT (default docs/ensemble/season.md), MEMBERS (20), DAYS
-# (default: the scene's), THREADS (2), SETS (more options for the ensemble, e.g. "--set KEY=VALUE").
+# (default: the scene's), THREADS (2), SETS (more options for the ensemble, e.g. "--set KEY=VALUE"),
+# METHODS (default "letkf analysis": the runs made; the report reads the others from OUT as they
+# are, e.g. METHODS=analysis after a change of the deterministic analysis alone).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
@@ -27,17 +29,22 @@ MEMBERS=${MEMBERS:-20}
 DAYS=${DAYS:-}
 THREADS=${THREADS:-2}
 SETS=${SETS:-}
+METHODS=${METHODS:-letkf analysis}
 SCENE=experiments/scenes/arctic-2024.toml
 days_option=""
 [ -n "$DAYS" ] && days_option="--days $DAYS"
 mkdir -p "$OUT" "$(dirname "$REPORT")"
-: > "$OUT/commands.txt"
+touch "$OUT/commands.txt"
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
-for method in letkf analysis; do
+for method in $METHODS; do
   members_option="--threads 1"
   [ "$method" = letkf ] && members_option="--members $MEMBERS --threads $THREADS $SETS"
+  # The method's command replaces its line, the others' stay.
+  grep -v -e "--method $method " "$OUT/commands.txt" > "$OUT/commands.tmp" || true
   echo "seaice assimilate $SCENE --buoys $BUOYS $days_option --split 1/2 --method $method" \
-    "$members_option --output $OUT/$method" >> "$OUT/commands.txt"
+    "$members_option --output $OUT/$method" >> "$OUT/commands.tmp"
+  sort -r "$OUT/commands.tmp" > "$OUT/commands.txt"  # letkf before analysis
+  rm -f "$OUT/commands.tmp"
   # shellcheck disable=SC2086 # the options are lists of arguments
   OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" $days_option \
     --split 1/2 --method "$method" $members_option --quiet --output "$OUT/$method"
