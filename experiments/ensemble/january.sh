@@ -20,7 +20,10 @@
 #
 # Environment: SEAICE (default build/bin/seaice), BUOYS (default ../shared/data/iabp-2024), OUT
 # (default runs/ensemble), REPORT (default docs/ensemble/january.md), DAYS (30), MEMBERS (20),
-# SETS (extra --set arguments for the ensemble runs, e.g. "--set ensemble.wind_sd_m_per_s=1").
+# SETS (extra --set arguments for the ensemble runs, e.g. "--set ensemble.wind_sd_m_per_s=1"),
+# METHODS (default "letkf analysis": the runs made; the report reads the others from OUT as they
+# are, e.g. METHODS=analysis after a change of the deterministic analysis alone; METHODS=none:
+# the report alone).
 set -eu
 SEAICE=${SEAICE:-build/bin/seaice}
 BUOYS=${BUOYS:-../shared/data/iabp-2024}
@@ -29,25 +32,38 @@ REPORT=${REPORT:-docs/ensemble/january.md}
 DAYS=${DAYS:-30}
 MEMBERS=${MEMBERS:-20}
 SETS=${SETS:-}
+METHODS=${METHODS:-letkf analysis}
 SCENE=experiments/scenes/arctic-2024.toml
 case "$DAYS" in
   '' | *[!0-9]* | 0) echo "january.sh: DAYS must be a whole number of days >= 1, not '$DAYS'" >&2
     exit 2 ;;
 esac
 mkdir -p "$OUT" "$(dirname "$REPORT")"
-: > "$OUT/commands.txt"
+touch "$OUT/commands.txt"
+# A method's command replaces its line of commands.txt, with the commit it ran at; the others'
+# stay.
+commit=$(git rev-parse --short HEAD)
+record() {
+  { grep -v -e "--output $OUT/$1  #" "$OUT/commands.txt" || true
+    echo "$2 --output $OUT/$1  # at commit $commit"; } | sort > "$OUT/commands.tmp"
+  mv "$OUT/commands.tmp" "$OUT/commands.txt"
+}
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 for part in 1 2; do
-  echo "seaice assimilate $SCENE --buoys $BUOYS --days $DAYS --split $part/2 --method letkf" \
-    "--members $MEMBERS $SETS --output $OUT/letkf-$part" >> "$OUT/commands.txt"
-  # shellcheck disable=SC2086 # SETS is a list of arguments
-  OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" \
-    --split "$part/2" --method letkf --members "$MEMBERS" $SETS --threads 1 --quiet \
-    --output "$OUT/letkf-$part"
-  echo "seaice assimilate $SCENE --buoys $BUOYS --days $DAYS --split $part/2 --method analysis" \
-    "--threads 1 --output $OUT/analysis-$part" >> "$OUT/commands.txt"
-  OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" \
-    --split "$part/2" --method analysis --threads 1 --quiet --output "$OUT/analysis-$part"
+  case " $METHODS " in *" letkf "*)
+    record "letkf-$part" "seaice assimilate $SCENE --buoys $BUOYS --days $DAYS --split $part/2 \
+--method letkf --members $MEMBERS $SETS"
+    # shellcheck disable=SC2086 # SETS is a list of arguments
+    OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" \
+      --split "$part/2" --method letkf --members "$MEMBERS" $SETS --threads 1 --quiet \
+      --output "$OUT/letkf-$part" ;;
+  esac
+  case " $METHODS " in *" analysis "*)
+    record "analysis-$part" "seaice assimilate $SCENE --buoys $BUOYS --days $DAYS --split \
+$part/2 --method analysis --threads 1"
+    OMP_WAIT_POLICY=passive "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" \
+      --split "$part/2" --method analysis --threads 1 --quiet --output "$OUT/analysis-$part" ;;
+  esac
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 experiments/ensemble/report.py --out "$OUT" --report "$REPORT" \
