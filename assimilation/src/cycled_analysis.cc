@@ -331,9 +331,9 @@ void CycledAnalysis::analyse(const Model& model) {
   const long oldest = cycle - static_cast<long>(std::floor(settings_.history / settings_.cycle));
   std::erase_if(forcing_innovations_, [&](const Innovation& e) { return e.cycle <= oldest; });
 
-  // The covariances (innovation_covariance.h) and the split between the fields.
-  // The shortest length fitted is the basis's spacing: a shorter error is one the corrections
-  // cannot hold, so it belongs to the nugget (R), not to B.
+  // The covariances (innovation_covariance.h; analysis_covariance) and the split between the
+  // fields. The binned fit's shortest length is the basis's spacing: a shorter error is one the
+  // corrections cannot hold, so it belongs to the nugget (R), not to B.
   const bool cross_validated = settings_.covariance == "cross-validation";
   InnovationCovarianceSettings fit_settings;
   fit_settings.min_length = settings_.spacing;
