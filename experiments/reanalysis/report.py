@@ -80,8 +80,10 @@ def main():
         ratio = lambda k: cal.get(k, {}).get("ratio")
         calibration = " / ".join("n/a" if ratio(k) is None else f"{ratio(k):.2f}"
                                  for k in ("used", "withheld"))
+        # The covariance estimate (older runs name none: the binned fit was the only one).
+        covariance = an["analysis"]["settings"].get("covariance", "hollingsworth-loennberg")
         diagnostics.append((part, c, an["wall_seconds"]["total"], nu["wall_seconds"]["total"],
-                            calibration))
+                            calibration, covariance))
     lines += ["", "Per month at the withheld half (buoy-days, RMS m/s):", "",
               "| month | split | buoy-days | free run | nudging | analysis |",
               "|---|---|---:|---:|---:|---:|"]
@@ -90,16 +92,19 @@ def main():
             lines.append(f"| {month} | {part}/2 | {n} | {free:.4f} | {nud:.4f} | {r:.4f} |")
     lines += ["", "The analysis's covariances and consistency, mean over its cycles "
               "(assimilation.json `analysis.cycles`):", "",
-              "| split | cycles | background sd (m/s) | long length (km) | short sd (m/s) | short "
-              "length (km) | R sd (m/s) | current share f | inflation | beta | chi^2 per component "
-              "| wall time analysis / nudging (s) | error calibration used / withheld |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for part, c, wall_an, wall_nu, calibration in diagnostics:
+              "| split | cycles | covariance | background sd (m/s) | length (km; the longer of "
+              "two) | short sd (m/s) | short length (km) | R sd (m/s) | current share f | "
+              "inflation | beta | chi^2 per component | wall time analysis / nudging (s) | error "
+              "calibration used / withheld |",
+              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for part, c, wall_an, wall_nu, calibration, covariance in diagnostics:
+        short = [x['short_length_m'] for x in c if x['short_sd_m_per_s'] > 0]
         lines.append(
-            f"| {part}/2 | {len(c)} | {mean([x['background_sd_m_per_s'] for x in c]):.4f} | "
+            f"| {part}/2 | {len(c)} | {covariance} | "
+            f"{mean([x['background_sd_m_per_s'] for x in c]):.4f} | "
             f"{mean([x['length_m'] for x in c]) / 1e3:.0f} | "
             f"{mean([x['short_sd_m_per_s'] for x in c]):.4f} | "
-            f"{mean([x['short_length_m'] for x in c if x['short_sd_m_per_s'] > 0]) / 1e3:.0f} | "
+            f"{f'{mean(short) / 1e3:.0f}' if short else 'none'} | "
             f"{mean([x['observation_sd_m_per_s'] for x in c]):.4f} | "
             f"{mean([x['current_fraction'] for x in c]):.2f} | "
             f"{mean([x['inflation'] for x in c]):.2f} | {mean([x['response'] for x in c]):.2f} | "
