@@ -26,8 +26,11 @@ bool InnovationCovarianceSettings::IsValid(std::string* error) const {
   return true;
 }
 
-InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> innovations,
-                                                const InnovationCovarianceSettings& settings) {
+namespace {
+
+// Both fits' start: the settings and the count checked, the count and C(0) per component.
+InnovationCovarianceFit startedFit(std::span<const Innovation> innovations,
+                                   const InnovationCovarianceSettings& settings) {
   std::string error;
   if (!settings.IsValid(&error)) throw std::invalid_argument(error);
   if (innovations.size() < 3) {
@@ -38,6 +41,14 @@ InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> inno
   double sum0 = 0.0;  // m^2/s^2
   for (const Innovation& d : innovations) sum0 += 0.5 * (d.u * d.u + d.v * d.v);
   fit.total_variance = sum0 / static_cast<double>(innovations.size());
+  return fit;
+}
+
+}  // namespace
+
+InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> innovations,
+                                                const InnovationCovarianceSettings& settings) {
+  InnovationCovarianceFit fit = startedFit(innovations, settings);
 
   // Pairs of different buoys within one cycle, binned by distance; pairs of one buoy in
   // consecutive cycles for the lag correlation.
@@ -139,21 +150,12 @@ InnovationCovarianceFit fitInnovationCovariance(std::span<const Innovation> inno
 
 InnovationCovarianceFit crossValidatedInnovationCovariance(
     std::span<const Innovation> innovations, const InnovationCovarianceSettings& settings) {
-  std::string error;
-  if (!settings.IsValid(&error)) throw std::invalid_argument(error);
-  if (innovations.size() < 3) {
-    throw std::invalid_argument("innovation covariance: fewer than 3 innovations");
-  }
-  InnovationCovarianceFit fit;
-  fit.innovations = static_cast<long>(innovations.size());
+  InnovationCovarianceFit fit = startedFit(innovations, settings);
   std::vector<BuoyDayVelocity> values;  // a cycle as the interpolation's day, a buoy as its buoy
   values.reserve(innovations.size());
-  double sum0 = 0.0;  // m^2/s^2
   for (const Innovation& d : innovations) {
     values.push_back({std::to_string(d.trajectory), d.cycle, d.x, d.y, d.u, d.v, 0.0, 0.0});
-    sum0 += 0.5 * (d.u * d.u + d.v * d.v);
   }
-  fit.total_variance = sum0 / static_cast<double>(innovations.size());
   // Throws std::invalid_argument when no cycle has two buoys.
   const InterpolationFit cv = fitInterpolation(values, InterpolatedQuantity::kInnovation);
   fit.length = cv.length / std::sqrt(2.0);  // exp(-r^2 / L_cv^2) = g(r; L_cv / sqrt 2)

@@ -57,16 +57,6 @@ VelocityPair pairOf(const FixInterval& f, double share, long day, const MapProje
   return p;
 }
 
-// The interval pairs with the model given per interval.
-std::vector<VelocityPair> withModel(std::vector<VelocityPair> pairs,
-                                    const std::vector<std::array<double, 2>>& model) {
-  for (std::size_t i = 0; i < pairs.size(); ++i) {
-    pairs[i].model_u = model[i][0];
-    pairs[i].model_v = model[i][1];
-  }
-  return pairs;
-}
-
 // Groups of intervals that share their start and end within `tolerance` (s), as each pair's `day`
 // (the triangulation's grouping key), in order of start.
 std::vector<VelocityPair> groupedByTimes(std::vector<VelocityPair> pairs,
@@ -163,7 +153,7 @@ FixIntervalScores scoreFixIntervals(const std::vector<Trajectory>& trajectories,
   const auto rowOf = [&](const auto& model_of) {
     std::vector<std::array<double, 2>> model;
     for (const ScoredInterval& s : scored) model.push_back(model_of(s));
-    return withModel(pairs, model);
+    return withModelVelocities(pairs, model);
   };
   std::vector<std::vector<VelocityPair>> run_pairs;
   for (std::size_t r = 0; r < in.runs.size(); ++r) {

@@ -12,16 +12,16 @@ BuoyDayVelocity buoyDayOf(const VelocityPair& p) {
   return {p.id, p.day, p.x, p.y, p.buoy_u, p.buoy_v, p.model_u, p.model_v};
 }
 
-std::vector<VelocityPair> withPredictions(std::vector<VelocityPair> pairs,
-                                          const std::vector<std::array<double, 2>>& predicted) {
+}  // namespace
+
+std::vector<VelocityPair> withModelVelocities(std::vector<VelocityPair> pairs,
+                                              const std::vector<std::array<double, 2>>& model) {
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    pairs[i].model_u = predicted[i][0];
-    pairs[i].model_v = predicted[i][1];
+    pairs[i].model_u = model[i][0];
+    pairs[i].model_v = model[i][1];
   }
   return pairs;
 }
-
-}  // namespace
 
 BaselineAnalysis baselineAnalysis(const std::vector<VelocityPair>& scored,
                                   const std::vector<Trajectory>& others,
@@ -66,10 +66,10 @@ InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& s
   out.analysis_buoy_days = analysis.days.size();
   out.velocity_fit = analysis.velocity_fit;
   out.innovation_fit = analysis.innovation_fit;
-  out.velocity_pairs =
-      withPredictions(scored, interpolateAt(targets, analysis.days, InterpolatedQuantity::kVelocity,
-                                            out.velocity_fit, &out.velocity_without_analysis));
-  out.innovation_pairs = withPredictions(
+  out.velocity_pairs = withModelVelocities(
+      scored, interpolateAt(targets, analysis.days, InterpolatedQuantity::kVelocity,
+                            out.velocity_fit, &out.velocity_without_analysis));
+  out.innovation_pairs = withModelVelocities(
       scored, interpolateAt(targets, analysis.days, InterpolatedQuantity::kInnovation,
                             out.innovation_fit, &out.innovation_without_analysis));
   return out;

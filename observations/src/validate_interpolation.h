@@ -1,6 +1,7 @@
 #pragma once
 // `seaice validate`'s interpolation baselines (interpolation_baseline.h) on the scored buoy-days:
 // internal to the observations library (validate.cc).
+#include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -49,6 +50,10 @@ struct InterpolationBaselines {
 // analysis (each target from the analysis buoy-days of its day and another buoy).
 InterpolationBaselines interpolationBaselines(const std::vector<VelocityPair>& targets,
                                               const BaselineAnalysis& analysis);
+
+// The pairs with model_u, model_v replaced by `model` (one per pair, m/s).
+std::vector<VelocityPair> withModelVelocities(std::vector<VelocityPair> pairs,
+                                              const std::vector<std::array<double, 2>>& model);
 
 // metrics.json's fields of a baseline beyond its statistics: how it was made and fitted.
 nlohmann::json interpolationFitJson(const InterpolationBaselines& baselines, bool innovations);
