@@ -32,7 +32,7 @@ struct InertialResult {
 InertialResult inertialCircle(const std::vector<std::string>& solver) {
   const double f = 10.0 * std::numbers::pi / (3.0 * kDay);  // 1/s
   std::vector<std::string> settings = {"physics.air_drag_coefficient=0",
-                                       "physics.water_drag_coefficient=0",
+                                       "physics.water_drag=none",
                                        "physics.coriolis=constant",
                                        "physics.coriolis_parameter_per_s=" + std::to_string(f),
                                        "forcing.wind.u_m_per_s=0",

@@ -28,24 +28,23 @@ MomentumEquation::MomentumEquation(const Scene& scene, const Rheology& rheology,
       stress_offset_(scene.numerics.stress_point_offset_fraction * scene.numerics.initial_spacing),
       stress_offset_fraction_(scene.numerics.stress_point_offset_fraction),
       initial_spacing_(scene.numerics.initial_spacing),
-      // One coastal treatment (physics.coast_treatment): the other one is absent.
-      wall_contact_fraction_(scene.physics.coast_treatment == "wall-contact"
-                                 ? scene.numerics.wall_contact_fraction
-                                 : 0.0),
-      coastal_force_(scene.physics.coast_treatment == "coastal-force" ? scene.physics.coastal_force
-                                                                      : 0.0),
       adaptive_length_(scene.numerics.adaptive_sph_length),
-      energy_consistent_(scene.numerics.stress_divergence == "energy-consistent"),
       rheology_(rheology),
       wind_(wind),
-      current_(current) {}
+      current_(current),
+      water_drag_(makeWaterDrag(scene.physics)),
+      // One coastal treatment (physics.coast_treatment): the other one is absent.
+      coast_(makeCoastTreatment(scene)),
+      free_edge_(scene.numerics.free_edge_pressure && rheology.active()
+                     ? std::make_unique<FreeEdge>()
+                     : nullptr),
+      stress_form_(makeStressDivergence(scene.numerics.stress_divergence, scene.physics)) {}
 
 void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
                                 const NeighbourLists& neighbours,
                                 std::span<const double> coriolis) {
   ice_count_ = cells.size();
-  open_face_x_.clear();  // the faces belong to the previous particle set
-  open_face_y_.clear();
+  if (free_edge_) free_edge_->clear();  // the faces belong to the previous particle set
   const std::size_t total = ice_count_ + coast.size();
   px_.resize(total);
   py_.resize(total);
@@ -80,8 +79,8 @@ void MomentumEquation::setCells(const IceCells& cells, const CoastCells& coast,
       }
     }
   }
-  if (energy_consistent_) buildIncomingLists();
-  wall_seen_.clear();
+  shareSpacing();
+  stress_form_->setParticles(particleSet());
   wind_cached_ = current_cached_ = false;
   wind_u_.assign(ice_count_, 0.0);
   wind_v_.assign(ice_count_, 0.0);
@@ -118,33 +117,36 @@ Eigen::Vector2d MomentumEquation::airStress(const Eigen::Vector2d& wind, double 
   return scale * (c * wind + s * perp(wind));
 }
 
-Eigen::Vector2d MomentumEquation::waterStress(const Eigen::Vector2d& current,
-                                              const Eigen::Vector2d& velocity,
-                                              double compactness) const {
-  const Eigen::Vector2d relative = current - velocity;  // m/s
-  const double c = waterDragFactor(relative.x(), relative.y(), compactness);
-  const Eigen::Vector2d turning = waterTurning();
-  return {c * (turning.x() * relative.x() - turning.y() * relative.y()),
-          c * (turning.x() * relative.y() + turning.y() * relative.x())};
-}
-
 Eigen::Vector2d MomentumEquation::waterStress(std::size_t i, double u, double v) const {
   return waterStress({current_u_[i], current_v_[i]}, {u, v}, pa_[i]);
 }
 
-double MomentumEquation::waterDragFactor(double relative_u, double relative_v,
-                                         double compactness) const {
-  return physics_.water_density * physics_.water_drag_coefficient *
-         std::sqrt(relative_u * relative_u + relative_v * relative_v) *
-         (physics_.stresses_scaled_by_compactness ? compactness : 1.0);
+void MomentumEquation::shareSpacing() {
+  spacing_.resize(ice_count_);
+  for (std::size_t i = 0; i < ice_count_; ++i)
+    spacing_[i] = stressOffset(i) / stress_offset_fraction_;
+  if (coast_) coast_->setParticles(particleSet());
 }
 
-double MomentumEquation::waterDragFactor(std::size_t i, double u, double v) const {
-  return waterDragFactor(current_u_[i] - u, current_v_[i] - v, pa_[i]);
+void MomentumEquation::setOpenWaterFaces(std::span<const Point2> faces) {
+  if (free_edge_) free_edge_->setOpenWaterFaces(faces, ice_count_);
 }
 
-Eigen::Vector2d MomentumEquation::waterTurning() const {
-  return {std::cos(physics_.water_turning_angle), std::sin(physics_.water_turning_angle)};
+std::size_t MomentumEquation::stopAtWalls(double* y) {
+  if (!coast_) return 0;
+  coast_->update(y);
+  std::size_t stopped = 0;
+  for (std::size_t i = 0; i < ice_count_; ++i) {
+    const Wall* w = coast_->wall(i);
+    if (w == nullptr || !w->touched()) continue;
+    const double into = y[4 * i + 2] * w->normal.x() + y[4 * i + 3] * w->normal.y();  // m/s
+    if (into > 0.0) {
+      y[4 * i + 2] -= into * w->normal.x();
+      y[4 * i + 3] -= into * w->normal.y();
+      ++stopped;
+    }
+  }
+  return stopped;
 }
 
 // SPH velocity gradient at cell i in difference form about its own velocity (paper eq. 5),
@@ -320,13 +322,6 @@ void MomentumEquation::stressPointGradients(std::size_t i, const double* bx, con
       grad);
 }
 
-Eigen::Vector2d MomentumEquation::stressDivergence(const StressTensor s[4], double offset) {
-  // Centred differences of the stresses at (+d, 0), (-d, 0), (0, +d), (0, -d).
-  const double inv2d = 0.5 / offset;
-  return {(s[0].xx - s[1].xx) * inv2d + (s[2].xy - s[3].xy) * inv2d,
-          (s[0].xy - s[1].xy) * inv2d + (s[2].yy - s[3].yy) * inv2d};
-}
-
 void MomentumEquation::packParticles() {
   const std::size_t total = px_.size();
   packed_.resize(total);
@@ -360,30 +355,10 @@ void MomentumEquation::sampleForcing(double t) {
   current_cached_ = true;
 }
 
-// Repulsive coastal force from the nearest coastal cell among the neighbours: magnitude
-// F_coast exp(-r / L_coast), directed away from it.
-Eigen::Vector2d MomentumEquation::coastalForce(std::size_t i) const {
-  if (!(coastal_force_ > 0.0) || !has_coast_[i]) return Eigen::Vector2d::Zero();
-  const double x = px_[i], y = py_[i];
-  double best = std::numeric_limits<double>::infinity();
-  std::int32_t nearest = -1;
-  for (const std::int32_t k : neighbours_->of(i)) {
-    if (static_cast<std::size_t>(k) < ice_count_) continue;
-    const double r2 = (px_[k] - x) * (px_[k] - x) + (py_[k] - y) * (py_[k] - y);
-    if (r2 < best) {
-      best = r2;
-      nearest = k;
-    }
-  }
-  if (nearest < 0 || !(best > 0.0)) return Eigen::Vector2d::Zero();
-  const double r = std::sqrt(best);
-  const double magnitude = coastal_force_ * std::exp(-r / physics_.coastal_force_length);
-  return {magnitude * (x - px_[nearest]) / r, magnitude * (y - py_[nearest]) / r};
-}
-
 void MomentumEquation::velocityIndependentForces(double t, const double* y, std::span<double> fx,
                                                  std::span<double> fy) {
   loadPositions(y);
+  if (coast_) coast_->update(y);
   sampleForcing(t);
   const bool tilt = physics_.sea_surface_tilt == "geostrophic";
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
@@ -391,7 +366,7 @@ void MomentumEquation::velocityIndependentForces(double t, const double* y, std:
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     Eigen::Vector2d force =
-        airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastalForce(i) + freeEdgeForce(i);
+        airStress({wind_u_[i], wind_v_[i]}, pa_[i]) + coastForce(i) + freeEdgeForce(i);
     // -m g grad H = m f k x U_w
     if (tilt) force += mass_[i] * coriolis_[i] * perp({current_u_[i], current_v_[i]});
     fx[i] = force.x();
@@ -424,32 +399,24 @@ void MomentumEquation::fillStressPointOperator(StressPointOperator& op) {
     for (int p = 0; p < 4; ++p) op.strength[4 * i + p] = rheology_.strength(h_at[p], a_at[p]);
     op.offset[i] = d;
   }
-  if (energy_consistent_) buildGatherWeights(op);
+  stress_form_->completeOperator(op, resolvedThreadCount(threads_));
 }
 
 void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
   ++evaluations_;
   loadPositions(y);
-  updateWallContacts(y);
+  if (coast_) coast_->update(y);
   sampleForcing(t);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ice_count_);
   const bool with_stress = rheology_.active();
   const bool tilt = physics_.sea_surface_tilt == "geostrophic";
   // Pack the particles for the neighbour loops: one cache line per neighbour load.
   packParticles();
-  // The centred form builds each cell's stress-point weights in a per-thread buffer; the
-  // energy-consistent one needs every cell's at once (the operator below).
-  const bool centred_stress = with_stress && !energy_consistent_;
-  std::size_t longest = 0;
-  if (centred_stress) {
-    for (std::size_t i = 0; i < ice_count_; ++i)
-      longest = std::max(longest, neighbours_->of(i).size());
-  }
   // The relaxation at this stage's time and state (velocity_relaxation.h): a tendency r (u* - u).
   const bool relax = relaxation_ != nullptr;
   if (relax) evaluateRelaxation(t, y, relax_rate_, relax_u_, relax_v_);
-  if (with_stress && energy_consistent_) {
-    // Every cell's stresses first: the force on a cell gathers its neighbours' stress points.
+  if (with_stress) {
+    // Every cell's stresses first: a gathering form's force reads its neighbours' stress points.
     fillStressPointOperator(evaluate_operator_);
     evaluate_stress_.resize(4 * ice_count_);
     const StressPointOperator& op = evaluate_operator_;
@@ -468,62 +435,47 @@ void MomentumEquation::evaluate(double t, const double* y, double* dydt) {
     stressForces(op, evaluate_stress_, stress_fx_, stress_fy_);
   }
 
-#pragma omp parallel num_threads(resolvedThreadCount(threads_))
-  {
-    std::vector<double> bx(4 * longest), by(4 * longest);  // this thread's weights (centred)
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const Eigen::Vector2d velocity(pu_[i], pv_[i]);
-      const Eigen::Vector2d current(current_u_[i], current_v_[i]);
-      const double compactness = pa_[i];
-      Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, compactness) +
-                              waterStress(current, velocity, compactness) + coastalForce(i) +
-                              freeEdgeForce(i);  // N/m^2
-
-      if (with_stress && energy_consistent_) {
-        force += Eigen::Vector2d(stress_fx_[i], stress_fy_[i]);
-      } else if (centred_stress) {
-        // Stress at the four points (+d, 0), (-d, 0), (0, +d), (0, -d) (paper: "Stress
-        // gradients"), d a quarter of the cell's local initial spacing.
-        const double d = stressOffset(i);
-        StressTensor s[4];
-        Eigen::Matrix2d grad[4];
-        double h_at[4], a_at[4];
-        stressPointWeightsDispatch(i, d, bx.data(), by.data(), h_at, a_at);
-        stressPointGradients(i, bx.data(), by.data(), grad);
-        for (int p = 0; p < 4; ++p) {
-          s[p] = rheology_.stress(grad[p], rheology_.strength(h_at[p], a_at[p]), nullptr);
-        }
-        force += stressDivergence(s, d);
-      }
-
-      const double m = mass_[i];
-      const double f = coriolis_[i];
-      Eigen::Vector2d accel = force / m + f * Eigen::Vector2d(velocity.y(), -velocity.x());
-      if (tilt) accel += f * perp(current);  // -g grad H = f k x U_w
-      if (relax) {
-        accel += relax_rate_[i] *
-                 Eigen::Vector2d(relax_u_[i] - velocity.x(), relax_v_[i] - velocity.y());
-      }
-      Eigen::Vector2d rate_of_position = velocity;
-      if (touchesWall(i)) {
-        // On the wall (moving into it or resting on it) the wall takes the motion and the
-        // acceleration into it: the projected dynamics of a one-sided contact.
-        const Eigen::Vector2d normal = wallNormal(i);
-        const double into = velocity.dot(normal);  // m/s
-        if (into >= 0.0) {
-          rate_of_position -= into * normal;
-          const double pushed = accel.dot(normal);  // m/s^2
-          if (pushed > 0.0) accel -= pushed * normal;
-        }
-      }
-      dydt[4 * i] = rate_of_position.x();
-      dydt[4 * i + 1] = rate_of_position.y();
-      dydt[4 * i + 2] = accel.x();
-      dydt[4 * i + 3] = accel.y();
+#pragma omp parallel for schedule(static) num_threads(resolvedThreadCount(threads_))
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Eigen::Vector2d velocity(pu_[i], pv_[i]);
+    const Eigen::Vector2d current(current_u_[i], current_v_[i]);
+    const double compactness = pa_[i];
+    Eigen::Vector2d force = airStress({wind_u_[i], wind_v_[i]}, compactness) +
+                            waterStress(current, velocity, compactness) + coastForce(i) +
+                            freeEdgeForce(i);  // N/m^2
+    if (with_stress) force += Eigen::Vector2d(stress_fx_[i], stress_fy_[i]);
+    const double m = mass_[i];
+    const double f = coriolis_[i];
+    Eigen::Vector2d accel = force / m + f * Eigen::Vector2d(velocity.y(), -velocity.x());
+    if (tilt) accel += f * perp(current);  // -g grad H = f k x U_w
+    if (relax) {
+      accel +=
+          relax_rate_[i] * Eigen::Vector2d(relax_u_[i] - velocity.x(), relax_v_[i] - velocity.y());
     }
+    Eigen::Vector2d rate_of_position = velocity;
+    if (const Wall* w = wall(i); w != nullptr && w->touched()) {
+      // On the wall (moving into it or resting on it) the wall takes the motion and the
+      // acceleration into it: the projected dynamics of a one-sided contact.
+      const Eigen::Vector2d& normal = w->normal;
+      const double into = velocity.dot(normal);  // m/s
+      if (into >= 0.0) {
+        rate_of_position -= into * normal;
+        const double pushed = accel.dot(normal);  // m/s^2
+        if (pushed > 0.0) accel -= pushed * normal;
+      }
+    }
+    dydt[4 * i] = rate_of_position.x();
+    dydt[4 * i + 1] = rate_of_position.y();
+    dydt[4 * i + 2] = accel.x();
+    dydt[4 * i + 3] = accel.y();
   }
+}
+
+void MomentumEquation::stressForces(const StressPointOperator& op,
+                                    std::span<const StressTensor> stress, std::span<double> fx,
+                                    std::span<double> fy) const {
+  stress_form_->forces(op, stress, viscous_stress_, fx, fy, resolvedThreadCount(threads_));
 }
 
 void MomentumEquation::evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
@@ -554,7 +506,10 @@ void MomentumEquation::evaluateRelaxation(double t, const double* y, std::vector
 void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {
   cell_kernels_.clear();
   cell_offsets_.clear();
-  if (spacing.empty()) return;
+  if (spacing.empty()) {
+    shareSpacing();
+    return;
+  }
   cell_offsets_.reserve(spacing.size());
   for (const double s : spacing) {
     cell_offsets_.push_back(stress_offset_fraction_ * s);
@@ -562,6 +517,7 @@ void MomentumEquation::setLocalSpacing(std::span<const double> spacing) {
       cell_kernels_.emplace_back(kernel_.type(), kernel_.smoothingLength() * s / initial_spacing_);
     }
   }
+  shareSpacing();
 }
 
 void MomentumEquation::divergence(const double* y, std::span<double> div) {

@@ -110,7 +110,8 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     position_new_[i] = rotation.position_new;
   }
 
-  const bool consistent = equation.energyConsistentStress();
+  const StressDivergence& form = equation.stressForm();
+  const bool consistent = form.gathers();
   // The stresses and their divergence for the current iterate u_, v_ (N/m^2). With `relax` the
   // stored stresses are relaxed toward sigma_VP(u) by 1/alpha; without, sigma_VP(u) goes to
   // vp_stress_ (the residual check) and the stored stresses are left alone.
@@ -148,13 +149,11 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     } else {
       for (int p = 0; p < 4; ++p) s[p] = target[p];
     }
-    if (consistent) {
-      // The force gathers the neighbours' stresses (energyConsistentForce): their viscous parts.
-      for (int p = 0; p < 4; ++p)
-        viscous_[4 * i + p] = equation.viscousPart(operator_, 4 * i + p, s[p]);
-      return;
-    }
-    const Eigen::Vector2d div = MomentumEquation::stressDivergence(s, operator_.offset[i]);
+    // The parts of the stresses that the force reads; a gathering form's force needs its
+    // neighbours' new parts too, so it waits until every cell's are in.
+    form.cellParts(operator_, i, s, &viscous_[4 * i]);
+    if (consistent) return;
+    const Eigen::Vector2d div = form.force(operator_, viscous_, i);
     div_x_[i] = div.x();
     div_y_[i] = div.y();
   };
@@ -167,7 +166,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
 #pragma omp parallel for schedule(static) num_threads(threads)
       for (std::ptrdiff_t kk = 0; kk < count; ++kk) {
         const std::size_t k = static_cast<std::size_t>(kk);
-        const Eigen::Vector2d force = equation.energyConsistentForce(operator_, viscous_, k);
+        const Eigen::Vector2d force = form.force(operator_, viscous_, k);
         div_x_[k] = force.x();
         div_y_[k] = force.y();
       }
@@ -188,18 +187,19 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
     // The relaxation at the outer step's start state, implicit below (velocity_relaxation.h).
     const bool nudged = equation.hasVelocityRelaxation();
     if (nudged) equation.evaluateRelaxation(t, y.data(), relax_rate_, relax_u_, relax_v_);
-    // Forces of the outer step at its end (backward Euler) and at its start positions.
+    // Forces of the outer step at its end (backward Euler) and at its start positions, and the
+    // walls there.
     equation.velocityIndependentForces(t_next, y.data(), fx_, fy_);
-    equation.updateWallContacts(y.data());
     // The fastest a cell may move into its wall over this outer step: with the trapezoidal
     // position update (which the exact rotation's is to within f dt / 12 of the velocity) it then
     // stops at the contact band instead of crossing it (and the wall) within one step; in the
     // band, not at all.
     wall_limit_.assign(n, std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < n; ++i) {
-      if (!equation.seesWall(i)) continue;
-      const Eigen::Vector2d normal = equation.wallNormal(i);
-      const double gap = equation.wallGap(i);                                      // m
+      const Wall* wall = equation.wall(i);
+      if (wall == nullptr) continue;
+      const Eigen::Vector2d& normal = wall->normal;
+      const double gap = wall->gap;                                                // m
       const double start = y[4 * i + 2] * normal.x() + y[4 * i + 3] * normal.y();  // m/s
       wall_limit_[i] = gap <= 0.0 ? 0.0 : std::max(0.0, 2.0 * gap / dt - start);
     }
@@ -276,7 +276,7 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
             all_cells_ ? static_cast<std::size_t>(ii) : static_cast<std::size_t>(active_[ii]);
         if (with_stress && !consistent) cell_stress_divergence(i, true);
         if (with_stress && consistent) {
-          const Eigen::Vector2d force = equation.energyConsistentForce(operator_, viscous_, i);
+          const Eigen::Vector2d force = form.force(operator_, viscous_, i);
           div_x_[i] = force.x();
           div_y_[i] = force.y();
         }
@@ -324,11 +324,11 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         const double det = m00 * m11 - m01 * m10;
         u_next_[i] = (m11 * rhs_x - m01 * rhs_y) / det;
         v_next_[i] = (m00 * rhs_y - m10 * rhs_x) / det;
-        if (equation.seesWall(i)) {
+        if (const Wall* wall = equation.wall(i)) {
           // The wall takes the normal force lambda n (lambda <= 0) that keeps the cell out of
           // the contact band: M u = rhs + lambda n with n . u = limit, so u = u0 + lambda M^-1 n
           // and u = u0 - (n . u0 - limit) M^-1 n / (n . M^-1 n).
-          const Eigen::Vector2d normal = equation.wallNormal(i);
+          const Eigen::Vector2d& normal = wall->normal;
           const double into = u_next_[i] * normal.x() + v_next_[i] * normal.y();  // m/s
           if (into > wall_limit_[i]) {
             const double excess = into - wall_limit_[i];                    // m/s
@@ -380,9 +380,9 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         }
         double res_x = m_dt * inertia_[i] * (u_[i] - u_old_[i]) - force_x;
         double res_y = m_dt * inertia_[i] * (v_[i] - v_old_[i]) - force_y;
-        if (equation.seesWall(i)) {
+        if (const Wall* wall = equation.wall(i)) {
           // On the constraint the wall's push (normal, away from the land) is part of the balance.
-          const Eigen::Vector2d normal = equation.wallNormal(i);
+          const Eigen::Vector2d& normal = wall->normal;
           const double on_wall = u_[i] * normal.x() + v_[i] * normal.y();
           const double along = res_x * normal.x() + res_y * normal.y();
           if (on_wall > wall_limit_[i] - 1e-12 && along < 0.0) {
@@ -538,7 +538,7 @@ void MevpStressSolver::selectActiveCells(const MomentumEquation& equation,
   // The stresses the active cells' forces need: their own (centred form), or those of every cell
   // whose list holds an active cell (energy-consistent: the force gathers them).
   stress_set_.clear();
-  if (equation.energyConsistentStress()) {
+  if (equation.stressForm().gathers()) {
     std::vector<char> stressed(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
       if (grown[i]) {

@@ -105,15 +105,6 @@ constexpr NamedChoice<StressSolverMaker> kStressSolvers[] = {
 
 std::vector<std::string> stressSolverNames() { return choiceNames(kStressSolvers); }
 
-double calibratedStabilityFactor(const std::string& stress_divergence) {
-  // c = c* gamma_true / gamma_est with the safety multiple c* = 4 of Kimmritz et al. (2016) (alpha
-  // beta = c* gamma, as MITgcm's SEAICEaEVPcStar) and gamma_true / gamma_est the largest
-  // eigenvalue of the viscous operator over the per-cell estimate zeta w / (m d), measured on
-  // perfect and disordered lattices (viscous_modes_test.cc: centred 0.118-0.122, energy-consistent
-  // 0.099-0.108): the estimate is a Gershgorin-type bound, 8-10 times the true stiffness.
-  return stress_divergence == "centred" ? 0.49 : 0.44;
-}
-
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene) {
   const auto& n = scene.numerics;
   if (const auto* make = findChoice(kStressSolvers, n.stress_solver)) return (*make)(n);

@@ -5,8 +5,9 @@
 // Choice lists come from the factories that build the processes.
 #include "seaice/model/numerics/integrator.h"
 #include "seaice/model/numerics/kernel.h"
-#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/cell_management.h"
+#include "seaice/model/processes/stress_divergence.h"
+#include "seaice/model/processes/stress_solver.h"
 
 // Only the estimable keys give KeySpec::estimation; every other entry leaves it empty on purpose.
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -94,12 +95,8 @@ std::vector<KeySpec> numericsKeys() {
        {"linear", "shepard"},
        "",
        "h and A at stress points: linearly corrected weights, or Shepard (paper)"},
-      {"numerics.stress_divergence",
-       SEAICE_FIELD(numerics.stress_divergence),
-       0,
-       0,
-       {"centred", "energy-consistent"},
-       "",
+      {"numerics.stress_divergence", SEAICE_FIELD(numerics.stress_divergence), 0, 0,
+       stressDivergenceNames(), "",
        "force of the stresses: centred differences at the four stress points (paper), or the "
        "pressure so and the viscous part as the adjoint of the strain rates (dissipative)"},
       {"numerics.stress_solver", SEAICE_FIELD(numerics.stress_solver), 0, 0, stressSolverNames(),

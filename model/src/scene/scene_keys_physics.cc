@@ -2,9 +2,11 @@
 #include "scene_schema.h"
 
 // Choice lists come from the factories that build the processes.
+#include "seaice/model/processes/coast_treatment.h"
 #include "seaice/model/processes/coriolis.h"
 #include "seaice/model/processes/rheology.h"
 #include "seaice/model/processes/thermodynamics.h"
+#include "seaice/model/processes/water_drag.h"
 
 // Only the estimable keys give KeySpec::estimation; every other entry leaves it empty on purpose.
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -131,12 +133,8 @@ std::vector<KeySpec> physicsKeys() {
        {},
        "m",
        "h0, new ice thickness"},
-      {"physics.coast_treatment",
-       SEAICE_FIELD(physics.coast_treatment),
-       0,
-       0,
-       {"wall-contact", "coastal-force"},
-       "",
+      {"physics.coast_treatment", SEAICE_FIELD(physics.coast_treatment), 0, 0,
+       coastTreatmentNames(), "",
        "how coasts hold the ice, one treatment at a time: the wall takes the normal force that "
        "stops a cell within numerics.wall_contact_fraction of it, or the paper's repulsive coastal "
        "force F_coast exp(-r / L_coast) (docs/physics.md)"},
@@ -187,6 +185,8 @@ std::vector<KeySpec> physicsKeys() {
        {},
        "path",
        "growth table CSV (empty: shipped default)"},
+      {"physics.water_drag", SEAICE_FIELD(physics.water_drag), 0, 0, waterDragNames(), "",
+       "the ocean's drag on the ice: quadratic in the relative velocity (paper eq. 1), or none"},
       {"physics.coriolis", SEAICE_FIELD(physics.coriolis), 0, 0, coriolisNames(), "",
        "constant f, or f from each cell's latitude"},
       {"physics.coriolis_latitude_deg",

@@ -9,29 +9,26 @@
 // with m = rho_i max(h, h_min) + rho_s h_snow (kg/m^2),
 //   tau_a = rho_a C_g |G| (G cos alpha + k x G sin alpha)                   (air stress)
 //   tau_w = rho_w C_w |U_w - u| ((U_w - u) cos beta + k x (U_w - u) sin beta) (water stress)
-// and div(sigma) by centred differences of the stress at four points +-d off each cell
-// (d = stress_point_offset_fraction x initial spacing). The strain rate there comes from the SPH
+// and div(sigma) from the stresses at four points +-d off each cell (d =
+// stress_point_offset_fraction x initial spacing; the form in stress_divergence.h). The strain rate
+// there comes from the SPH
 // velocity gradient in difference form (paper eq. 5) about the cell's own velocity over its
 // neighbours, coastal cells included at velocity 0 (they are the wall), Bonet-Lok corrected by
 // default so that linear velocity fields give their exact gradient. h and A at the stress points
 // are interpolated from the ice cells with linearly corrected weights (exact for linear fields);
 // coastal cells lend no strength unless physics.coast_lends_strength (the paper's choice).
 //
-// Walls (numerics.wall_contact_fraction > 0): a cell closer to a wall than that fraction of its
-// local spacing is in contact, and the wall takes whatever normal force stops its motion into the
-// land (a one-sided no-penetration condition, free slip along the wall; the viscous stress against
-// the coastal cells' zero velocity still acts). The wall is found from the coastal cells in the
-// cell's list, weighted by 1/r^2: where they lie along a line (their weighted spread elongated),
-// the normal to its direction (exact for a straight coast wherever the cell is), else (a corner)
-// the weighted sum of the unit vectors toward them; the distance is the smallest projection of the
-// vectors to them on that normal. Without it (0, the paper) a cell pushed through a wall is put
-// back inside at rest once per full step, a sink of momentum and a source of motion at once
-// (docs/scenes.md).
+// The equation is the assembly of its terms, each a process chosen in the scene and absent when
+// off: the rheology (rheology.h), the water drag (water_drag.h), the coastal treatment (walls as
+// contacts or the paper's coastal force, coast_treatment.h), the force of the stresses
+// (stress_divergence.h), the free edge (free_edge.h) and the Coriolis parameter (coriolis.h, set
+// per cell with the particles). The terms read the particle set through particle_set.h.
 //
 // Within a full step the neighbour lists and each cell's area, thickness and compactness are fixed
 // between accepted substeps; the model updates them from the SPH divergence after each accepted
 // substep (`divergence`).
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -39,28 +36,16 @@
 #include "seaice/model/inputs/forcing.h"
 #include "seaice/model/numerics/kernel.h"
 #include "seaice/model/numerics/neighbours.h"
+#include "seaice/model/processes/coast_treatment.h"
+#include "seaice/model/processes/free_edge.h"
+#include "seaice/model/processes/particle_set.h"
 #include "seaice/model/processes/rheology.h"
+#include "seaice/model/processes/stress_divergence.h"
 #include "seaice/model/processes/velocity_relaxation.h"
+#include "seaice/model/processes/water_drag.h"
 #include "seaice/model/scene/scene.h"
 
 namespace seaice {
-
-// The stress-point velocity gradients as a linear operator of the velocities, for fixed positions:
-// at stress point p of cell i, G(r, c) = sum_j (u_r[k_j] - u_r[i]) b_c[i, p, j] over the cell's
-// neighbour list k_j (kernel-gradient weights, Bonet-Lok corrected when numerics.gradient says so),
-// together with the ice strength there. The mEVP solver builds it once per outer step and applies
-// it at every subcycle (kernel weights and strengths cached for the outer step).
-struct StressPointOperator {
-  std::vector<std::int32_t> offsets;  // per cell: start of its weights / 4 (the neighbour offsets)
-  std::vector<double> bx, by;         // 1/m: weight [4 * offsets[i] + p * len_i + j]
-  std::vector<double> strength;       // N/m, P at the 4 stress points of each cell
-  std::vector<double> offset;         // m, each cell's stress-point offset d
-  // The energy-consistent form only (stress_divergence.cc), the weights of its gather in the order
-  // it reads them: per cell k and point p, -(a_k/4) sum_j b_pj (its own velocity's share of the
-  // difference form); per entry e of k's incoming list and point p, (a_i/4) b_pk (m).
-  std::vector<double> own_x, own_y;
-  std::vector<double> gather_x, gather_y;
-};
 
 class MomentumEquation {
  public:
@@ -77,8 +62,9 @@ class MomentumEquation {
   void setLocalSpacing(std::span<const double> spacing);
   // Refreshes area, thickness, compactness and mass of the ice cells (after an accepted substep).
   void updateMaterial(const IceCells& cells);
-  // Each ice cell's Voronoi face on open water (outward normal x length, m; voronoi.h), for
-  // numerics.free_edge_pressure; empty: none. Call after setCells and after every tessellation.
+  // Each ice cell's Voronoi face on open water (outward normal x length, m; voronoi.h), for the
+  // free edge (free_edge.h; ignored when it is absent); empty: none. Call after setCells and after
+  // every tessellation.
   void setOpenWaterFaces(std::span<const Point2> faces);
 
   // OpenMP threads of evaluate() and divergence(); 0: OpenMP's default. Results do not depend on
@@ -98,7 +84,8 @@ class MomentumEquation {
 
   // --- Pieces of the equation for solvers that treat some terms implicitly (mevp_solver.h) ---
   // Samples wind and current at time t at the positions of y and returns, per ice cell, the forces
-  // that do not depend on the ice velocity (N/m^2): air stress, coastal force and sea-surface tilt.
+  // that do not depend on the ice velocity (N/m^2): air stress, coastal force, free edge and
+  // sea-surface tilt. Updates the coastal treatment for the positions of y (`wall`).
   void velocityIndependentForces(double t, const double* y, std::span<double> fx,
                                  std::span<double> fy);
   // Ocean current at each ice cell from the last sampling (m/s).
@@ -107,42 +94,28 @@ class MomentumEquation {
   // Inertia m = rho_i max(h, h_min) + rho_s h_s (kg/m^2) and Coriolis parameter (1/s) per cell.
   std::span<const double> mass() const { return mass_; }
   std::span<const double> coriolis() const { return coriolis_; }
-  // The water-drag law (paper eq. 1), its one implementation: tau_w = c R_beta (U_w - u), with
-  // c = rho_w C_w |U_w - u| (x A when stresses are scaled by compactness), kg/(m^2 s), and R_beta
-  // the rotation by the water turning angle. waterStress evaluates it; the mEVP update linearises
-  // it about the last iterate and needs the factor and the rotation apart.
-  double waterDragFactor(double relative_u, double relative_v, double compactness) const;
+  // The water drag (water_drag.h): tau_w = c R_beta (U_w - u). The mEVP update linearises it
+  // about the last iterate and needs the factor c (kg/(m^2 s)) and the rotation R_beta apart;
+  // without drag (physics.water_drag = "none") c is 0.
+  Eigen::Vector2d waterTurning() const {
+    return water_drag_ ? water_drag_->turning() : Eigen::Vector2d(1.0, 0.0);
+  }
   // c for cell i at velocity (u, v) (m/s) in its current from the last sampling.
-  double waterDragFactor(std::size_t i, double u, double v) const;
-  // (cos beta, sin beta) of R_beta, beta the water turning angle.
-  Eigen::Vector2d waterTurning() const;
+  double waterDragFactor(std::size_t i, double u, double v) const {
+    return water_drag_ ? water_drag_->factor(current_u_[i] - u, current_v_[i] - v, pa_[i]) : 0.0;
+  }
   // tau_w (N/m^2) on cell i at velocity (u, v) in its current from the last sampling.
   Eigen::Vector2d waterStress(std::size_t i, double u, double v) const;
-  // The stress-point operator for the positions of y (velocities of y are not used).
+  // The stress-point operator for the positions of y (velocities of y are not used), completed
+  // for the stresses' force form.
   void buildStressPointOperator(const double* y, StressPointOperator& op);
-  // The stress divergence (N/m^2) of cell i from the stresses at its four stress points.
-  static Eigen::Vector2d stressDivergence(const StressTensor s[4], double offset);
 
-  // --- The force of the stresses (numerics.stress_divergence; stress_divergence.cc) ---
-  // "centred" (the paper): centred differences of the stresses at each cell's four points.
-  // "energy-consistent": the pressure part -P/2 I so, and the viscous rest sigma + P/2 I as the
-  // negative adjoint of the strain-rate operator G (the force on cell k is -(1/a_k) sum over the
-  // stress points p of A_p sigma_p : dG_p/du_k, A_p a quarter of the owner's area). Its viscous
-  // power, -sum A_p sigma_p : G_p, is never positive, so no velocity mode can grow from it; the
-  // centred form's linearisation has modes growing at 0.13-0.37 x zeta_max / (m dx^2) on a
-  // disordered lattice (viscous_modes_test.cc, docs/scenes.md).
-  bool energyConsistentStress() const { return energy_consistent_; }
+  // The force of the stresses (stress_divergence.h).
+  const StressDivergence& stressForm() const { return *stress_form_; }
   // Forces (N/m^2) on every ice cell from the stresses (4 per cell, in stress-point order) with
   // op's weights, strengths and offsets.
   void stressForces(const StressPointOperator& op, std::span<const StressTensor> stress,
                     std::span<double> fx, std::span<double> fy) const;
-  // The same in pieces, for a solver that fuses its loops: the part of the stress at point
-  // `point` (4 i + p) that the energy-consistent form gathers (sigma + P/2 I; all of sigma with
-  // the replacement pressure), and the force (N/m^2) on cell k from those parts of every point.
-  StressTensor viscousPart(const StressPointOperator& op, std::size_t point,
-                           const StressTensor& stress) const;
-  Eigen::Vector2d energyConsistentForce(const StressPointOperator& op,
-                                        std::span<const StressTensor> viscous, std::size_t k) const;
   const NeighbourLists& neighbourLists() const { return *neighbours_; }
   const Rheology& rheology() const { return rheology_; }
   const PhysicsParameters& physics() const { return physics_; }
@@ -159,16 +132,10 @@ class MomentumEquation {
   void evaluateRelaxation(double t, const double* y, std::vector<double>& rate,
                           std::vector<double>& target_u, std::vector<double>& target_v);
 
-  // --- Walls as contacts (numerics.wall_contact_fraction; wall_contact.cc) ---
-  // Finds, for the positions of y, each cell's nearest wall (from the coastal cells in its list):
-  // the inward unit normal and the gap between the cell and the contact band.
-  void updateWallContacts(const double* y);
-  // After updateWallContacts: whether cell i sees a wall at all, the normal into the land, the gap
-  // (m) from the cell to the contact band (<= 0: in contact), and whether it is in contact.
-  bool seesWall(std::size_t i) const { return !wall_seen_.empty() && wall_seen_[i]; }
-  Eigen::Vector2d wallNormal(std::size_t i) const { return {wall_nx_[i], wall_ny_[i]}; }
-  double wallGap(std::size_t i) const { return wall_gap_[i]; }
-  bool touchesWall(std::size_t i) const { return seesWall(i) && wall_gap_[i] <= 0.0; }
+  // --- The coast (coast_treatment.h) ---
+  // After evaluate() or velocityIndependentForces(): the wall that ice cell i sees (its normal into
+  // the land and the gap to the contact band), or nullptr (none, or no treatment with walls).
+  const Wall* wall(std::size_t i) const { return coast_ ? coast_->wall(i) : nullptr; }
   // Removes from y the velocity into the wall of every cell in contact (for the explicit solver,
   // after each accepted substep); returns the number of cells stopped.
   std::size_t stopAtWalls(double* y);
@@ -177,23 +144,32 @@ class MomentumEquation {
   Eigen::Vector2d airStress(const Eigen::Vector2d& wind, double compactness) const;
   // Water stress tau_w (N/m^2) on a cell of compactness A moving at u in current U_w.
   Eigen::Vector2d waterStress(const Eigen::Vector2d& current, const Eigen::Vector2d& velocity,
-                              double compactness) const;
+                              double compactness) const {
+    return water_drag_ ? water_drag_->stress(current, velocity, compactness)
+                       : Eigen::Vector2d::Zero();
+  }
 
  private:
   void loadPositions(const double* y);
-  // For each ice cell k, the (cell i, position of k in i's list) pairs whose stress points k's
-  // velocity enters, in increasing i: the gather of stressForces (fixed order, any thread count).
-  void buildIncomingLists();
-  // The gather weights of op (own_x, ..., gather_y) from its kernel-gradient weights.
-  void buildGatherWeights(StressPointOperator& op) const;
   void packParticles();
   // buildStressPointOperator for the positions already loaded and packed.
   void fillStressPointOperator(StressPointOperator& op);
   void sampleForcing(double t);
-  Eigen::Vector2d coastalForce(std::size_t i) const;  // N/m^2
-  // The free-edge condition (numerics.free_edge_pressure): the pressure P/2 of cell i has no
-  // counterpart across its open-water face S, so the cell is pushed outward by P/2 S / a (N/m^2).
-  Eigen::Vector2d freeEdgeForce(std::size_t i) const;
+  // The terms' view of the particle set.
+  ParticleSet particleSet() const {
+    return {ice_count_, px_, py_, parea_, neighbours_, has_coast_, spacing_};
+  }
+  // The local spacings and the coast's view of them (after setCells or setLocalSpacing).
+  void shareSpacing();
+  // The coast's and the free edge's velocity-independent forces on ice cell i (N/m^2), after
+  // coast_->update for the current positions.
+  Eigen::Vector2d coastForce(std::size_t i) const {
+    return coast_ ? coast_->force(i) : Eigen::Vector2d::Zero();
+  }
+  Eigen::Vector2d freeEdgeForce(std::size_t i) const {
+    return free_edge_ ? free_edge_->force(i, rheology_.strength(ph_[i], pa_[i]), parea_[i])
+                      : Eigen::Vector2d::Zero();
+  }
   double stressOffset(std::size_t i) const {
     return cell_offsets_.empty() ? stress_offset_ : cell_offsets_[i];
   }
@@ -234,12 +210,8 @@ class MomentumEquation {
   const double stress_offset_;           // m
   const double stress_offset_fraction_;  // 1
   const double initial_spacing_;         // m
-  const double wall_contact_fraction_;   // 1, of the local spacing (0: no contact)
-  const double coastal_force_;           // N/m^2, F_coast (0: none)
   const bool adaptive_length_;
-  const bool energy_consistent_;  // numerics.stress_divergence = "energy-consistent"
-  std::vector<std::int32_t> incoming_offsets_, incoming_cell_, incoming_slot_;
-  StressPointOperator evaluate_operator_;             // evaluate()'s, energy-consistent only
+  StressPointOperator evaluate_operator_;             // evaluate()'s
   std::vector<StressTensor> evaluate_stress_;         // N/m, at the stress points
   std::vector<double> stress_fx_, stress_fy_;         // N/m^2
   mutable std::vector<StressTensor> viscous_stress_;  // N/m, stressForces' scratch
@@ -257,12 +229,14 @@ class MomentumEquation {
   std::vector<double> wind_u_, wind_v_, current_u_, current_v_;  // m/s, cached when steady
   bool wind_cached_ = false, current_cached_ = false;
   const NeighbourLists* neighbours_ = nullptr;
-  std::vector<PackedParticle> packed_;     // refreshed at each evaluate()
-  std::vector<char> has_coast_;            // per ice cell: a coastal cell is in its neighbour list
-  std::vector<char> wall_seen_;            // per ice cell, from updateWallContacts
-  std::vector<double> wall_nx_, wall_ny_;  // 1, the wall's normal into the land
-  std::vector<double> wall_gap_;           // m, distance to the wall minus the contact distance
-  std::vector<double> open_face_x_, open_face_y_;  // m, per ice cell; empty: no free-edge force
+  std::vector<PackedParticle> packed_;  // refreshed at each evaluate()
+  std::vector<char> has_coast_;         // per ice cell: a coastal cell is in its neighbour list
+  std::vector<double> spacing_;         // m, per ice cell: its local initial spacing
+  // The terms (nullptr: absent).
+  const std::unique_ptr<WaterDrag> water_drag_;
+  const std::unique_ptr<CoastTreatment> coast_;
+  const std::unique_ptr<FreeEdge> free_edge_;
+  const std::unique_ptr<StressDivergence> stress_form_;
   long long evaluations_ = 0;
   int threads_ = 0;
   const VelocityRelaxation* relaxation_ = nullptr;

@@ -166,7 +166,7 @@ class MevpStressSolver final : public StressSolver {
   std::vector<std::complex<double>> position_old_, position_new_;
   std::vector<StressTensor> stress_;       // N/m, 4 per cell, the relaxed iterate
   std::vector<StressTensor> vp_stress_;    // N/m, 4 per cell, sigma_VP(u) of a residual check
-  std::vector<StressTensor> viscous_;      // N/m, 4 per cell, the gathered parts (consistent form)
+  std::vector<StressTensor> viscous_;      // N/m, 4 per cell, the parts the force form reads
   std::vector<double> previous_strength_;  // N/m, the last outer step's P at the stress points
   std::vector<double> cell_residual_;      // 1, each cell's relative residual at the last check
   std::vector<double> div_x_, div_y_;      // N/m^2
@@ -196,9 +196,6 @@ InertialRotation inertialRotation(double theta);
 
 // The names makeStressSolver accepts (numerics.stress_solver's choices).
 std::vector<std::string> stressSolverNames();
-// The calibrated stability factor c of each stress-divergence form (docs/numerics.md), the one
-// numerics.mevp_stability_factor = 0 (the default) selects.
-double calibratedStabilityFactor(const std::string& stress_divergence);
 std::unique_ptr<StressSolver> makeStressSolver(const Scene& scene);
 
 }  // namespace seaice

@@ -34,6 +34,7 @@ struct PhysicsParameters {
   double air_turning_angle = 0.5235987755982988;  // rad, alpha = 30 deg
   double water_drag_coefficient = 0.0055;  // 1, C_w (Table 1 prints 0.055; see docs/physics.md)
   double water_turning_angle = 0.4363323129985824;  // rad, beta = 25 deg
+  std::string water_drag = "quadratic";  // the ocean drag law (water_drag.h)
   double ice_strength_pstar = 5000.0;               // N/m^2, P*
   double ice_strength_c = 20.0;                     // 1, C in P = P* h exp(-C (1 - A))
   double ellipse_aspect_ratio = 2.0;                // 1, e
