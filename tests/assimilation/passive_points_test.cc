@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "seaice/assimilation/synthetic_buoys.h"
@@ -231,6 +232,70 @@ TEST(PassivePoints, FollowTheCellsOfAFreeDriftModelThroughEverySubstep) {
   ASSERT_TRUE(day.valid);
   EXPECT_NEAR(day.x, model.cells().x[centre], 30.0);  // m
   EXPECT_NEAR(day.y, model.cells().y[centre], 30.0);  // m
+}
+
+// Passive points through the model's own cell management (cells.management = "full"): a pack in
+// uniform translation at 0.2 m/s with no force on it (no wind, water drag, Coriolis or rheology)
+// runs into the open water ahead, where cells form at rest every full step (creation), the thin
+// ones go again (removal: cells.removal_thickness_m 0.1 m), and the pack's leading edge takes in
+// those it reaches (merging, which conserves momentum). Every cell of the pack keeps its velocity,
+// and the interpolation of a uniform field is exact on any set of cells, so a point inside the
+// pack, far from its edges, moves at exactly 0.2 m/s while the cells, their order and their ids
+// change around it at the end of every full step.
+TEST(PassivePoints, FollowAUniformPackThroughTheModelsCellManagement) {
+  const char* kScene = R"(
+[scene]
+name = "managed-translation"
+start_date = "2024-01-01"
+duration_days = 6.0
+[physics]
+rheology = "none"
+thermodynamics = "growth-table"
+water_drag = "none"
+air_drag_coefficient = 0.0
+coriolis = "constant"
+coriolis_latitude_deg = 0.0
+[numerics]
+smoothing_length_km = 0.0
+[cells]
+management = "full"
+removal_thickness_m = 0.1
+[initial]
+thickness_m = 2.0
+compactness = 1.0
+u_m_per_s = 0.2
+ice_x_max_km = 1500.0
+[forcing.wind]
+u_m_per_s = 0.0
+v_m_per_s = 0.0
+[domain]
+x_max_km = 2000.0
+y_max_km = 2000.0
+)";
+  Model model(parseScene(kScene, "managed-translation"), ModelOptions{.threads = 1});
+  const double speed = 0.2;                  // m/s
+  const double x0 = 700.0e3, y0 = 1030.0e3;  // m, between cells, 800 km behind the leading edge
+  std::vector<double> times;
+  for (int day = 1; day <= 6; ++day) times.push_back(86400.0 * day);
+  PassivePointTracker tracker;
+  tracker.add(PassivePoint{"in-pack", 0.0, x0, y0, times});
+  tracker.start(0.0, model.cells());
+  model.advanceTo(6.0 * 86400.0, tracker.observer());
+  const RunCounters& counters = model.counters();
+  std::printf("cells created %lld, merged %lld, removed %lld\n", counters.cells_created,
+              counters.cells_merged, counters.cells_removed);
+  EXPECT_GT(counters.cells_created, 100);
+  EXPECT_GT(counters.cells_merged, 5);
+  EXPECT_GT(counters.cells_removed, 100);
+  // A cell on which no force acts converges at once (its residual is the rounding of its update).
+  EXPECT_EQ(counters.mevp_unconverged_steps, 0);
+  ASSERT_EQ(tracker.recorded(0).size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TrackedPosition& p = tracker.recorded(0)[k];
+    EXPECT_TRUE(p.valid) << k;
+    EXPECT_NEAR(p.x, x0 + speed * times[k], 1e-6) << k;  // m
+    EXPECT_NEAR(p.y, y0, 1e-6) << k;                     // m
+  }
 }
 
 TEST(SyntheticBuoys, TruthPositionsPlusNoiseOfTheStatedSize) {

@@ -392,9 +392,12 @@ StressSolverStats MevpStressSolver::advance(MomentumEquation& equation, double& 
         }
         residual2[i] = res_x * res_x + res_y * res_y;
         scale2[i] = scale;
-        // A cell without any force and without residual is balanced; one with a residual but no
-        // force is not (its relative residual is infinite).
+        // A cell on which no force acts (no wind, drag, Coriolis or stress: a free translation)
+        // is measured against its momentum per outer step m |u| / dt instead, so that the rounding
+        // of its velocity update reads as what it is; with neither, any residual is infinite.
+        const double momentum2 = m_dt * m_dt * (u_[i] * u_[i] + v_[i] * v_[i]);  // (N/m^2)^2
         cell_residual_[i] = scale > 0.0          ? std::sqrt(residual2[i] / scale)
+                            : momentum2 > 0.0    ? std::sqrt(residual2[i] / momentum2)
                             : residual2[i] > 0.0 ? std::numeric_limits<double>::infinity()
                                                  : 0.0;
       }
