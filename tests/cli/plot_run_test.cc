@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "cli_shell.h"
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/geometry/projection.h"
 #include "seaice/model/io/netcdf_file.h"
 #include "seaice/model/io/trajectory_output.h"

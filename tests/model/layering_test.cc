@@ -80,19 +80,21 @@ TEST(Layering, LibrariesDependOneWay) {
   EXPECT_EQ(violations({"observations"}, {"seaice/assimilation/"}), "");
 }
 
-// engine/ also holds the data every layer of the model shares, which any may include: the cells
-// (cell_state.h), thread counts (threads.h) and the run's counters (budget.h).
-const std::vector<std::string> kSharedEngineData = {"seaice/model/engine/cell_state.h",
-                                                    "seaice/model/engine/threads.h",
-                                                    "seaice/model/engine/budget.h"};
-
-TEST(Layering, NumericsIncludeNoProcessAndProcessesNoEngine) {
+// core/ holds what every layer of the model shares (the cells, thread counts, the run's counters)
+// and includes no other folder of the model; numerics and geometry include no process and no
+// engine, the processes no engine.
+TEST(Layering, CoreNumericsProcessesEngineInThatOrder) {
+  EXPECT_EQ(violations({"model/include/seaice/model/core", "model/src/core"},
+                       {"seaice/model/engine/", "seaice/model/processes/", "seaice/model/numerics/",
+                        "seaice/model/geometry/", "seaice/model/io/", "seaice/model/inputs/",
+                        "seaice/model/scene/"}),
+            "");
   EXPECT_EQ(violations({"model/include/seaice/model/numerics", "model/src/numerics",
                         "model/include/seaice/model/geometry", "model/src/geometry"},
-                       {"seaice/model/processes/", "seaice/model/engine/"}, kSharedEngineData),
+                       {"seaice/model/processes/", "seaice/model/engine/"}),
             "");
   EXPECT_EQ(violations({"model/include/seaice/model/processes", "model/src/processes"},
-                       {"seaice/model/engine/"}, kSharedEngineData),
+                       {"seaice/model/engine/"}),
             "");
 }
 

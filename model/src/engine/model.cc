@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "seaice/model/engine/threads.h"
+#include "seaice/model/core/threads.h"
 #include "seaice/model/io/time_utils.h"
 #include "seaice/model/numerics/lattice.h"
 #include "seaice/model/processes/initial_state.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "seaice/model/engine/threads.h"
+#include "seaice/model/core/threads.h"
 
 namespace seaice {
 namespace {

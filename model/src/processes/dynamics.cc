@@ -9,7 +9,7 @@
 
 #include "seaice/model/numerics/sph.h"
 
-#include "seaice/model/engine/threads.h"
+#include "seaice/model/core/threads.h"
 
 namespace seaice {
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seaice/model/engine/threads.h"
+#include "seaice/model/core/threads.h"
 #include "seaice/model/numerics/sph.h"
 #include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/scene/named_choice.h"

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/engine/model.h"
 #include "seaice/model/engine/observation_operator.h"
 

@@ -14,7 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 
 namespace seaice {
 

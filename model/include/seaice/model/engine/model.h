@@ -28,8 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/budget.h"
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/budget.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/engine/model_inputs.h"
 #include "seaice/model/geometry/projection.h"
 #include "seaice/model/inputs/forcing.h"
@@ -37,7 +37,6 @@
 #include "seaice/model/io/restart.h"
 #include "seaice/model/numerics/integrator.h"
 #include "seaice/model/numerics/neighbours.h"
-#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/cell_management.h"
 #include "seaice/model/processes/coriolis.h"
 #include "seaice/model/processes/dynamics.h"
@@ -45,6 +44,7 @@
 #include "seaice/model/processes/rheology.h"
 #include "seaice/model/processes/shore.h"
 #include "seaice/model/processes/smoothing.h"
+#include "seaice/model/processes/stress_solver.h"
 #include "seaice/model/processes/thermodynamics.h"
 #include "seaice/model/processes/velocity_relaxation.h"
 #include "seaice/model/scene/scene.h"

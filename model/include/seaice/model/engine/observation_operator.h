@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/numerics/kernel.h"
 #include "seaice/model/numerics/neighbours.h"
 

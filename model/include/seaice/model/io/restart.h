@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/budget.h"
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/budget.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/engine/interval_velocity.h"
 #include "seaice/model/numerics/neighbours.h"
 

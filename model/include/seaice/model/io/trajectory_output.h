@@ -7,7 +7,7 @@
 #include <span>
 #include <string>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 
 namespace seaice {
 

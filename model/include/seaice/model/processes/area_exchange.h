@@ -10,7 +10,7 @@
 // volume are then conserved to rounding wherever the pack has room, and the area noise of the
 // tessellation neither ridges ice in one cell nor opens water in the next, where the
 // thermodynamics would book it as growth.
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/numerics/kernel.h"
 #include "seaice/model/numerics/neighbours.h"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/budget.h"
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/budget.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/geometry/geometry.h"
 #include "seaice/model/inputs/piomas.h"
 #include "seaice/model/processes/shore.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/geometry/projection.h"
 #include "seaice/model/scene/scene.h"
 

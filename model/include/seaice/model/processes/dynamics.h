@@ -32,7 +32,7 @@
 #include <span>
 #include <vector>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/inputs/forcing.h"
 #include "seaice/model/numerics/kernel.h"
 #include "seaice/model/numerics/neighbours.h"

@@ -9,7 +9,7 @@
 #include <span>
 #include <string>
 
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 #include "seaice/model/numerics/kernel.h"
 #include "seaice/model/numerics/neighbours.h"
 #include "seaice/model/scene/scene.h"

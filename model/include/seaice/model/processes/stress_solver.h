@@ -61,8 +61,8 @@
 #include <string>
 #include <vector>
 
+#include "seaice/model/core/residual_histogram.h"
 #include "seaice/model/numerics/integrator.h"
-#include "seaice/model/numerics/residual_histogram.h"
 #include "seaice/model/processes/dynamics.h"
 #include "seaice/model/scene/scene.h"
 

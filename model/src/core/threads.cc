@@ -1,4 +1,4 @@
-#include "seaice/model/engine/threads.h"
+#include "seaice/model/core/threads.h"
 
 #include <omp.h>
 

@@ -2,7 +2,7 @@
 // The ice-volume budget of a run: every change of the total ice volume is booked to one process, so
 // that start + sum of terms = end closes to rounding (checked in tests and reported in
 // summary.json).
-#include "seaice/model/numerics/residual_histogram.h"
+#include "seaice/model/core/residual_histogram.h"
 
 namespace seaice {
 

@@ -1,4 +1,4 @@
-#include "seaice/model/numerics/residual_histogram.h"
+#include "seaice/model/core/residual_histogram.h"
 
 #include <cmath>
 #include <limits>

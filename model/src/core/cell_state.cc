@@ -1,4 +1,4 @@
-#include "seaice/model/engine/cell_state.h"
+#include "seaice/model/core/cell_state.h"
 
 namespace seaice {
 
