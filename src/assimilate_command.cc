@@ -18,6 +18,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
     std::string scene, buoys, output, method = "nudging", mode, exclude, split, restart,
                                       free_restart;
     double days = -1.0;
+    double max_fix_interval_days = 0.0;
     int threads = 0, members = 0;
     bool quiet = false;
     std::vector<std::string> sets;
@@ -48,6 +49,9 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
                   "buoys never used: a file of ids or a comma-separated list");
   cmd->add_option("--split", args->split,
                   "use only part K of a deterministic N-way split of the buoy ids (K/N)");
+  cmd->add_option("--max-fix-interval-days", args->max_fix_interval_days,
+                  "also score the withheld buoys at their own fix intervals of 1 to D days "
+                  "(RGPS-style points, outages) as `seaice validate` does (default 0: off)");
   cmd->add_option("--threads", args->threads, "OpenMP threads of each of the two models")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
@@ -64,6 +68,7 @@ void addAssimilateCommand(CLI::App& app, int& exit_code) {
       options.buoys = args->buoys;
       options.output = args->output;
       options.days = args->days;
+      options.max_fix_interval = args->max_fix_interval_days * 86400.0;  // s
       options.method = args->method;
       options.threads = args->threads;
       options.members = args->members;

@@ -18,6 +18,7 @@
 
 #include "analysis_report.h"
 #include "assimilation_scores.h"
+#include "seaice/assimilation/buoy_set_validation.h"
 #include "seaice/assimilation/cycled_analysis.h"
 #include "seaice/assimilation/ensemble_analysis.h"
 #include "seaice/assimilation/gridded_daily.h"
@@ -60,6 +61,13 @@ bool AssimilateOptions::IsValid(std::string* error) const {
     if (!fs::is_regular_file(fs::path(free_run) / "summary.json")) {
       return fail("free run " + free_run + ": not a complete run (no summary.json)");
     }
+  }
+  if (!(max_fix_interval >= 0.0)) return fail("--max-fix-interval-days must be >= 0");
+  if (max_fix_interval > 0.0 && max_fix_interval < 86400.0) {
+    return fail("--max-fix-interval-days must be at least 1 (a fix interval is a day or longer)");
+  }
+  if (max_fix_interval > 0.0 && buoys.empty()) {
+    return fail("--max-fix-interval-days needs a buoy source (--buoys) to validate against");
   }
   if (!free_restart_file.empty() && restart_file.empty()) {
     return fail("--free-restart needs --restart");
@@ -466,6 +474,23 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     daily.push_back(day);
   }
   j["daily"] = daily;
+  if (options.max_fix_interval > 0.0) {
+    // The withheld buoys at their own fix intervals: `seaice validate` of the product and the free
+    // run, the interpolation baselines from the used buoys (buoy_set_validation.h).
+    BuoySetValidation v;
+    v.runs = {dir.string(), free_dir.string()};
+    v.buoys = options.buoys;
+    v.exclude = observations.usedIds();
+    v.output = (dir / "validation-withheld").string();
+    v.from = start;
+    v.to = end;
+    v.max_fix_interval = options.max_fix_interval;
+    const nlohmann::json metrics = validateBuoySet(scene, v);
+    j["fix_intervals_withheld"] = {
+        {"directory", v.output},
+        {"max_interval_days", options.max_fix_interval / 86400.0},
+        {"scores", nlohmann::ordered_json::parse(metrics["fix_intervals"].dump())}};
+  }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   j["wall_seconds"] = {

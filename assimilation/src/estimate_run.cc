@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "seaice/assimilation/buoy_set_validation.h"
 #include "seaice/assimilation/estimation.h"
 #include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/member_runner.h"
@@ -30,29 +31,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The validation (validate.h) of the initial and estimated runs on one set of buoys: `exclude`
-// holds every buoy id of the source outside the set. Returns metrics.json's run entries and its
-// interpolation baselines (from the buoys outside the set; the "model" of the innovations is the
-// initial run).
+// The validation (buoy_set_validation.h) of the initial and estimated runs on one set of buoys:
+// `exclude` holds every buoy id of the source outside the set. Returns metrics.json's run entries
+// and its interpolation baselines (from the buoys outside the set; the "model" of the innovations
+// is the initial run).
 nlohmann::json validateRuns(const EstimateOptions& options, const Scene& scene,
                             const std::vector<std::string>& runs,
                             const std::vector<std::string>& exclude, const std::string& name) {
-  ValidateOptions v;
+  BuoySetValidation v;
   v.runs = runs;
   v.buoys = options.buoys;
+  v.exclude = exclude;
   v.output = (fs::path(options.output) / ("validation-" + name)).string();
-  v.selection.exclude = exclude;
-  v.from = formatIsoDate(unixTime(scene.info.start_date, 0.0));
-  // validate's `to` is the last whole buoy-day (00 to 24 UTC) inside [0, D].
-  v.to = formatIsoDate(unixTime(scene.info.start_date, options.settings.duration - 86400.0));
-  v.projection = scene.domain.projection;
-  v.figures = false;
-  const int code = runValidation(v);
-  if (code != 0) {
-    return {{"error", "seaice validate failed (exit " + std::to_string(code) + ")"}};
+  v.from = 0.0;
+  v.to = options.settings.duration;
+  nlohmann::json metrics;
+  try {
+    metrics = validateBuoySet(scene, v);
+  } catch (const std::runtime_error& e) {
+    return {{"error", e.what()}};
   }
-  std::ifstream file(fs::path(v.output) / "metrics.json");
-  const nlohmann::json metrics = nlohmann::json::parse(file);
   nlohmann::json out = {{"n_observations", metrics["n_observations"]},
                         {"n_buoys", metrics["n_buoys"]},
                         {"directory", v.output},
@@ -280,18 +278,8 @@ int runEstimate(const EstimateOptions& given) {
                                                         : no_correction),
           observations, options, estimated_dir);
       // Every buoy id in the source, so that each validation sees exactly its set.
-      std::vector<ReadIssue> issues;
-      std::set<std::string> all;
-      for (const auto& t : readTrajectorySource(options.buoys, CsvColumnMapping{}, &issues)) {
-        all.insert(t.id);
-      }
       const auto used = observations.usedIds();
-      const std::set<std::string> used_set(used.begin(), used.end());
-      std::vector<std::string> not_used(all.size());
-      not_used.clear();
-      for (const auto& id : all) {
-        if (!used_set.count(id)) not_used.push_back(id);
-      }
+      const std::vector<std::string> not_used = idsOutside(options.buoys, used);
       out["validation"] = {
           {"used", validateRuns(options, scene, {initial_dir, estimated_dir}, not_used, "used")},
           {"withheld",

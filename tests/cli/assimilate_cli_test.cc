@@ -99,6 +99,58 @@ TEST(AssimilateCli, OneDayWritesEveryOutput) {
   EXPECT_NE(text.find("[assimilation]"), std::string::npos);
 }
 
+// The withheld buoys at their own fix intervals (--max-fix-interval-days): with every record from
+// 2 January 00 UTC to 3 January 12 UTC removed, no buoy has a daily velocity on 2 and 3 January,
+// and each interval across the outage (1.5 days and more) is scored for the product, the free run
+// and the baselines from the used buoys, as `seaice validate` scores them. D under a day, or a
+// negative D, is refused before anything runs.
+TEST(AssimilateCli, ScoresTheWithheldBuoysAtTheirFixIntervals) {
+  const fs::path buoys = scratch("outage_buoys");
+  fs::create_directories(buoys);
+  for (const auto& entry : fs::directory_iterator(kBuoys)) {
+    if (entry.path().extension() != ".csv") continue;  // the provenance notes
+    std::ifstream in(entry.path());
+    std::ofstream out(buoys / entry.path().filename());
+    std::string line;
+    std::getline(in, line);
+    out << line << "\n";
+    while (std::getline(in, line)) {
+      // BuoyID,Year,Hour,Min,DOY,...: DOY 2.0 is 2 January 00 UTC.
+      std::size_t at = 0;
+      for (int comma = 0; comma < 4; ++comma) at = line.find(',', at) + 1;
+      const double doy = std::stod(line.substr(at));
+      if (doy > 2.0 && doy < 3.5) continue;
+      out << line << "\n";
+    }
+  }
+  const fs::path out = scratch("fix_intervals");
+  const Result r = run(command("--buoys " + buoys.string() + " --output " + out.string() +
+                               " --days 5 --split 1/2 --max-fix-interval-days 3"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "assimilation.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("fix_intervals_withheld")) << j.dump();
+  const auto& f = j["fix_intervals_withheld"];
+  EXPECT_EQ(f["max_interval_days"].get<double>(), 3.0);
+  EXPECT_TRUE(fs::exists(out / "validation-withheld" / "metrics.json"));
+  const auto& scores = f["scores"];
+  EXPECT_GT(scores["n_intervals"].get<int>(), 10) << scores.dump();
+  EXPECT_GE(scores["mean_interval_days"].get<double>(), 1.5);
+  ASSERT_EQ(scores["runs"].size(), 2u);
+  for (const auto& run : scores["runs"]) {
+    EXPECT_GT(run["rms_vector_difference_m_per_s"].get<double>(), 0.0) << run.dump();
+  }
+  EXPECT_TRUE(scores["baselines"]["interpolation"].is_object()) << scores["baselines"].dump();
+  for (const char* bad : {"0.5", "-1"}) {
+    const fs::path refused = scratch("fix_intervals_refused");
+    const Result b = run(command("--buoys " + buoys.string() + " --output " + refused.string() +
+                                 " --days 1 --max-fix-interval-days " + bad));
+    EXPECT_EQ(b.exit_code, 2) << bad << ": " << b.output;
+    EXPECT_NE(b.output.find("--max-fix-interval-days"), std::string::npos) << b.output;
+    EXPECT_FALSE(fs::exists(refused / "assimilation.json"));
+  }
+}
+
 TEST(AssimilateCli, MissingBuoysFileIsRefused) {
   const fs::path out = scratch("missing");
   const Result r =

@@ -65,6 +65,12 @@ struct AssimilateOptions {
   // not written, and the free run's final passive-point positions are not known (NaN). Not with
   // --restart.
   std::string free_run;
+  // --max-fix-interval-days D (s here): also score the withheld buoys at their own fix intervals
+  // (RGPS-style points, outages; `seaice validate --max-fix-interval-days`), the product against
+  // the free run and the baselines from the used buoys, into DIR/validation-withheld and
+  // assimilation.json's "fix_intervals_withheld"; 0 (the default): daily velocities only. Needs
+  // `buoys`.
+  double max_fix_interval = 0.0;
   bool IsValid(std::string* error) const;
 };
 
