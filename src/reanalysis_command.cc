@@ -19,6 +19,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
     double days = -1.0;
     int folds = 5, region_folds = 2, threads = 0, members = 0;
     double region_block_km = 500.0;
+    double max_fix_interval_days = 0.0;
     bool quiet = false;
     std::vector<std::string> sets;
   };
@@ -48,6 +49,9 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
                   "with --method letkf: members (default: the scene's ensemble.members)");
   cmd->add_option("--exclude-buoys", args->exclude,
                   "buoys never used, scored: a file of ids or a comma-separated list");
+  cmd->add_option("--max-fix-interval-days", args->max_fix_interval_days,
+                  "also score each fold's withheld buoys at their own fix intervals of 1 to D "
+                  "days, pooled (default 0: off)");
   cmd->add_option("--threads", args->threads,
                   "threads in all (default: the machine's cores): N analyses at a time")
       ->check(CLI::PositiveNumber);
@@ -62,6 +66,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
       options.folds = args->folds;
       options.region_folds = args->region_folds;
       options.region_block_size = args->region_block_km * 1e3;
+      options.max_fix_interval = args->max_fix_interval_days * 86400.0;  // s
       options.mode = args->mode;
       options.method = args->method;
       options.members = args->members;

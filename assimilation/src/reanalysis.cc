@@ -52,6 +52,12 @@ bool ReanalysisOptions::IsValid(std::string* error) const {
     if (!blocks.IsValid(&why)) return fail("--region-block-km: " + why);
   }
   if (selection.split_parts > 0) return fail("a --split is what the folds make; give --folds");
+  if (!(max_fix_interval >= 0.0) || (max_fix_interval > 0.0 && max_fix_interval < 86400.0)) {
+    return fail("--max-fix-interval-days must be 0 (off) or at least 1");
+  }
+  if (max_fix_interval > 0.0 && folds == 0) {
+    return fail("--max-fix-interval-days scores the folds' withheld buoys: give --folds");
+  }
   return selection.IsValid(error);
 }
 
@@ -217,6 +223,72 @@ void writeTables(std::ostream& md, const PooledScores& scores, const std::string
   md << "\n";
 }
 
+// The folds' withheld buoys at their fix intervals (each fold's assimilation.json
+// "fix_intervals_withheld", one validation per fold), pooled: the RMS over every fold's intervals
+// from each fold's count and RMS, for the analysis, the free run and the two baselines.
+nlohmann::ordered_json pooledFixIntervals(const std::vector<ScoredRun>& folds,
+                                          double max_interval) {
+  struct Sum {
+    double squares = 0.0;  // (m/s)^2
+    long count = 0;
+  };
+  const char* const rows[] = {"analysis", "free", "interpolation",
+                              "free_plus_interpolated_innovations"};
+  std::map<std::string, Sum> sums;
+  nlohmann::ordered_json per_fold = nlohmann::ordered_json::array();
+  long intervals = 0;
+  for (const ScoredRun& run : folds) {
+    const nlohmann::json fold = readJson(fs::path(run.directory) / "assimilation.json");
+    const nlohmann::json& scores = fold["fix_intervals_withheld"]["scores"];
+    if (!scores.is_object()) continue;  // the fold's buoys have no fix interval
+    const nlohmann::json* skills[] = {&scores["runs"][0], &scores["runs"][1],
+                                      &scores["baselines"]["interpolation"],
+                                      &scores["baselines"]["model_plus_interpolated_innovations"]};
+    nlohmann::ordered_json entry = {{"fold", run.fold}, {"intervals", scores["n_intervals"]}};
+    intervals += scores["n_intervals"].get<long>();
+    for (int r = 0; r < 4; ++r) {
+      const nlohmann::json& skill = *skills[r];
+      const bool scored = skill.is_object() && skill["rms_vector_difference_m_per_s"].is_number();
+      entry[std::string(rows[r]) + "_rms_m_per_s"] =
+          scored ? skill["rms_vector_difference_m_per_s"] : nlohmann::json(nullptr);
+      if (!scored) continue;
+      const double rms = skill["rms_vector_difference_m_per_s"].get<double>();
+      const long n = skill["n_observations"].get<long>();
+      sums[rows[r]].squares += n * rms * rms;
+      sums[rows[r]].count += n;
+    }
+    per_fold.push_back(entry);
+  }
+  nlohmann::ordered_json pooled = {{"max_interval_days", max_interval / 86400.0},
+                                   {"intervals", intervals}};
+  for (const char* row : rows) {
+    const Sum& sum = sums[row];
+    pooled[std::string(row) + "_rms_m_per_s"] =
+        sum.count > 0 ? nlohmann::ordered_json(std::sqrt(sum.squares / sum.count))
+                      : nlohmann::ordered_json(nullptr);
+  }
+  pooled["folds"] = per_fold;
+  return pooled;
+}
+
+std::string fixIntervalSection(const nlohmann::ordered_json& fix) {
+  auto cell = [](const nlohmann::ordered_json& v) {
+    return v.is_number() ? number(v.get<double>()) : std::string("n/a");
+  };
+  std::ostringstream md;
+  md << "## Withheld buoys at their fix intervals\n\n"
+     << "Mean velocity over each fix interval of 1 to " << fix["max_interval_days"].dump()
+     << " days (RGPS-style points, outages; docs/validation-methods.md, \"Fix intervals\") at the "
+        "folds' withheld buoys, pooled over the folds ("
+     << fix["intervals"].get<long>() << " intervals), RMS (m/s):\n\n"
+     << "| analysis | free run | interpolation | free run + interpolated innovations |\n"
+     << "|---:|---:|---:|---:|\n"
+     << "| " << cell(fix["analysis_rms_m_per_s"]) << " | " << cell(fix["free_rms_m_per_s"]) << " | "
+     << cell(fix["interpolation_rms_m_per_s"]) << " | "
+     << cell(fix["free_plus_interpolated_innovations_rms_m_per_s"]) << " |\n\n";
+  return md.str();
+}
+
 }  // namespace
 
 ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions& options) {
@@ -269,6 +341,9 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
     job.options.selection.split_part = k;
     job.options.selection.split_parts = options.folds;
     job.options.selection.withhold_part = true;
+    // Its withheld buoys at their fix intervals too (the region folds withhold buoy-days, not
+    // buoys, which a validation by buoy cannot select).
+    job.options.max_fix_interval = options.max_fix_interval;
     applySelection(job.observations, job.options.selection);
     jobs.push_back(std::move(job));
   }
@@ -413,6 +488,11 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   j["regions"] = regions.runs_json;
   j["region_pooled"] = pooledJson(regions.pooled);
   j["region_monthly"] = regions.monthly_json;
+  if (options.max_fix_interval > 0.0) {
+    const nlohmann::ordered_json fix = pooledFixIntervals(fold_runs, options.max_fix_interval);
+    j["fix_intervals"] = fix;
+    md << fixIntervalSection(fix);
+  }
   j["wall_seconds"] = result.wall_seconds;
   j["runs_at_once"] = at_once;  // per MPI rank
   j["ranks"] = MpiSession::size();

@@ -99,12 +99,10 @@ TEST(AssimilateCli, OneDayWritesEveryOutput) {
   EXPECT_NE(text.find("[assimilation]"), std::string::npos);
 }
 
-// The withheld buoys at their own fix intervals (--max-fix-interval-days): with every record from
-// 2 January 00 UTC to 3 January 12 UTC removed, no buoy has a daily velocity on 2 and 3 January,
-// and each interval across the outage (1.5 days and more) is scored for the product, the free run
-// and the baselines from the used buoys, as `seaice validate` scores them. D under a day, or a
-// negative D, is refused before anything runs.
-TEST(AssimilateCli, ScoresTheWithheldBuoysAtTheirFixIntervals) {
+// The 6-hourly buoys with every record from 2 January 00 UTC to 3 January 12 UTC removed: no buoy
+// has a daily velocity on 2 and 3 January, and each has a fix interval of 1.5 days or more across
+// the outage.
+fs::path outageBuoys() {
   const fs::path buoys = scratch("outage_buoys");
   fs::create_directories(buoys);
   for (const auto& entry : fs::directory_iterator(kBuoys)) {
@@ -123,6 +121,14 @@ TEST(AssimilateCli, ScoresTheWithheldBuoysAtTheirFixIntervals) {
       out << line << "\n";
     }
   }
+  return buoys;
+}
+
+// The withheld buoys at their own fix intervals (--max-fix-interval-days): each interval across the
+// outage is scored for the product, the free run and the baselines from the used buoys, as `seaice
+// validate` scores them. D under a day, or a negative D, is refused before anything runs.
+TEST(AssimilateCli, ScoresTheWithheldBuoysAtTheirFixIntervals) {
+  const fs::path buoys = outageBuoys();
   const fs::path out = scratch("fix_intervals");
   const Result r = run(command("--buoys " + buoys.string() + " --output " + out.string() +
                                " --days 5 --split 1/2 --max-fix-interval-days 3"));
@@ -393,6 +399,45 @@ TEST(ReanalysisCli, TwoFoldsScoreEveryBuoyOnce) {
 // The analyses of a reanalysis across two MPI ranks (job j on rank j % 2, member_runner.h): the
 // same reanalysis.json as on threads in one process but for the wall time and the rank count,
 // every job's directory written, and no rank's scratch left.
+// Each fold's withheld buoys at their fix intervals (--max-fix-interval-days), pooled over the
+// folds: every interval once, the pooled RMS between the folds'.
+TEST(ReanalysisCli, PoolsTheFoldsFixIntervals) {
+  const fs::path out = scratch("reanalysis_fix_intervals");
+  const Result r = run("reanalysis " + kScene + " --buoys " + outageBuoys().string() +
+                       " --output " + out.string() +
+                       " --days 5 --folds 2 --region-folds 0 --max-fix-interval-days 3 -q "
+                       "--threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "reanalysis.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("fix_intervals")) << j.dump();
+  const auto& fix = j["fix_intervals"];
+  ASSERT_EQ(fix["folds"].size(), 2u);
+  long intervals = 0;
+  double lowest = 1e9, highest = 0.0;
+  for (const auto& fold : fix["folds"]) {
+    std::ifstream fold_in(out / "folds" / std::to_string(fold["fold"].get<int>()) /
+                          "assimilation.json");
+    const auto a = nlohmann::json::parse(fold_in);
+    EXPECT_EQ(fold["intervals"], a["fix_intervals_withheld"]["scores"]["n_intervals"]);
+    intervals += fold["intervals"].get<long>();
+    lowest = std::min(lowest, fold["analysis_rms_m_per_s"].get<double>());
+    highest = std::max(highest, fold["analysis_rms_m_per_s"].get<double>());
+  }
+  EXPECT_GT(intervals, 20);
+  EXPECT_EQ(fix["intervals"].get<long>(), intervals);
+  EXPECT_GE(fix["analysis_rms_m_per_s"].get<double>(), lowest);
+  EXPECT_LE(fix["analysis_rms_m_per_s"].get<double>(), highest);
+  for (const char* key : {"free_rms_m_per_s", "interpolation_rms_m_per_s",
+                          "free_plus_interpolated_innovations_rms_m_per_s"}) {
+    EXPECT_GT(fix[key].get<double>(), 0.0) << key;
+  }
+  std::ifstream report(out / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Withheld buoys at their fix intervals"), std::string::npos);
+}
+
 TEST(ReanalysisCli, TwoRanksGiveTheThreadedResult) {
   const std::string args = "reanalysis " + kScene + " --buoys " + kBuoys +
                            " --days 2 --folds 2 --region-folds 0 -q --threads 1";

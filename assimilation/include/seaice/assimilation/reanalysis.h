@@ -56,6 +56,10 @@ struct ReanalysisOptions {
   BuoySelection selection;  // --exclude-buoys only (a split is what the folds are)
   int threads = 0;          // 0: the machine's cores
   bool quiet = true;
+  // --max-fix-interval-days D (s here): each fold by id also scores its withheld buoys at their own
+  // fix intervals of 1 to D days (`seaice assimilate --max-fix-interval-days`), pooled over the
+  // folds in reanalysis.json's "fix_intervals"; 0 (the default): daily velocities only.
+  double max_fix_interval = 0.0;
   bool IsValid(std::string* error) const;
 };
 
