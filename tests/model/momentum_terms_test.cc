@@ -90,6 +90,7 @@ TEST(MomentumTerms, WallContactFindsAStraightCoastExactly) {
     EXPECT_NEAR(w->gap, 12.0e3 - 0.25 * 25.0e3, 1e-6);  // m
     EXPECT_FALSE(w->touched());
     EXPECT_EQ(wall->force(0), Eigen::Vector2d::Zero());
+    EXPECT_TRUE(wall->hasWalls());
     // Closer than the band: in contact.
     std::vector<double> near = {x0, 5.0e3, 0.0, 0.0};
     wall->update(near.data());
@@ -119,6 +120,7 @@ TEST(MomentumTerms, CoastalForceIsThePapersRepulsion) {
   EXPECT_NEAR(coast->force(0).x(), magnitude * 0.6, 1e-15);
   EXPECT_NEAR(coast->force(0).y(), magnitude * 0.8, 1e-15);
   EXPECT_EQ(coast->wall(0), nullptr);
+  EXPECT_FALSE(coast->hasWalls());
 }
 
 // Quadratic drag (paper eq. 1): |tau_w| = rho_w C_w |U_w - u|^2, turned by beta to the left of

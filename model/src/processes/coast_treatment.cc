@@ -29,6 +29,7 @@ class WallContact final : public CoastTreatment {
   void update(const double* y) override;
   Eigen::Vector2d force(std::size_t) const override { return Eigen::Vector2d::Zero(); }
   const Wall* wall(std::size_t i) const override { return seen_[i] ? &walls_[i] : nullptr; }
+  bool hasWalls() const override { return true; }
 
  private:
   double contact_fraction_;  // 1, of the local spacing
@@ -120,6 +121,7 @@ class CoastalForce final : public CoastTreatment {
   void update(const double* y) override;
   Eigen::Vector2d force(std::size_t i) const override { return {fx_[i], fy_[i]}; }
   const Wall* wall(std::size_t) const override { return nullptr; }
+  bool hasWalls() const override { return false; }
 
  private:
   double magnitude_;  // N/m^2, F_coast

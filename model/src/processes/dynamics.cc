@@ -133,7 +133,7 @@ void MomentumEquation::setOpenWaterFaces(std::span<const Point2> faces) {
 }
 
 std::size_t MomentumEquation::stopAtWalls(double* y) {
-  if (!coast_) return 0;
+  if (!coast_ || !coast_->hasWalls()) return 0;  // a force alone has nothing to stop
   coast_->update(y);
   std::size_t stopped = 0;
   for (std::size_t i = 0; i < ice_count_; ++i) {

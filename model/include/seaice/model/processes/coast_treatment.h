@@ -42,6 +42,9 @@ class CoastTreatment {
   virtual Eigen::Vector2d force(std::size_t i) const = 0;
   // After update: the wall that ice cell i sees, or nullptr.
   virtual const Wall* wall(std::size_t i) const = 0;
+  // Whether the treatment has walls at all (wall() can be other than nullptr): a solver's contact
+  // projection skips the update otherwise.
+  virtual bool hasWalls() const = 0;
 };
 
 // The names makeCoastTreatment accepts.
