@@ -105,15 +105,18 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
                          {"converged", w.converged},
                          {"iterations", w.iterations},
                          {"observations", w.observations},
+                         {"modes", w.modes},
                          {"cost_initial", w.cost_initial},
                          {"cost_final", w.cost_final},
                          {"termination", w.termination}});
     }
     j["smoother"] = {{"method",
                       "Ceres over overlapping windows of the correction fields against every "
-                      "observed displacement in them, the filter's forecast as background, AR(1) "
-                      "and neighbour-difference priors (window_smoother.h)"},
+                      "observed displacement in them, the filter's forecast as background, the "
+                      "corrections' AR(1) prior with B's correlations, in B's eigenvectors "
+                      "(window_smoother.h)"},
                      {"window_cycles", s.smoother.window_cycles},
+                     {"mode_variance_fraction", s.smoother.mode_variance_fraction},
                      {"stride_cycles", s.smoother.stride_cycles},
                      {"unconverged_windows", smoothed->unconverged},
                      {"outer_iterations", s.smoother.outer_iterations},

@@ -85,6 +85,7 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
       std::lround(scene.number("assimilation.smoother_stride_days") * 86400.0 / s.cycle));
   s.smoother.outer_iterations =
       static_cast<int>(std::lround(scene.number("assimilation.smoother_outer_iterations")));
+  s.smoother.mode_variance_fraction = scene.number("assimilation.smoother_mode_variance_fraction");
   return s;
 }
 
@@ -393,22 +394,21 @@ void CycledAnalysis::analyse(const Model& model) {
     filter_->z = zf;
     cycles_.push_back(diag);
     record.analysis = zf;
-    // The priors alone: the last known sds carried (or wide ones before any analysis).
+    // The priors alone: the last cycle's variances and modes carried (wide ones before any).
     const SmootherCycle* last = smoother_cycles_.empty() ? nullptr : &smoother_cycles_.back();
-    record.current_sd = last ? last->current_sd : settings_.current_sd_max;
-    record.wind_sd = last ? last->wind_sd : settings_.wind_sd_max;
-    record.neighbour_correlation = last ? last->neighbour_correlation : 0.0;
+    record.current_variance = last ? last->current_variance : std::pow(settings_.current_sd_max, 2);
+    record.wind_variance = last ? last->wind_variance : std::pow(settings_.wind_sd_max, 2);
+    record.modes = last ? last->modes : nullptr;
     record.forecast_sd = Eigen::VectorXd(2 * centres);
-    record.forecast_sd.head(centres).setConstant(record.current_sd);
-    record.forecast_sd.tail(centres).setConstant(record.wind_sd);
-    if (filter_->p.size() != 0) {
-      for (int k = 0; k < 2 * centres; ++k) {
-        const double ak = k < centres ? a_current : a_wind;
-        record.forecast_sd(k) = std::sqrt(ak * ak * filter_->p(k, k).real() +
-                                          (1.0 - ak * ak) * std::pow(record.forecast_sd(k), 2));
-      }
+    for (int k = 0; k < 2 * centres; ++k) {
+      const bool wind = k >= centres;
+      const double ak = wind ? a_wind : a_current;
+      const double prior = (wind ? record.wind_variance : record.current_variance) *
+                           (record.modes ? record.modes->diagonal(k % centres) : 1.0);
+      const double carried = filter_->p.size() != 0 ? filter_->p(k, k).real() : prior;
+      record.forecast_sd(k) = std::sqrt(ak * ak * carried + (1.0 - ak * ak) * prior);
     }
-    smoother_cycles_.push_back(std::move(record));
+    keepSmootherCycle(std::move(record), nullptr, nullptr);
     return;
   }
   const InnovationCovarianceFit& fit = diag.covariance;
@@ -438,7 +438,6 @@ void CycledAnalysis::analyse(const Model& model) {
     g += (variance / fit.background_variance / c.centre_variance) * c.term;
   };
   addGaussian(fit.short_variance, fit.short_length);
-  const Eigen::MatrixXd g_short = g;  // the short-scale term alone (for the smoother's priors)
   addGaussian(fit.background_variance - fit.short_variance - fit.uniform_variance, fit.length);
   g.array() += fit.uniform_variance / fit.background_variance / std::pow(phi.sum(), 2);
   Eigen::MatrixXcd b = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
@@ -573,26 +572,12 @@ void CycledAnalysis::analyse(const Model& model) {
   }
   record.analysis = filter_->z;
   record.forecast_sd = pf.diagonal().real().cwiseMax(0.0).cwiseSqrt();
-  // B's diagonal per field at the grid's centre coefficient, and the coefficients' correlation at
-  // one spacing (x neighbour of the centre), for the smoother's priors.
-  {
-    const int centre = (grid_.ny / 2) * grid_.nx + grid_.nx / 2;
-    // With this cycle's inflation: the spread the filter let the corrections have.
-    // B's two parts: the short-scale term (nearly white on the coefficients) and the rest (the
-    // basin-scale term and the uniform part), each with its own variance and smoothness.
-    const int next = grid_.nx > 1 ? centre + (grid_.nx / 2 + 1 < grid_.nx ? 1 : -1) : centre;
-    const double short_diag = g_short(centre, centre);
-    const double long_diag = std::max(g(centre, centre) - short_diag, 1e-12 * g(centre, centre));
-    record.short_share = short_diag / g(centre, centre);
-    record.current_sd = std::sqrt(diag.inflation * current_variance * g(centre, centre));
-    record.wind_sd = std::sqrt(diag.inflation * wind_variance * g(centre, centre));
-    record.neighbour_correlation =
-        next != centre ? std::clamp((g(centre, next) - g_short(centre, next)) / long_diag, 0.0, 1.0)
-                       : 0.0;
-  }
+  // B with this cycle's inflation: the spread the filter let the corrections have.
+  record.current_variance = diag.inflation * current_variance;
+  record.wind_variance = diag.inflation * wind_variance;
   record.observation_variance = observation_variance;
   record.analysed = true;
-  smoother_cycles_.push_back(std::move(record));
+  keepSmootherCycle(std::move(record), &g, &fit);
   cycles_.push_back(diag);
 }
 

@@ -139,6 +139,22 @@ VelocityErrorMaps CycledAnalysis::errorMaps(long start_epoch_day) const {
   return maps;
 }
 
+void CycledAnalysis::keepSmootherCycle(SmootherCycle record, const Eigen::MatrixXd* g,
+                                       const InnovationCovarianceFit* fit) {
+  if (settings_.mode == "smoother" && g != nullptr && fit != nullptr) {
+    const double variance = fit->background_variance;
+    const std::array<double, 4> shape{fit->short_variance / variance, fit->short_length,
+                                      fit->length, fit->uniform_variance / variance};
+    std::weak_ptr<const CorrelationModes>& known = correlation_modes_[shape];
+    record.modes = known.lock();
+    if (!record.modes) {
+      record.modes = correlationModes(*g);
+      known = record.modes;
+    }
+  }
+  smoother_cycles_.push_back(std::move(record));
+}
+
 const SmootherResult& CycledAnalysis::smooth() {
   // The misfits at the used buoys of each analysed cycle: the analysis run's d^a, or after a
   // smoothed run its own, with the corrections it ran with as the linearisation point.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
@@ -23,12 +24,15 @@ bool WindowSmootherSettings::IsValid(std::string* error) const {
   }
   if (max_iterations < 1) return fail("smoother: max_iterations must be >= 1");
   if (outer_iterations < 1) return fail("smoother: at least one outer iteration");
+  if (!(mode_variance_fraction > 0.0 && mode_variance_fraction <= 1.0)) {
+    return fail("smoother: mode_variance_fraction must be in (0, 1]");
+  }
   return true;
 }
 
 namespace {
 
-constexpr int kBlock = 4;  // Re c, Im c, Re w, Im w of one centre
+constexpr int kBlock = 4;  // Re c, Im c, Re w, Im w of one mode
 
 // r = b + sum_j J_j x_j: every residual of the smoother is linear in the coefficients.
 class LinearCost final : public ceres::CostFunction {
@@ -68,6 +72,27 @@ Eigen::Matrix2d complexMatrix(std::complex<double> q) {
 
 }  // namespace
 
+std::shared_ptr<const CorrelationModes> correlationModes(const Eigen::MatrixXd& g) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (g + g.transpose()));
+  if (eigen.info() != Eigen::Success) {
+    throw std::runtime_error("smoother: the eigen-decomposition of B's correlation failed");
+  }
+  const Eigen::VectorXd& values = eigen.eigenvalues();  // ascending
+  const int n = static_cast<int>(values.size());
+  const double largest = n > 0 ? values(n - 1) : 0.0;
+  int count = 0;
+  while (count < n && values(n - 1 - count) > 1e-12 * largest) ++count;
+  auto modes = std::make_shared<CorrelationModes>();
+  modes->vectors.resize(n, count);
+  modes->values.resize(count);
+  for (int c = 0; c < count; ++c) {
+    modes->vectors.col(c) = eigen.eigenvectors().col(n - 1 - c);
+    modes->values(c) = values(n - 1 - c);
+  }
+  modes->diagonal = g.diagonal();
+  return modes;
+}
+
 SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
                                  const std::vector<SmootherCycle>& cycles,
                                  const WindowSmootherSettings& settings) {
@@ -77,6 +102,9 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
   for (const SmootherCycle& c : cycles) {
     if (c.analysis.size() != 2 * n || c.forecast.size() != 2 * n || c.forecast_sd.size() != 2 * n) {
       throw std::invalid_argument("smoother: a cycle's coefficients do not fit the grid");
+    }
+    if (c.modes && c.modes->vectors.rows() != n) {
+      throw std::invalid_argument("smoother: a cycle's correlation modes do not fit the grid");
     }
   }
   SmootherResult result;
@@ -97,161 +125,197 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
                       ? k_count - 1
                       : std::max(own_first[i] - 1, (starts[i + 1] + starts[i] + w - 1) / 2);
   }
-  // Neighbours on the grid (x then y).
-  std::vector<std::pair<int, int>> neighbours;
-  for (int j = 0; j < grid.ny; ++j) {
-    for (int i = 0; i < grid.nx; ++i) {
-      if (i + 1 < grid.nx) neighbours.emplace_back(j * grid.nx + i, j * grid.nx + i + 1);
-      if (j + 1 < grid.ny) neighbours.emplace_back(j * grid.nx + i, (j + 1) * grid.nx + i);
-    }
-  }
-  const double support2 = std::pow(5.0 * grid.radius(), 2);  // m^2, basis functions that matter
+  constexpr double kTiny = 1e-30;
 
   for (std::size_t wi = 0; wi < starts.size(); ++wi) {
     const int k0 = starts[wi], k1 = k0 + w - 1;
     if (own_first[wi] > own_last[wi]) continue;
+    // Each cycle's modes: its own, else its neighbour's in the window (an unanalysed cycle
+    // carries the last analysed one's). None: nothing of the window was analysed.
+    std::vector<const CorrelationModes*> modes_of(w, nullptr);
+    for (int i = 0; i < w; ++i) modes_of[i] = cycles[k0 + i].modes.get();
+    for (int i = 1; i < w; ++i) {
+      if (modes_of[i] == nullptr) modes_of[i] = modes_of[i - 1];
+    }
+    for (int i = w - 2; i >= 0; --i) {
+      if (modes_of[i] == nullptr) modes_of[i] = modes_of[i + 1];
+    }
+    if (modes_of[0] == nullptr) continue;
+    // The modes kept: those that hold mode_variance_fraction of g's trace.
+    struct Basis {
+      Eigen::MatrixXd u;   // centres x r
+      Eigen::VectorXd mu;  // r
+      const Eigen::VectorXd* diagonal = nullptr;
+    };
+    std::map<const CorrelationModes*, Basis> bases;
+    for (const CorrelationModes* m : modes_of) {
+      if (bases.count(m) != 0) continue;
+      int r = 0;
+      const double total = m->values.sum();
+      double held = 0.0;
+      while (r < m->values.size() && !(held >= settings.mode_variance_fraction * total)) {
+        held += m->values(r++);
+      }
+      bases[m] = {m->vectors.leftCols(r), m->values.head(r), &m->diagonal};
+    }
+    const auto basis = [&](int k) -> const Basis& { return bases.at(modes_of[k - k0]); };
+    const auto size = [&](int k) { return static_cast<int>(basis(k).mu.size()); };
+    // A field's coefficients in cycle k's modes: u^T z (u is real).
+    const auto inModes = [&](int k, const Eigen::VectorXcd& z, bool wind) -> Eigen::VectorXcd {
+      return basis(k).u.transpose() * z.segment(wind ? n : 0, n);
+    };
+
     ceres::Problem::Options problem_options;
     problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
-    // x[part][k - k0][centre] = (Re c, Im c, Re w, Im w) of the long (0) and short (1) part,
-    // started at z^a (all in the long part).
-    std::array<std::vector<std::vector<Eigen::Vector4d>>, 2> x;
-    for (int part = 0; part < 2; ++part) {
-      x[part].assign(w, std::vector<Eigen::Vector4d>(n, Eigen::Vector4d::Zero()));
-    }
+    // delta[k - k0][j] = (Re, Im of the current's, Re, Im of the wind's) departure in mode j of
+    // cycle k's modes.
+    std::vector<std::vector<Eigen::Vector4d>> delta(w);
+    std::vector<std::vector<double*>> blocks_of(w);
     for (int k = k0; k <= k1; ++k) {
-      const Eigen::VectorXcd& z = cycles[k].analysis;
-      for (int i = 0; i < n; ++i) {
-        x[0][k - k0][i] << z(i).real(), z(i).imag(), z(n + i).real(), z(n + i).imag();
-        for (int part = 0; part < 2; ++part) {
-          problem.AddParameterBlock(x[part][k - k0][i].data(), kBlock);
-        }
+      delta[k - k0].assign(size(k), Eigen::Vector4d::Zero());
+      for (Eigen::Vector4d& block : delta[k - k0]) {
+        problem.AddParameterBlock(block.data(), kBlock);
+        blocks_of[k - k0].push_back(block.data());
       }
     }
     WindowSolve solve;
     solve.first = k0;
     solve.last = k1;
-    // Observations (on the sum of the parts).
+    solve.modes = size(k0);
+    // Observations.
+    Eigen::VectorXd phi(n);
     for (int k = k0; k <= k1; ++k) {
       const SmootherCycle& c = cycles[k];
       if (!c.analysed || !(c.observation_variance > 0.0)) continue;
       const double weight = 1.0 / std::sqrt(c.observation_variance);
       for (const SmootherCycle::Misfit& o : c.observations) {
+        for (int i = 0; i < n; ++i) phi(i) = o.share * grid.basis(i, o.x, o.y);
+        const Eigen::VectorXd h = basis(k).u.transpose() * phi;  // s_b phi_b^T U
         std::vector<Eigen::MatrixXd> jacobians;
-        std::vector<double*> blocks;
-        std::complex<double> predicted_at_analysis(0.0, 0.0);
-        for (int i = 0; i < n; ++i) {
-          const double dx = o.x - grid.centreX(i), dy = o.y - grid.centreY(i);
-          if (dx * dx + dy * dy > support2) continue;
-          const double phi = o.share * grid.basis(i, o.x, o.y);
-          const std::complex<double> on_current = c.response * phi;
-          const std::complex<double> on_wind = c.response * c.wind_response * phi;
-          Eigen::MatrixXd j(2, kBlock);
-          j.leftCols<2>() = -weight * complexMatrix(on_current);
-          j.rightCols<2>() = -weight * complexMatrix(on_wind);
-          for (int part = 0; part < 2; ++part) {
-            jacobians.push_back(j);
-            blocks.push_back(x[part][k - k0][i].data());
-          }
-          predicted_at_analysis += on_current * c.analysis(i) + on_wind * c.analysis(n + i);
+        jacobians.reserve(h.size());
+        for (int j = 0; j < h.size(); ++j) {
+          Eigen::MatrixXd jj(2, kBlock);
+          jj.leftCols<2>() = -weight * complexMatrix(c.response * h(j));
+          jj.rightCols<2>() = -weight * complexMatrix(c.response * c.wind_response * h(j));
+          jacobians.push_back(std::move(jj));
         }
-        if (blocks.empty()) continue;
-        // r = (d^a - H (z - z^a)) / sqrt(R) = (d^a + H z^a) / sqrt(R) - H z / sqrt(R).
-        const std::complex<double> offset = weight * (o.misfit + predicted_at_analysis);
+        // r = (d^a - H U delta) / sqrt(R).
+        const std::complex<double> offset = weight * o.misfit;
         problem.AddResidualBlock(
             new LinearCost(Eigen::Vector2d(offset.real(), offset.imag()), std::move(jacobians)),
-            nullptr, blocks);
+            nullptr, blocks_of[k - k0]);
         ++solve.observations;
       }
     }
-    // A residual sum_j sign_j (part_j of cycle k at centre i_j, minus a times cycle k - 1's when
-    // `step`), each field over its scale, plus `offset`.
-    struct Term {
-      int part, centre;
-      double sign;
-    };
-    const auto addTerm = [&](int k, const std::vector<Term>& terms, bool step, double a_current,
-                             double a_wind, double scale_c, double scale_w,
-                             const Eigen::Vector4d& offset) {
-      std::vector<Eigen::MatrixXd> jacobians;
-      std::vector<double*> blocks;
-      const Eigen::Vector4d inverse(1.0 / scale_c, 1.0 / scale_c, 1.0 / scale_w, 1.0 / scale_w);
-      const Eigen::Vector4d a(a_current, a_current, a_wind, a_wind);
-      for (const Term& t : terms) {
-        jacobians.push_back(Eigen::MatrixXd(t.sign * inverse.asDiagonal()));
-        blocks.push_back(x[t.part][k - k0][t.centre].data());
-        if (step) {
-          jacobians.push_back(Eigen::MatrixXd(-t.sign * inverse.cwiseProduct(a).asDiagonal()));
-          blocks.push_back(x[t.part][k - k0 - 1][t.centre].data());
-        }
-      }
-      problem.AddResidualBlock(new LinearCost(inverse.cwiseProduct(offset), std::move(jacobians)),
-                               nullptr, blocks);
-    };
-    for (int k = k0; k <= k1; ++k) {
+    // Time: the AR(1) innovation of each of cycle k's modes over its sd, U_k^T (z_k - a z_{k-1})
+    // = U_k^T (z^a_k - a z^a_{k-1}) + delta_k - a U_k^T U_{k-1} delta_{k-1}: per mode where the two
+    // cycles share their modes (U_k^T U_{k-1} = I), one dense block where g changed.
+    for (int k = k0 + 1; k <= k1; ++k) {
       const SmootherCycle& c = cycles[k];
-      const bool start = k == k0;
-      const double f_short = std::clamp(c.short_share, 0.0, 1.0);
-      const double difference = std::sqrt(std::max(2.0 * (1.0 - c.neighbour_correlation), 1e-6));
-      // The AR(1) innovation's share of the stationary sd (1 at the start: the stationary prior).
-      const double keep_c =
-          start ? 1.0 : std::sqrt(std::max(1.0 - c.a_current * c.a_current, 1e-6));
-      const double keep_w = start ? 1.0 : std::sqrt(std::max(1.0 - c.a_wind * c.a_wind, 1e-6));
-      const double long_c = std::max(keep_c * c.current_sd * std::sqrt(1.0 - f_short), 1e-12);
-      const double long_w = std::max(keep_w * c.wind_sd * std::sqrt(1.0 - f_short), 1e-12);
-      const double short_c = std::max(keep_c * c.current_sd * std::sqrt(f_short), 1e-12);
-      const double short_w = std::max(keep_w * c.wind_sd * std::sqrt(f_short), 1e-12);
-      // sd^f of each coefficient split between the parts at the window's start.
-      const auto startSd = [&](int i, bool wind, double share) {
-        return std::max(c.forecast_sd(wind ? n + i : i) * std::sqrt(share), 1e-12);
-      };
-      const auto forecastOf = [&](int i) {
-        const Eigen::VectorXcd& f = c.forecast;
-        return Eigen::Vector4d(f(i).real(), f(i).imag(), f(n + i).real(), f(n + i).imag());
-      };
-      for (int i = 0; i < n; ++i) {
-        if (start) {
-          // Background: the long part against the filter's forecast, the short part against 0,
-          // their sds splitting sd^f (so the sum has the forecast's variance).
-          addTerm(k, {{0, i, 1.0}}, false, 0.0, 0.0, startSd(i, false, 1.0 - f_short),
-                  startSd(i, true, 1.0 - f_short), -forecastOf(i));
-          addTerm(k, {{1, i, 1.0}}, false, 0.0, 0.0,
-                  f_short > 0.0 ? startSd(i, false, f_short) : 1e-9,
-                  f_short > 0.0 ? startSd(i, true, f_short) : 1e-9, Eigen::Vector4d::Zero());
-          continue;
-        }
-        addTerm(k, {{0, i, 1.0}}, true, c.a_current, c.a_wind, long_c, long_w,
-                Eigen::Vector4d::Zero());
-        if (f_short > 0.0) {
-          addTerm(k, {{1, i, 1.0}}, true, c.a_current, c.a_wind, short_c, short_w,
-                  Eigen::Vector4d::Zero());
-        } else {
-          addTerm(k, {{1, i, 1.0}}, false, 0.0, 0.0, 1e-9, 1e-9, Eigen::Vector4d::Zero());
-        }
+      const SmootherCycle& before = cycles[k - 1];
+      const int r = size(k), r_before = size(k - 1);
+      const Eigen::VectorXcd step_c =
+          inModes(k, c.analysis, false) - c.a_current * inModes(k, before.analysis, false);
+      const Eigen::VectorXcd step_w =
+          inModes(k, c.analysis, true) - c.a_wind * inModes(k, before.analysis, true);
+      const double keep_c = std::max(1.0 - c.a_current * c.a_current, 1e-6);
+      const double keep_w = std::max(1.0 - c.a_wind * c.a_wind, 1e-6);
+      const Eigen::Vector4d a(c.a_current, c.a_current, c.a_wind, c.a_wind);
+      std::vector<Eigen::Vector4d> inverse(r), offset(r);
+      for (int j = 0; j < r; ++j) {
+        const double mu = basis(k).mu(j);
+        const double inverse_c = 1.0 / std::sqrt(std::max(keep_c * c.current_variance * mu, kTiny));
+        const double inverse_w = 1.0 / std::sqrt(std::max(keep_w * c.wind_variance * mu, kTiny));
+        inverse[j] = Eigen::Vector4d(inverse_c, inverse_c, inverse_w, inverse_w);
+        offset[j] = inverse[j].cwiseProduct(Eigen::Vector4d(step_c(j).real(), step_c(j).imag(),
+                                                            step_w(j).real(), step_w(j).imag()));
       }
-      for (const auto& [i, j] : neighbours) {
-        if (start) {
-          const auto scale = [&](bool wind) {
-            return difference * 0.5 *
-                   (startSd(i, wind, 1.0 - f_short) + startSd(j, wind, 1.0 - f_short));
-          };
-          addTerm(k, {{0, i, 1.0}, {0, j, -1.0}}, false, 0.0, 0.0, scale(false), scale(true),
-                  forecastOf(j) - forecastOf(i));
-        } else {
-          addTerm(k, {{0, i, 1.0}, {0, j, -1.0}}, true, c.a_current, c.a_wind, difference * long_c,
-                  difference * long_w, Eigen::Vector4d::Zero());
+      if (modes_of[k - k0] == modes_of[k - k0 - 1]) {
+        for (int j = 0; j < r; ++j) {
+          std::vector<Eigen::MatrixXd> jacobians{
+              Eigen::MatrixXd(inverse[j].asDiagonal()),
+              Eigen::MatrixXd((-inverse[j].cwiseProduct(a)).asDiagonal())};
+          problem.AddResidualBlock(
+              new LinearCost(offset[j], std::move(jacobians)), nullptr,
+              std::vector<double*>{delta[k - k0][j].data(), delta[k - k0 - 1][j].data()});
         }
+        continue;
       }
+      const Eigen::MatrixXd turn = basis(k).u.transpose() * basis(k - 1).u;  // r x r_before
+      std::vector<Eigen::MatrixXd> jacobians;
+      for (int l = 0; l < r; ++l) {
+        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
+        for (int comp = 0; comp < kBlock; ++comp) jl(kBlock * l + comp, comp) = inverse[l](comp);
+        jacobians.push_back(std::move(jl));
+      }
+      for (int l = 0; l < r_before; ++l) {
+        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
+        for (int j = 0; j < r; ++j) {
+          for (int comp = 0; comp < kBlock; ++comp) {
+            jl(kBlock * j + comp, comp) = -a(comp) * inverse[j](comp) * turn(j, l);
+          }
+        }
+        jacobians.push_back(std::move(jl));
+      }
+      Eigen::VectorXd b(kBlock * r);
+      for (int j = 0; j < r; ++j) b.segment<kBlock>(kBlock * j) = offset[j];
+      std::vector<double*> blocks = blocks_of[k - k0];
+      blocks.insert(blocks.end(), blocks_of[k - k0 - 1].begin(), blocks_of[k - k0 - 1].end());
+      problem.AddResidualBlock(new LinearCost(std::move(b), std::move(jacobians)), nullptr, blocks);
+    }
+    // Background at k0: P^f as S g S, whitened by diag(mu)^-1/2 U^T S^-1.
+    {
+      const SmootherCycle& c = cycles[k0];
+      const Basis& base = basis(k0);
+      const int r = size(k0);
+      std::array<Eigen::MatrixXd, 2> whiten;  // per field, r x n
+      std::array<Eigen::VectorXcd, 2> offset;
+      for (int field = 0; field < 2; ++field) {
+        Eigen::VectorXd inverse_s(n);
+        for (int i = 0; i < n; ++i) {
+          inverse_s(i) = std::sqrt(std::max((*base.diagonal)(i), kTiny)) /
+                         std::max(c.forecast_sd(field * n + i), 1e-15);
+        }
+        whiten[field] = base.mu.cwiseMax(kTiny).cwiseSqrt().cwiseInverse().asDiagonal() *
+                        base.u.transpose() * inverse_s.asDiagonal();
+        offset[field] = whiten[field] * (c.analysis - c.forecast).segment(field * n, n);
+      }
+      const Eigen::MatrixXd on_current = whiten[0] * base.u, on_wind = whiten[1] * base.u;
+      std::vector<Eigen::MatrixXd> jacobians;
+      for (int l = 0; l < r; ++l) {
+        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
+        for (int j = 0; j < r; ++j) {
+          jl(kBlock * j, 0) = jl(kBlock * j + 1, 1) = on_current(j, l);
+          jl(kBlock * j + 2, 2) = jl(kBlock * j + 3, 3) = on_wind(j, l);
+        }
+        jacobians.push_back(std::move(jl));
+      }
+      Eigen::VectorXd b(kBlock * r);
+      for (int j = 0; j < r; ++j) {
+        b.segment<kBlock>(kBlock * j) << offset[0](j).real(), offset[0](j).imag(),
+            offset[1](j).real(), offset[1](j).imag();
+      }
+      problem.AddResidualBlock(new LinearCost(std::move(b), std::move(jacobians)), nullptr,
+                               blocks_of[0]);
     }
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     // The problem is linear: an undamped first step (a trust region far beyond any step) is its
-    // exact solution, and the second iteration confirms it.
+    // exact solution, after which the gradient has fallen to the rounding of the factorisation;
+    // the gradient test, relative to the gradient at the filter's corrections, then ends the
+    // solve without a second factorisation (the linear solve is nearly all of the cost).
+    double initial_gradient = 0.0;
+    {
+      std::vector<double> gradient;
+      problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, &gradient, nullptr);
+      for (const double g : gradient) initial_gradient = std::max(initial_gradient, std::abs(g));
+    }
     options.initial_trust_region_radius = 1e16;
     options.max_trust_region_radius = 1e32;
     options.max_num_iterations = settings.max_iterations;
     options.function_tolerance = 1e-12;
-    options.gradient_tolerance = 1e-12;
+    options.gradient_tolerance = std::max(1e-9 * initial_gradient, 1e-300);
     options.parameter_tolerance = 1e-10;
     options.num_threads = 1;
     options.logging_type = ceres::SILENT;
@@ -264,12 +328,16 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
     solve.cost_final = summary.final_cost;
     if (solve.converged) {
       for (int k = own_first[wi]; k <= own_last[wi]; ++k) {
-        Eigen::VectorXcd z(2 * n);
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Vector4d v = x[0][k - k0][i] + x[1][k - k0][i];
-          z(i) = {v(0), v(1)};
-          z(n + i) = {v(2), v(3)};
+        const int r = size(k);
+        Eigen::VectorXcd dc(r), dw(r);
+        for (int j = 0; j < r; ++j) {
+          const Eigen::Vector4d& v = delta[k - k0][j];
+          dc(j) = {v(0), v(1)};
+          dw(j) = {v(2), v(3)};
         }
+        Eigen::VectorXcd z = cycles[k].analysis;
+        z.head(n) += basis(k).u * dc;
+        z.tail(n) += basis(k).u * dw;
         result.smoothed[k] = z;
       }
     } else {

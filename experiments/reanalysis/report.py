@@ -53,14 +53,17 @@ def main():
              "day from the previous day's analysis) as observed minus forecast displacement of "
              "passive points started at the observed positions: a Lagrangian score of the same "
              "days, not the same operator as the other rows.", "",
-             "| split | free run | nudging | analysis | analysis 1-day forecast | interpolation of the "
-             "used buoys | free run + interpolated innovations | analysis / better baseline |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "| split | free run | nudging | analysis (filter) | smoother | analysis 1-day forecast | "
+             "interpolation of the used buoys | free run + interpolated innovations | analysis / "
+             "better baseline | smoother / better baseline |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     months = collections.OrderedDict()
     diagnostics = []
     for part in (1, 2):
         an = load(os.path.join(a.out, f"analysis-{part}", "assimilation.json"))
         nu = load(os.path.join(a.out, f"nudging-{part}", "assimilation.json"))
+        sm = load(os.path.join(a.out, f"smoother-{part}", "assimilation.json"))
+        smoothed = sm["withheld_rms_analysis_m_per_s"]
         b = an["baselines"] or {}
         oi = b.get("interpolation", {}).get("withheld_rms_m_per_s", float("nan"))
         fi = b.get("free_plus_interpolated_innovations", {}).get("withheld_rms_m_per_s",
@@ -68,9 +71,9 @@ def main():
         rms = an["withheld_rms_analysis_m_per_s"]
         lines.append(
             f"| {part}/2 | {an['withheld_rms_free_m_per_s']:.4f} | "
-            f"{nu['withheld_rms_nudged_m_per_s']:.4f} | **{rms:.4f}** | "
+            f"{nu['withheld_rms_nudged_m_per_s']:.4f} | **{rms:.4f}** | {smoothed:.4f} | "
             f"{an['analysis']['forecast']['withheld']['rms_m_per_s']:.4f} | {oi:.4f} | {fi:.4f} | "
-            f"{rms / min(oi, fi):.2f} |")
+            f"{rms / min(oi, fi):.2f} | {smoothed / min(oi, fi):.2f} |")
         for month, (r, n) in monthly(an["daily"], "analysis", "withheld").items():
             free = monthly(an["daily"], "free", "withheld")[month][0]
             nud = monthly(nu["daily"], "nudged", "withheld").get(month, (float("nan"), 0))[0]

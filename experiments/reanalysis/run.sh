@@ -6,6 +6,7 @@
 #
 #   seaice assimilate --method analysis --split K/2   (OUT/analysis-K, free run in .../free)
 #   seaice assimilate --method nudging  --split K/2   (OUT/nudging-K)
+#   seaice assimilate --method analysis --mode smoother --split K/2   (OUT/smoother-K)
 #
 #   seaice forecast --lead-days LEADS --split K/2     (OUT/forecast-K: forecasts of 1 to LEADS days
 #                                                      from the analysis at every day)
@@ -13,7 +14,7 @@
 # then `seaice reanalysis --folds FOLDS` (OUT/reanalysis: the analysis with every buoy, and FOLDS
 # analyses each withholding one fold of the buoys), and report.py's tables from their
 # assimilation.json, forecast.json and reanalysis.json: the daily-velocity RMS at the withheld half
-# of the free run, the nudged run and the analysis, the analysis's one-cycle forecast (observed
+# of the free run, the nudged run, the analysis (the filter) and the smoother, the analysis's one-cycle forecast (observed
 # minus forecast displacement over each day, from the previous day's analysis: the filter's
 # forecast), the two interpolation baselines on the same buoy-days, per month and over the run,
 # the analysis's covariance diagnostics, and the forecasts' RMS per lead against persistence, the
@@ -53,6 +54,10 @@ for part in 1 2; do
     "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" --split "$part/2" \
       --method "$method" --threads "$THREADS" --output "$OUT/$method-$part"
   done
+  echo "seaice assimilate $SCENE --buoys $BUOYS --days $DAYS --split $part/2 --method analysis" \
+    "--mode smoother --threads $THREADS --output $OUT/smoother-$part" >> "$OUT/commands.txt"
+  "$SEAICE" assimilate "$SCENE" --buoys "$BUOYS" --days "$DAYS" --split "$part/2" \
+    --method analysis --mode smoother --threads "$THREADS" --output "$OUT/smoother-$part"
   echo "seaice forecast $SCENE --buoys $BUOYS --days $DAYS --lead-days $LEADS --split $part/2" \
     "--threads $THREADS --output $OUT/forecast-$part" >> "$OUT/commands.txt"
   "$SEAICE" forecast "$SCENE" --buoys "$BUOYS" --days "$DAYS" --lead-days "$LEADS" \

@@ -1,5 +1,5 @@
-// The smoother's Ceres problem (window_smoother.h) against the same least-squares problem written
-// out by hand and solved densely, and the smoother's use of later observations: on a linear twin
+// The smoother's Ceres problem (window_smoother.h) against the Rauch-Tung-Striebel smoother of the
+// filter's linear model, and the smoother's use of later observations: on a linear twin
 // the smoothed corrections of a window's first cycle are closer to the truth than the filter's.
 #include "seaice/assimilation/window_smoother.h"
 
@@ -14,135 +14,154 @@
 namespace seaice {
 namespace {
 
-CurrentCorrectionGrid oneCentre() {
+// num x num centres over [0, extent]^2 (m), basis width one spacing.
+CurrentCorrectionGrid squareGrid(double extent, int num) {
   CurrentCorrectionGrid grid;
-  grid.x_min = grid.x_max = 0.0;
-  grid.y_min = grid.y_max = 0.0;
-  grid.nx = grid.ny = 1;
+  grid.x_min = grid.y_min = 0.0;
+  grid.x_max = grid.y_max = extent;
+  grid.nx = grid.ny = num;
   grid.width_factor = 1.0;
   return grid;
 }
 
-// One centre, two cycles, two observations each: residuals by hand as real 2-vectors, z = (Re c0,
-// Im c0, Re w0, Im w0, Re c1, ...), solved by the dense normal equations.
-TEST(WindowSmoother, EqualsTheDenseSolutionOfTheSameLeastSquares) {
-  const CurrentCorrectionGrid grid = oneCentre();
-  std::vector<SmootherCycle> cycles(2);
-  std::mt19937_64 random(7);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  for (int k = 0; k < 2; ++k) {
-    SmootherCycle& c = cycles[k];
-    c.time = k * 86400.0;
-    c.analysis = Eigen::VectorXcd(2);
-    c.forecast = Eigen::VectorXcd(2);
-    c.analysis << std::complex<double>(0.02, -0.01), std::complex<double>(1.0, 0.5);
-    c.forecast << std::complex<double>(0.01, 0.0), std::complex<double>(0.5, 0.2);
-    c.forecast_sd = Eigen::Vector2d(0.03, 2.0);
-    c.a_current = 0.95;
-    c.a_wind = 0.6;
-    c.current_sd = 0.05;
-    c.wind_sd = 3.0;
-    c.response = {0.8, -0.1};
-    c.wind_response = {0.015, -0.005};
-    c.observation_variance = 1e-4;
-    c.analysed = true;
-    for (int b = 0; b < 2; ++b) {
-      c.observations.push_back({1e5 * normal(random),
-                                1e5 * normal(random),
-                                {0.01 * normal(random), 0.01 * normal(random)}});
+// The Gaussian correlation of a grid's coefficients at `length` (m), as B's correlation g.
+Eigen::MatrixXd gaussianCorrelation(const CurrentCorrectionGrid& grid, double length) {
+  const int n = grid.centres();
+  Eigen::MatrixXd g(n, n);
+  for (int k = 0; k < n; ++k) {
+    for (int l = 0; l < n; ++l) {
+      g(k, l) = std::exp(-(std::pow(grid.centreX(k) - grid.centreX(l), 2) +
+                           std::pow(grid.centreY(k) - grid.centreY(l), 2)) /
+                         (2.0 * length * length));
     }
   }
+  return g;
+}
+
+// One window over every cycle, the filter's own linear model (AR(1) corrections with B =
+// diag(v_c g, v_w g), P^f = B at the first cycle, the observation operator beta [phi, gamma phi]
+// with complex beta and gamma, so that the wind and the current are both seen and mixed): the
+// smoother's least squares is the fixed-interval Kalman smoother, and its solution must equal the
+// Rauch-Tung-Striebel recursion run backward over the filter's analyses.
+// B's correlation length per cycle (m; a change of g between cycles takes the smoother's dense
+// path, U_k^T U_{k-1} != I).
+void expectRauchTungStriebel(const std::vector<double>& lengths) {
+  const CurrentCorrectionGrid grid = squareGrid(450e3, 4);
+  const int n = grid.centres();
+  const double v_c = 0.03 * 0.03, v_w = 2.0 * 2.0;  // m^2/s^2 per component
+  const double a_c = 0.9, a_w = 0.6, r = 2e-4;      // -, -, m^2/s^2
+  const std::complex<double> beta(0.8, -0.1), gamma(0.015, -0.005);
+  Eigen::VectorXd a(2 * n);
+  a.head(n).setConstant(a_c);
+  a.tail(n).setConstant(a_w);
+  const Eigen::VectorXd keep = (1.0 - a.array().square()).sqrt().matrix();
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> where(-50e3, 500e3);
+  const int k_count = static_cast<int>(lengths.size());
+  std::vector<SmootherCycle> cycles;
+  std::vector<Eigen::MatrixXcd> analysis_p, forecast_p;
+  Eigen::VectorXcd z = Eigen::VectorXcd::Zero(2 * n);
+  Eigen::MatrixXcd p;
+  for (int k = 0; k < k_count; ++k) {
+    SmootherCycle c;
+    c.time = k * 86400.0;
+    c.a_current = a_c;
+    c.a_wind = a_w;
+    const Eigen::MatrixXd g = gaussianCorrelation(grid, lengths[k]);
+    const std::shared_ptr<const CorrelationModes> modes = correlationModes(g);
+    ASSERT_EQ(modes->values.size(), n);
+    Eigen::MatrixXcd b = Eigen::MatrixXcd::Zero(2 * n, 2 * n);
+    b.topLeftCorner(n, n) = v_c * g.cast<std::complex<double>>();
+    b.bottomRightCorner(n, n) = v_w * g.cast<std::complex<double>>();
+    const Eigen::VectorXcd zf = k == 0 ? z : Eigen::VectorXcd(a.asDiagonal() * z);
+    const Eigen::MatrixXcd pf = k == 0
+                                    ? b
+                                    : Eigen::MatrixXcd(a.asDiagonal() * p * a.asDiagonal() +
+                                                       keep.asDiagonal() * b * keep.asDiagonal());
+    // The modes are g's: g = U diag(mu) U^T.
+    EXPECT_LT((modes->vectors * modes->values.asDiagonal() * modes->vectors.transpose() - g).norm(),
+              1e-10 * g.norm());
+    const int m = 3;
+    Eigen::MatrixXcd h(m, 2 * n);
+    Eigen::VectorXcd y(m);
+    for (int o = 0; o < m; ++o) {
+      SmootherCycle::Misfit misfit;
+      misfit.x = where(random);
+      misfit.y = where(random);
+      for (int i = 0; i < n; ++i) {
+        const double phi = grid.basis(i, misfit.x, misfit.y);
+        h(o, i) = beta * phi;
+        h(o, n + i) = beta * gamma * phi;
+      }
+      y(o) = {0.05 * normal(random), 0.05 * normal(random)};
+      c.observations.push_back(misfit);
+    }
+    const KalmanUpdate update = kalmanUpdate(pf, h, r, y - h * zf);
+    z = zf + update.gain * (y - h * zf);
+    p = update.posterior;
+    for (int o = 0; o < m; ++o) c.observations[o].misfit = y(o) - (h.row(o) * z)(0);  // d^a
+    c.analysis = z;
+    c.forecast = zf;
+    c.forecast_sd = pf.diagonal().real().cwiseSqrt();
+    c.current_variance = v_c;
+    c.wind_variance = v_w;
+    c.modes = modes;
+    c.response = beta;
+    c.wind_response = gamma;
+    c.observation_variance = r;
+    c.analysed = true;
+    cycles.push_back(c);
+    analysis_p.push_back(p);
+    forecast_p.push_back(pf);
+  }
+  // Rauch, Tung and Striebel (1965): z^s_k = z^a_k + P^a_k A (P^f_{k+1})^-1 (z^s_{k+1} -
+  // z^f_{k+1}).
+  std::vector<Eigen::VectorXcd> rts(k_count);
+  rts[k_count - 1] = cycles[k_count - 1].analysis;
+  for (int k = k_count - 2; k >= 0; --k) {
+    const Eigen::MatrixXcd gain = analysis_p[k] * a.asDiagonal() * forecast_p[k + 1].inverse();
+    rts[k] = cycles[k].analysis + gain * (rts[k + 1] - cycles[k + 1].forecast);
+  }
   WindowSmootherSettings settings;
-  settings.window_cycles = 2;
-  settings.stride_cycles = 2;
+  settings.window_cycles = k_count;
+  settings.stride_cycles = k_count;
+  settings.mode_variance_fraction = 1.0;
   const SmootherResult result = smoothCorrections(grid, cycles, settings);
   ASSERT_EQ(result.windows.size(), 1u);
   EXPECT_TRUE(result.windows[0].converged) << result.windows[0].termination;
   EXPECT_LT(result.windows[0].cost_final, result.windows[0].cost_initial);
+  for (int k = 0; k < k_count; ++k) {
+    const double scale_c = rts[k].head(n).norm(), scale_w = rts[k].tail(n).norm();
+    EXPECT_LT((result.smoothed[k] - rts[k]).head(n).norm(), 1e-7 * scale_c) << k;
+    EXPECT_LT((result.smoothed[k] - rts[k]).tail(n).norm(), 1e-7 * scale_w) << k;
+    if (k + 1 < k_count) {  // the smoother did something: later observations moved it
+      EXPECT_GT((rts[k] - cycles[k].analysis).norm(), 0.05 * cycles[k].analysis.norm()) << k;
+    }
+  }
+}
 
-  // By hand: rows of J z = y.
-  std::vector<Eigen::RowVectorXd> rows;
-  std::vector<double> rhs;
-  const auto add = [&](const Eigen::MatrixXd& j, const Eigen::VectorXd& y) {
-    for (int r = 0; r < j.rows(); ++r) {
-      rows.push_back(j.row(r));
-      rhs.push_back(y(r));
-    }
-  };
-  const auto complexMatrix = [](std::complex<double> q) {
-    Eigen::Matrix2d m;
-    m << q.real(), -q.imag(), q.imag(), q.real();
-    return m;
-  };
-  for (int k = 0; k < 2; ++k) {
-    const SmootherCycle& c = cycles[k];
-    const double wgt = 1.0 / std::sqrt(c.observation_variance);
-    for (const auto& o : c.observations) {
-      const double phi = grid.basis(0, o.x, o.y);
-      Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2, 8);
-      j.block(0, 4 * k, 2, 2) = wgt * complexMatrix(c.response * phi);
-      j.block(0, 4 * k + 2, 2, 2) = wgt * complexMatrix(c.response * c.wind_response * phi);
-      const std::complex<double> y =
-          wgt * (o.misfit + c.response * phi * (c.analysis(0) + c.wind_response * c.analysis(1)));
-      add(j, Eigen::Vector2d(y.real(), y.imag()));
-    }
-  }
-  {  // background at cycle 0
-    const SmootherCycle& c = cycles[0];
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(4, 8);
-    const Eigen::Vector4d s(c.forecast_sd(0), c.forecast_sd(0), c.forecast_sd(1), c.forecast_sd(1));
-    j.block(0, 0, 4, 4) = s.cwiseInverse().asDiagonal();
-    add(j,
-        s.cwiseInverse().cwiseProduct(Eigen::Vector4d(c.forecast(0).real(), c.forecast(0).imag(),
-                                                      c.forecast(1).real(), c.forecast(1).imag())));
-  }
-  {  // AR(1) from cycle 0 to 1
-    const SmootherCycle& c = cycles[1];
-    const double sc = std::sqrt(1 - c.a_current * c.a_current) * c.current_sd;
-    const double sw = std::sqrt(1 - c.a_wind * c.a_wind) * c.wind_sd;
-    const Eigen::Vector4d inv(1 / sc, 1 / sc, 1 / sw, 1 / sw);
-    const Eigen::Vector4d a(c.a_current, c.a_current, c.a_wind, c.a_wind);
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(4, 8);
-    j.block(0, 4, 4, 4) = inv.asDiagonal();
-    j.block(0, 0, 4, 4) = -Eigen::MatrixXd(inv.cwiseProduct(a).asDiagonal());
-    add(j, Eigen::Vector4d::Zero());
-  }
-  Eigen::MatrixXd jm(rows.size(), 8);
-  Eigen::VectorXd ym(rows.size());
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    jm.row(r) = rows[r];
-    ym(r) = rhs[r];
-  }
-  const Eigen::VectorXd z = (jm.transpose() * jm).ldlt().solve(jm.transpose() * ym);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_NEAR(result.smoothed[k](0).real(), z(4 * k), 1e-8) << k;
-    EXPECT_NEAR(result.smoothed[k](0).imag(), z(4 * k + 1), 1e-8) << k;
-    EXPECT_NEAR(result.smoothed[k](1).real(), z(4 * k + 2), 1e-6) << k;
-    EXPECT_NEAR(result.smoothed[k](1).imag(), z(4 * k + 3), 1e-6) << k;
-  }
+TEST(WindowSmoother, EqualsTheRauchTungStriebelSmootherOfTheFiltersModel) {
+  expectRauchTungStriebel({200e3, 200e3, 200e3, 200e3, 200e3});
+}
+
+TEST(WindowSmoother, EqualsTheRauchTungStriebelSmootherWhenBsCorrelationChanges) {
+  expectRauchTungStriebel({200e3, 200e3, 300e3, 300e3, 150e3});
 }
 
 // A steady current correction (a = 1 in the truth) on a 5 x 5 grid seen by 4 new random buoys per
 // cycle: the Kalman filter's first cycle has only its own 4 buoys, the smoother's first cycle all
 // 24 of its window. The smoothed first cycle is closer to the truth; every window converges.
 TEST(WindowSmoother, UsesLaterObservations) {
-  CurrentCorrectionGrid grid;
-  grid.x_min = grid.y_min = 0.0;
-  grid.x_max = grid.y_max = 600e3;
-  grid.nx = grid.ny = 5;
-  grid.width_factor = 1.0;
+  const CurrentCorrectionGrid grid = squareGrid(600e3, 5);
   const int n = grid.centres();
   std::mt19937_64 random(11);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> where(0.0, 600e3);
   const double sigma = 0.05, r = 1e-6;  // m/s, m^2/s^2
   // B: Gaussian correlation of the coefficients at 300 km; the truth a draw from it.
-  Eigen::MatrixXd g(n, n);
-  for (int k = 0; k < n; ++k)
-    for (int l = 0; l < n; ++l)
-      g(k, l) = std::exp(-(std::pow(grid.centreX(k) - grid.centreX(l), 2) +
-                           std::pow(grid.centreY(k) - grid.centreY(l), 2)) /
-                         (2.0 * 300e3 * 300e3));
+  const Eigen::MatrixXd g = gaussianCorrelation(grid, 300e3);
+  const std::shared_ptr<const CorrelationModes> modes = correlationModes(g);
   const Eigen::MatrixXd root =
       Eigen::LLT<Eigen::MatrixXd>(g + 1e-9 * Eigen::MatrixXd::Identity(n, n)).matrixL();
   Eigen::VectorXcd truth(2 * n);
@@ -194,9 +213,9 @@ TEST(WindowSmoother, UsesLaterObservations) {
     c.forecast_sd = pf.diagonal().real().cwiseSqrt();
     for (int q = 0; q < 4; ++q) c.observations[q].misfit -= (h.row(q) * z)(0);  // d^a
     c.a_current = c.a_wind = a;
-    c.current_sd = sigma;
-    c.wind_sd = 1e-3;
-    c.neighbour_correlation = std::exp(-150e3 * 150e3 / (2.0 * 300e3 * 300e3));
+    c.current_variance = sigma * sigma;
+    c.wind_variance = 1e-6;
+    c.modes = modes;
     c.observation_variance = r;
     c.analysed = true;
     cycles.push_back(c);

@@ -222,7 +222,7 @@ std::vector<KeySpec> assimilationKeys() {
        "re-estimates them over overlapping windows with the observations after it as well "
        "(window_smoother.h), and the product is a run with the smoothed corrections"},
       {"assimilation.smoother_window_days",
-       6.0,
+       10.0,
        2.0,
        30.0,
        {},
@@ -236,8 +236,16 @@ std::vector<KeySpec> assimilationKeys() {
        "1",
        "runs of the model with the smoothed corrections, each relinearising the next smoothing "
        "(the last is the product)"},
+      {"assimilation.smoother_mode_variance_fraction",
+       0.99,
+       0.5,
+       1.0,
+       {},
+       "1",
+       "share of the trace of B's correlation held by the eigenvectors the smoother estimates "
+       "(window_smoother.h; the rest, the smallest scales, keep the filter's values)"},
       {"assimilation.smoother_stride_days",
-       3.0,
+       5.0,
        1.0,
        30.0,
        {},

@@ -82,6 +82,7 @@
 #include <array>
 #include <complex>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -379,6 +380,16 @@ class CycledAnalysis {
   };
   std::vector<ErrorMap> error_maps_;            // analysed cycles
   std::vector<SmootherCycle> smoother_cycles_;  // every cycle, for smooth()
+  // The smoother's correlation modes by the fitted covariance's shape (short share, short length,
+  // length, uniform share), shared by the cycles that have it (weak: the records own them).
+  std::map<std::array<double, 4>, std::weak_ptr<const CorrelationModes>> correlation_modes_;
+  // Keeps `record` for the smoother; with the mode "smoother", gives it the modes of g (the
+  // cycle's coefficient correlation; nullptr: an unanalysed cycle, which keeps the last's). The
+  // modes (centres^2 reals) are computed once per shape: the cross-validated fit picks its length
+  // from a grid, so a few serve every cycle; the Hollingsworth-Loennberg fit's continuous shapes
+  // give every analysed cycle its own.
+  void keepSmootherCycle(SmootherCycle record, const Eigen::MatrixXd* g,
+                         const InnovationCovarianceFit* fit);
   SmootherResult smoothed_;
   bool smoothed_ready_ = false;
   CyclePoints smoothed_points_;                        // the smoothed run's, of the running cycle
