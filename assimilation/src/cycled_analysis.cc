@@ -408,7 +408,7 @@ void CycledAnalysis::analyse(const Model& model) {
       const double carried = filter_->p.size() != 0 ? filter_->p(k, k).real() : prior;
       record.forecast_sd(k) = std::sqrt(ak * ak * carried + (1.0 - ak * ak) * prior);
     }
-    keepSmootherCycle(std::move(record), nullptr, nullptr);
+    keepSmootherCycle(std::move(record), nullptr, nullptr, nullptr);
     return;
   }
   const InnovationCovarianceFit& fit = diag.covariance;
@@ -577,7 +577,7 @@ void CycledAnalysis::analyse(const Model& model) {
   record.wind_variance = diag.inflation * wind_variance;
   record.observation_variance = observation_variance;
   record.analysed = true;
-  keepSmootherCycle(std::move(record), &g, &fit);
+  keepSmootherCycle(std::move(record), &g, &fit, &pf);
   cycles_.push_back(diag);
 }
 

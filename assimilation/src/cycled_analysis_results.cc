@@ -140,7 +140,8 @@ VelocityErrorMaps CycledAnalysis::errorMaps(long start_epoch_day) const {
 }
 
 void CycledAnalysis::keepSmootherCycle(SmootherCycle record, const Eigen::MatrixXd* g,
-                                       const InnovationCovarianceFit* fit) {
+                                       const InnovationCovarianceFit* fit,
+                                       const Eigen::MatrixXcd* forecast_covariance) {
   if (settings_.mode == "smoother" && g != nullptr && fit != nullptr) {
     const double variance = fit->background_variance;
     const std::array<double, 4> shape{fit->short_variance / variance, fit->short_length,
@@ -150,6 +151,20 @@ void CycledAnalysis::keepSmootherCycle(SmootherCycle record, const Eigen::Matrix
     if (!record.modes) {
       record.modes = correlationModes(*g);
       known = record.modes;
+    }
+    // P^f in the kept modes, where a window can start (every stride-th cycle), up to a size
+    // (2 r complex squared per start) that the season's nearly white g would exceed.
+    const int r = keptModes(*record.modes, settings_.smoother.mode_variance_fraction);
+    const auto k = static_cast<int>(smoother_cycles_.size());
+    if (forecast_covariance != nullptr && k % settings_.smoother.stride_cycles == 0 &&
+        r <= kMaxBackgroundModes) {
+      const int n = grid_.centres();
+      Eigen::MatrixXd u = Eigen::MatrixXd::Zero(2 * n, 2 * r);  // both fields' modes
+      u.topLeftCorner(n, r) = record.modes->vectors.leftCols(r);
+      u.bottomRightCorner(n, r) = record.modes->vectors.leftCols(r);
+      const Eigen::MatrixXcd uc = u.cast<std::complex<double>>();
+      record.forecast_in_modes =
+          std::make_shared<const Eigen::MatrixXcd>(uc.adjoint() * *forecast_covariance * uc);
     }
   }
   smoother_cycles_.push_back(std::move(record));

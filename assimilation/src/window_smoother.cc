@@ -93,6 +93,14 @@ std::shared_ptr<const CorrelationModes> correlationModes(const Eigen::MatrixXd& 
   return modes;
 }
 
+int keptModes(const CorrelationModes& modes, double fraction) {
+  int r = 0;
+  const double total = modes.values.sum();
+  double held = 0.0;
+  while (r < modes.values.size() && !(held >= fraction * total)) held += modes.values(r++);
+  return r;
+}
+
 SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
                                  const std::vector<SmootherCycle>& cycles,
                                  const WindowSmootherSettings& settings) {
@@ -150,12 +158,7 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
     std::map<const CorrelationModes*, Basis> bases;
     for (const CorrelationModes* m : modes_of) {
       if (bases.count(m) != 0) continue;
-      int r = 0;
-      const double total = m->values.sum();
-      double held = 0.0;
-      while (r < m->values.size() && !(held >= settings.mode_variance_fraction * total)) {
-        held += m->values(r++);
-      }
+      const int r = keptModes(*m, settings.mode_variance_fraction);
       bases[m] = {m->vectors.leftCols(r), m->values.head(r), &m->diagonal};
     }
     const auto basis = [&](int k) -> const Basis& { return bases.at(modes_of[k - k0]); };
@@ -264,9 +267,42 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
       blocks.insert(blocks.end(), blocks_of[k - k0 - 1].begin(), blocks_of[k - k0 - 1].end());
       problem.AddResidualBlock(new LinearCost(std::move(b), std::move(jacobians)), nullptr, blocks);
     }
-    // Background at k0: P^f as S g S, whitened by diag(mu)^-1/2 U^T S^-1.
-    {
-      const SmootherCycle& c = cycles[k0];
+    // Background at k0: P^f in the window's modes where the filter kept it, whitened by its
+    // Cholesky factor in the real form of a complex covariance, [[Re, -Im], [Im, Re]] per pair
+    // of entries (each component with the variance P_ii, as the filter's convention).
+    if (const SmootherCycle& c = cycles[k0]; c.forecast_in_modes && c.modes.get() == modes_of[0] &&
+                                             c.forecast_in_modes->rows() == 2 * size(k0)) {
+      const int r = size(k0);
+      const Eigen::MatrixXcd& p = *c.forecast_in_modes;
+      const auto index = [r](int a) { return kBlock * (a % r) + 2 * (a / r); };  // Re's row
+      Eigen::MatrixXd covariance(kBlock * r, kBlock * r);
+      for (int a = 0; a < 2 * r; ++a) {
+        for (int b = 0; b < 2 * r; ++b) {
+          const int i = index(a), j = index(b);
+          covariance(i, j) = covariance(i + 1, j + 1) = p(a, b).real();
+          covariance(i, j + 1) = -p(a, b).imag();
+          covariance(i + 1, j) = p(a, b).imag();
+        }
+      }
+      const Eigen::LLT<Eigen::MatrixXd> factor(covariance);
+      if (factor.info() != Eigen::Success) {
+        throw std::runtime_error("smoother: the filter's forecast covariance is not positive");
+      }
+      const Eigen::MatrixXd whiten =
+          factor.matrixL().solve(Eigen::MatrixXd::Identity(kBlock * r, kBlock * r));  // L^-1
+      const Eigen::VectorXcd dc = inModes(k0, c.analysis - c.forecast, false);
+      const Eigen::VectorXcd dw = inModes(k0, c.analysis - c.forecast, true);
+      Eigen::VectorXd departure(kBlock * r);
+      for (int j = 0; j < r; ++j) {
+        departure.segment<kBlock>(kBlock * j) << dc(j).real(), dc(j).imag(), dw(j).real(),
+            dw(j).imag();
+      }
+      std::vector<Eigen::MatrixXd> jacobians;
+      for (int l = 0; l < r; ++l) jacobians.push_back(whiten.middleCols<kBlock>(kBlock * l));
+      problem.AddResidualBlock(new LinearCost(whiten * departure, std::move(jacobians)), nullptr,
+                               blocks_of[0]);
+    } else {
+      // P^f as S g S, whitened by diag(mu)^-1/2 U^T S^-1.
       const Basis& base = basis(k0);
       const int r = size(k0);
       std::array<Eigen::MatrixXd, 2> whiten;  // per field, r x n

@@ -45,7 +45,11 @@ Eigen::MatrixXd gaussianCorrelation(const CurrentCorrectionGrid& grid, double le
 // Rauch-Tung-Striebel recursion run backward over the filter's analyses.
 // B's correlation length per cycle (m; a change of g between cycles takes the smoother's dense
 // path, U_k^T U_{k-1} != I).
-void expectRauchTungStriebel(const std::vector<double>& lengths) {
+// With `first` > 0 the window starts at cycle `first`, after the filter's analyses: its background
+// is the filter's P^f there (SmootherCycle::forecast_in_modes), and the smoother must equal the
+// recursion over the cycles from `first` on (which needs only the filter's quantities there), and
+// differ from it with the S g S approximation of P^f.
+void expectRauchTungStriebel(const std::vector<double>& lengths, int first = 0) {
   const CurrentCorrectionGrid grid = squareGrid(450e3, 4);
   const int n = grid.centres();
   const double v_c = 0.03 * 0.03, v_w = 2.0 * 2.0;  // m^2/s^2 per component
@@ -124,20 +128,37 @@ void expectRauchTungStriebel(const std::vector<double>& lengths) {
     rts[k] = cycles[k].analysis + gain * (rts[k + 1] - cycles[k + 1].forecast);
   }
   WindowSmootherSettings settings;
-  settings.window_cycles = k_count;
-  settings.stride_cycles = k_count;
+  settings.window_cycles = k_count - first;
+  settings.stride_cycles = k_count - first;
   settings.mode_variance_fraction = 1.0;
-  const SmootherResult result = smoothCorrections(grid, cycles, settings);
+  std::vector<SmootherCycle> window(cycles.begin() + first, cycles.end());
+  const SmootherResult approximate = smoothCorrections(grid, window, settings);
+  if (first > 0) {
+    const Eigen::MatrixXd& vectors = window[0].modes->vectors;
+    Eigen::MatrixXcd u = Eigen::MatrixXcd::Zero(2 * n, 2 * n);
+    u.topLeftCorner(n, n) = vectors.cast<std::complex<double>>();
+    u.bottomRightCorner(n, n) = vectors.cast<std::complex<double>>();
+    window[0].forecast_in_modes =
+        std::make_shared<const Eigen::MatrixXcd>(u.adjoint() * forecast_p[first] * u);
+  }
+  const SmootherResult result = smoothCorrections(grid, window, settings);
   ASSERT_EQ(result.windows.size(), 1u);
   EXPECT_TRUE(result.windows[0].converged) << result.windows[0].termination;
   EXPECT_LT(result.windows[0].cost_final, result.windows[0].cost_initial);
-  for (int k = 0; k < k_count; ++k) {
+  double approximation_error = 0.0;
+  for (int k = first; k < k_count; ++k) {
+    const Eigen::VectorXcd& smoothed = result.smoothed[k - first];
     const double scale_c = rts[k].head(n).norm(), scale_w = rts[k].tail(n).norm();
-    EXPECT_LT((result.smoothed[k] - rts[k]).head(n).norm(), 1e-7 * scale_c) << k;
-    EXPECT_LT((result.smoothed[k] - rts[k]).tail(n).norm(), 1e-7 * scale_w) << k;
+    EXPECT_LT((smoothed - rts[k]).head(n).norm(), 1e-7 * scale_c) << k;
+    EXPECT_LT((smoothed - rts[k]).tail(n).norm(), 1e-7 * scale_w) << k;
     if (k + 1 < k_count) {  // the smoother did something: later observations moved it
       EXPECT_GT((rts[k] - cycles[k].analysis).norm(), 0.05 * cycles[k].analysis.norm()) << k;
     }
+    approximation_error = std::max(
+        approximation_error, (approximate.smoothed[k - first] - rts[k]).norm() / rts[k].norm());
+  }
+  if (first > 0) {
+    EXPECT_GT(approximation_error, 1e-3);
   }
 }
 
@@ -147,6 +168,10 @@ TEST(WindowSmoother, EqualsTheRauchTungStriebelSmootherOfTheFiltersModel) {
 
 TEST(WindowSmoother, EqualsTheRauchTungStriebelSmootherWhenBsCorrelationChanges) {
   expectRauchTungStriebel({200e3, 200e3, 300e3, 300e3, 150e3});
+}
+
+TEST(WindowSmoother, EqualsTheRauchTungStriebelSmootherFromTheFiltersForecastCovariance) {
+  expectRauchTungStriebel({200e3, 200e3, 200e3, 200e3, 200e3}, 2);
 }
 
 // A steady current correction (a = 1 in the truth) on a 5 x 5 grid seen by 4 new random buoys per

@@ -388,8 +388,12 @@ class CycledAnalysis {
   // modes (centres^2 reals) are computed once per shape: the cross-validated fit picks its length
   // from a grid, so a few serve every cycle; the Hollingsworth-Loennberg fit's continuous shapes
   // give every analysed cycle its own.
+  // With `forecast_covariance` (P^f), a cycle where a window can start keeps P^f in its kept
+  // modes when they are at most kMaxBackgroundModes (the window's exact background).
   void keepSmootherCycle(SmootherCycle record, const Eigen::MatrixXd* g,
-                         const InnovationCovarianceFit* fit);
+                         const InnovationCovarianceFit* fit,
+                         const Eigen::MatrixXcd* forecast_covariance);
+  static constexpr int kMaxBackgroundModes = 300;
   SmootherResult smoothed_;
   bool smoothed_ready_ = false;
   CyclePoints smoothed_points_;                        // the smoothed run's, of the running cycle

@@ -58,6 +58,8 @@ struct CorrelationModes {
   Eigen::VectorXd diagonal;  // g_ii, the correlation's own diagonal
 };
 std::shared_ptr<const CorrelationModes> correlationModes(const Eigen::MatrixXd& g);
+// How many of the modes, largest first, hold `fraction` of their sum.
+int keptModes(const CorrelationModes& modes, double fraction);
 
 // What the filter knew of one cycle.
 struct SmootherCycle {
@@ -70,6 +72,9 @@ struct SmootherCycle {
   // The eigenvectors and eigenvalues of g (correlationModes); nullptr: none kept (the smoother
   // takes a later cycle's within the window).
   std::shared_ptr<const CorrelationModes> modes;
+  // P^f in the kept modes of `modes` (U^T P^f U, current's modes then the wind's; complex,
+  // Hermitian): the window's background when the window starts here; nullptr: S g S instead.
+  std::shared_ptr<const Eigen::MatrixXcd> forecast_in_modes;
   std::complex<double> response{1.0, 0.0};       // beta
   std::complex<double> wind_response{0.0, 0.0};  // gamma
   double observation_variance = 0.0;             // m^2/s^2 per component, R_k
