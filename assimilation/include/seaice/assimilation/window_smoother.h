@@ -29,16 +29,18 @@
 //     one block per mode where the two cycles share g (U_k^T U_{k-1} = I), one dense block where
 //     the filter's covariance fit changed it;
 //   background at k0, what the observations before the window say: z_k0 against the filter's
-//     forecast z^f_k0 with P^f taken as S g S, S the diagonal that gives P^f's own variances
-//     (S_i^2 = P^f_ii / g_ii): B's correlations with the variances that the observations so far
-//     have left, whitened as diag(mu)^-1/2 U^T S^-1 (z_k0 - z^f_k0) (one dense block).
+//     forecast z^f_k0 with the filter's P^f in the kept modes (SmootherCycle::forecast_in_modes,
+//     whitened by its Cholesky factor), or where the filter did not keep it, P^f taken as S g S,
+//     S the diagonal that gives P^f's own variances (S_i^2 = P^f_ii / g_ii): B's correlations
+//     with the variances that the observations so far have left, whitened as
+//     diag(mu)^-1/2 U^T S^-1 (z_k0 - z^f_k0) (one dense block either way).
 // An unanalysed cycle has the modes of its neighbour in the window; the modes beyond
 // `mode_variance_fraction` of g's trace are left out (their prior variance is negligible). Each
 // cycle's smoothed corrections come from the window in whose middle it lies (windows overlap by
 // window - stride cycles; the first and last cycles from the first and last windows), so every
 // cycle is estimated with observations on both sides where the run has them. With one window over
-// every cycle and P^f = B at the first, this is the fixed-interval Kalman smoother of the filter's
-// linear model (window_smoother_test.cc holds it to the Rauch-Tung-Striebel recursion).
+// every cycle and the filter's P^f at the first, this is the fixed-interval Kalman smoother of the
+// filter's linear model (window_smoother_test.cc holds it to the Rauch-Tung-Striebel recursion).
 #include <Eigen/Core>
 #include <complex>
 #include <memory>
