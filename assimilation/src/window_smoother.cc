@@ -63,6 +63,18 @@ class LinearCost final : public ceres::CostFunction {
   std::vector<Eigen::MatrixXd> jacobians_;
 };
 
+// A residual offset + J x over `blocks` (kBlock reals each, in the order of J's columns): J cut
+// into one column block per parameter block.
+void addDenseResidual(ceres::Problem& problem, Eigen::VectorXd offset,
+                      const Eigen::MatrixXd& jacobian, const std::vector<double*>& blocks) {
+  std::vector<Eigen::MatrixXd> jacobians;
+  for (std::size_t l = 0; l < blocks.size(); ++l) {
+    jacobians.push_back(jacobian.middleCols<kBlock>(kBlock * static_cast<Eigen::Index>(l)));
+  }
+  problem.AddResidualBlock(new LinearCost(std::move(offset), std::move(jacobians)), nullptr,
+                           blocks);
+}
+
 // The 2 x 2 real matrix of multiplication by q.
 Eigen::Matrix2d complexMatrix(std::complex<double> q) {
   Eigen::Matrix2d m;
@@ -246,26 +258,21 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
         continue;
       }
       const Eigen::MatrixXd turn = basis(k).u.transpose() * basis(k - 1).u;  // r x r_before
-      std::vector<Eigen::MatrixXd> jacobians;
-      for (int l = 0; l < r; ++l) {
-        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
-        for (int comp = 0; comp < kBlock; ++comp) jl(kBlock * l + comp, comp) = inverse[l](comp);
-        jacobians.push_back(std::move(jl));
-      }
-      for (int l = 0; l < r_before; ++l) {
-        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
-        for (int j = 0; j < r; ++j) {
-          for (int comp = 0; comp < kBlock; ++comp) {
-            jl(kBlock * j + comp, comp) = -a(comp) * inverse[j](comp) * turn(j, l);
+      Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(kBlock * r, kBlock * (r + r_before));
+      for (int j = 0; j < r; ++j) {
+        for (int comp = 0; comp < kBlock; ++comp) {
+          jacobian(kBlock * j + comp, kBlock * j + comp) = inverse[j](comp);
+          for (int l = 0; l < r_before; ++l) {
+            jacobian(kBlock * j + comp, kBlock * (r + l) + comp) =
+                -a(comp) * inverse[j](comp) * turn(j, l);
           }
         }
-        jacobians.push_back(std::move(jl));
       }
       Eigen::VectorXd b(kBlock * r);
       for (int j = 0; j < r; ++j) b.segment<kBlock>(kBlock * j) = offset[j];
       std::vector<double*> blocks = blocks_of[k - k0];
       blocks.insert(blocks.end(), blocks_of[k - k0 - 1].begin(), blocks_of[k - k0 - 1].end());
-      problem.AddResidualBlock(new LinearCost(std::move(b), std::move(jacobians)), nullptr, blocks);
+      addDenseResidual(problem, std::move(b), jacobian, blocks);
     }
     // Background at k0: P^f in the window's modes where the filter kept it, whitened by its
     // Cholesky factor in the real form of a complex covariance, [[Re, -Im], [Im, Re]] per pair
@@ -297,10 +304,7 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
         departure.segment<kBlock>(kBlock * j) << dc(j).real(), dc(j).imag(), dw(j).real(),
             dw(j).imag();
       }
-      std::vector<Eigen::MatrixXd> jacobians;
-      for (int l = 0; l < r; ++l) jacobians.push_back(whiten.middleCols<kBlock>(kBlock * l));
-      problem.AddResidualBlock(new LinearCost(whiten * departure, std::move(jacobians)), nullptr,
-                               blocks_of[0]);
+      addDenseResidual(problem, whiten * departure, whiten, blocks_of[0]);
     } else {
       // P^f as S g S, whitened by diag(mu)^-1/2 U^T S^-1.
       const Basis& base = basis(k0);
@@ -318,22 +322,21 @@ SmootherResult smoothCorrections(const CurrentCorrectionGrid& grid,
         offset[field] = whiten[field] * (c.analysis - c.forecast).segment(field * n, n);
       }
       const Eigen::MatrixXd on_current = whiten[0] * base.u, on_wind = whiten[1] * base.u;
-      std::vector<Eigen::MatrixXd> jacobians;
-      for (int l = 0; l < r; ++l) {
-        Eigen::MatrixXd jl = Eigen::MatrixXd::Zero(kBlock * r, kBlock);
-        for (int j = 0; j < r; ++j) {
-          jl(kBlock * j, 0) = jl(kBlock * j + 1, 1) = on_current(j, l);
-          jl(kBlock * j + 2, 2) = jl(kBlock * j + 3, 3) = on_wind(j, l);
+      Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(kBlock * r, kBlock * r);
+      for (int j = 0; j < r; ++j) {
+        for (int l = 0; l < r; ++l) {
+          jacobian(kBlock * j, kBlock * l) = jacobian(kBlock * j + 1, kBlock * l + 1) =
+              on_current(j, l);
+          jacobian(kBlock * j + 2, kBlock * l + 2) = jacobian(kBlock * j + 3, kBlock * l + 3) =
+              on_wind(j, l);
         }
-        jacobians.push_back(std::move(jl));
       }
       Eigen::VectorXd b(kBlock * r);
       for (int j = 0; j < r; ++j) {
         b.segment<kBlock>(kBlock * j) << offset[0](j).real(), offset[0](j).imag(),
             offset[1](j).real(), offset[1](j).imag();
       }
-      problem.AddResidualBlock(new LinearCost(std::move(b), std::move(jacobians)), nullptr,
-                               blocks_of[0]);
+      addDenseResidual(problem, std::move(b), jacobian, blocks_of[0]);
     }
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
