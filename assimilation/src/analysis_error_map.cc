@@ -18,6 +18,19 @@ Eigen::MatrixXd combined(const Eigen::MatrixXcd& p, std::complex<double> gamma, 
   return m.real();
 }
 
+// The basis functions that matter at a point: within 5 R (exp(-12.5) of the peak).
+constexpr double kReach = 5.0;
+
+// phi^T m phi over the centres `near` (phi: their basis values).
+double quadraticForm(const Eigen::MatrixXd& m, const std::vector<int>& near,
+                     const std::vector<double>& phi) {
+  double sum = 0.0;
+  for (std::size_t a = 0; a < near.size(); ++a) {
+    for (std::size_t b = 0; b < near.size(); ++b) sum += phi[a] * m(near[a], near[b]) * phi[b];
+  }
+  return sum;
+}
+
 }  // namespace
 
 AnalysisErrorModel::AnalysisErrorModel(const CurrentCorrectionGrid& grid,
@@ -36,26 +49,16 @@ AnalysisErrorModel::AnalysisErrorModel(const CurrentCorrectionGrid& grid,
   }
   posterior_ = combined(posterior, wind_response, n);
   no_information_ = combined(no_information, wind_response, n);
+  current_posterior_ = posterior.topLeftCorner(n, n).real();
+  wind_posterior_ = posterior.bottomRightCorner(n, n).real();
 }
 
 double AnalysisErrorModel::variance(double x, double y) const {
-  // The basis functions that matter at (x, y): within 5 R (exp(-12.5) of the peak).
-  const double cutoff2 = std::pow(5.0 * grid_.radius(), 2);  // m^2
   std::vector<int> near;
   std::vector<double> phi;
-  for (int k = 0; k < grid_.centres(); ++k) {
-    const double dx = x - grid_.centreX(k), dy = y - grid_.centreY(k);
-    if (dx * dx + dy * dy > cutoff2) continue;
-    near.push_back(k);
-    phi.push_back(grid_.basis(k, x, y));
-  }
-  double after = 0.0, before = 0.0;  // m^2/s^2
-  for (std::size_t a = 0; a < near.size(); ++a) {
-    for (std::size_t b = 0; b < near.size(); ++b) {
-      after += phi[a] * posterior_(near[a], near[b]) * phi[b];
-      before += phi[a] * no_information_(near[a], near[b]) * phi[b];
-    }
-  }
+  grid_.basisNear(x, y, kReach, near, phi);
+  const double after = quadraticForm(posterior_, near, phi);        // m^2/s^2
+  const double before = quadraticForm(no_information_, near, phi);  // m^2/s^2
   const double share = before > 0.0 ? std::clamp(after / before, 0.0, 1.0) : 1.0;
   return unresolved_ + background_ * share;
 }
@@ -66,6 +69,25 @@ std::vector<double> AnalysisErrorModel::onRaster(const GridSpec& raster) const {
     for (int i = 0; i < raster.nx; ++i) {
       out[static_cast<std::size_t>(j) * raster.nx + i] =
           variance(raster.x0 + i * raster.spacing, raster.y0 + j * raster.spacing);
+    }
+  }
+  return out;
+}
+
+CorrectionVariances AnalysisErrorModel::correctionVariancesOnRaster(const GridSpec& raster) const {
+  CorrectionVariances out;
+  const std::size_t points = static_cast<std::size_t>(raster.nx) * raster.ny;
+  out.current.resize(points);
+  out.wind.resize(points);
+  std::vector<int> near;
+  std::vector<double> phi;
+  for (int j = 0; j < raster.ny; ++j) {
+    for (int i = 0; i < raster.nx; ++i) {
+      grid_.basisNear(raster.x0 + i * raster.spacing, raster.y0 + j * raster.spacing, kReach, near,
+                      phi);
+      const std::size_t g = static_cast<std::size_t>(j) * raster.nx + i;
+      out.current[g] = std::max(0.0, quadraticForm(current_posterior_, near, phi));
+      out.wind[g] = std::max(0.0, quadraticForm(wind_posterior_, near, phi));
     }
   }
   return out;

@@ -329,6 +329,18 @@ AssimilationResult runAssimilation(const Scene& scene, const ObservationSet& obs
     writeObservationsNetcdf((free_dir / "observations.nc").string(), observations, free_positions,
                             scene, projection);
   }
+  if (analysis) {
+    // The correction fields each run used (correction_fields_output.h): the filter's beside its
+    // run, and the smoother's product beside its own.
+    const std::string plane = projection != nullptr ? projection->crs() : "cartesian";
+    writeCorrectionFields((filter_dir / "corrections.nc").string(),
+                          analysis->correctionFields(false), plane, scene.info.start_date,
+                          scene.info.name);
+    if (smoother) {
+      writeCorrectionFields((dir / "corrections.nc").string(), analysis->correctionFields(true),
+                            plane, scene.info.start_date, scene.info.name);
+    }
+  }
   if (days >= 1.0) {
     // The analysis also writes its error estimate of the daily velocity (analysis_error_map.h).
     const long start_epoch_day = static_cast<long>(daysFromDateString(scene.info.start_date));

@@ -104,6 +104,19 @@ double CurrentCorrectionGrid::basis(int k, double x, double y) const {
   return std::exp(-(dx * dx + dy * dy) * inverse_two_r2);
 }
 
+void CurrentCorrectionGrid::basisNear(double x, double y, double reach, std::vector<int>& centres,
+                                      std::vector<double>& phi) const {
+  centres.clear();
+  phi.clear();
+  const double cutoff2 = std::pow(reach * radius(), 2);  // m^2
+  for (int k = 0; k < nx * ny; ++k) {
+    const double dx = x - centreX(k), dy = y - centreY(k);
+    if (dx * dx + dy * dy > cutoff2) continue;
+    centres.push_back(k);
+    phi.push_back(basis(k, x, y));
+  }
+}
+
 CurrentCorrectionGrid correctionGridCovering(double x_min, double x_max, double y_min, double y_max,
                                              double spacing, const CurrentCorrectionGrid& prior) {
   if (!(spacing > 0.0)) throw std::invalid_argument("current correction: spacing must be > 0");

@@ -568,7 +568,8 @@ void CycledAnalysis::analyse(const Model& model) {
       CycleInnovation& e = innovations_[row];
       e.expected_analysis_variance = errors.variance(e.x, e.y) + fix_variance;
     }
-    error_maps_.push_back({t0, errors.onRaster(error_raster_), errors.outsideVariance()});
+    error_maps_.push_back({t0, errors.onRaster(error_raster_), errors.outsideVariance(),
+                           errors.correctionVariancesOnRaster(error_raster_)});
   }
   record.analysis = filter_->z;
   record.forecast_sd = pf.diagonal().real().cwiseMax(0.0).cwiseSqrt();

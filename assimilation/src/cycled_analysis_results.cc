@@ -139,6 +139,30 @@ VelocityErrorMaps CycledAnalysis::errorMaps(long start_epoch_day) const {
   return maps;
 }
 
+CorrectionFields CycledAnalysis::correctionFields(bool smoothed) const {
+  if (smoothed && !smoothed_ready_) {
+    throw std::logic_error("cycled analysis: the smoothed corrections before smooth()");
+  }
+  CorrectionFields out;
+  out.grid = grid_;
+  out.raster = error_raster_;
+  out.cycle = settings_.cycle;
+  out.mode = smoothed ? "smoother" : "filter";
+  std::size_t next_map = 0;  // error_maps_ holds the analysed cycles, in time order
+  for (std::size_t k = 0; k < smoother_cycles_.size(); ++k) {
+    const SmootherCycle& cycle = smoother_cycles_[k];
+    CorrectionFieldsCycle c;
+    c.time = cycle.time;
+    c.coefficients = smoothed ? smoothed_.smoothed[k] : cycle.analysis;
+    if (next_map < error_maps_.size() && error_maps_[next_map].time == cycle.time) {
+      c.analysed = true;
+      c.variances = error_maps_[next_map++].corrections;
+    }
+    out.cycles.push_back(std::move(c));
+  }
+  return out;
+}
+
 void CycledAnalysis::keepSmootherCycle(SmootherCycle record, const Eigen::MatrixXd* g,
                                        const InnovationCovarianceFit* fit,
                                        const Eigen::MatrixXcd* forecast_covariance) {

@@ -1,6 +1,8 @@
 // Daily gridded velocity and deformation (gridded_daily.h).
 #include "seaice/assimilation/gridded_daily.h"
 
+#include "cf_raster.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -9,9 +11,7 @@
 #include <stdexcept>
 
 #include "seaice/model/engine/cell_field.h"
-#include "seaice/model/geometry/projection.h"
 #include "seaice/model/io/atomic_file.h"
-#include "seaice/model/io/cf_grid_mapping.h"
 #include "seaice/model/io/netcdf_file.h"
 #include "seaice/observations/model_run.h"
 
@@ -172,27 +172,13 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
             "12 UTC of the day whose mean velocity (00 to 24 UTC) is gridded");
     var_t.putText("standard_name", "time");
     var_t.putText("calendar", "standard");
-    const netcdf::Variable var_x = def("x", Type::kDouble, {dim_x}, "m", "x of the model plane");
-    var_x.putText("standard_name", "projection_x_coordinate");
-    const netcdf::Variable var_y = def("y", Type::kDouble, {dim_y}, "m", "y of the model plane");
-    var_y.putText("standard_name", "projection_y_coordinate");
-    const netcdf::Variable var_crs = file.defineVariable("crs", Type::kInt, {});
-    const bool mapped = putCfGridMapping(var_crs, run.projection());
-    // On a map: 2-D latitude and longitude of every grid point, the fields' auxiliary coordinates.
-    std::optional<netcdf::Variable> var_lat, var_lon;
-    if (mapped) {
-      var_lat = def("lat", Type::kDouble, {dim_y, dim_x}, "degrees_north", "latitude");
-      var_lat->putText("standard_name", "latitude");
-      var_lon = def("lon", Type::kDouble, {dim_y, dim_x}, "degrees_east", "longitude");
-      var_lon->putText("standard_name", "longitude");
-    }
+    const CfRaster coordinates = defineCfRaster(file, dim_y, dim_x, run.projection());
     const std::vector<netcdf::Dimension> dims3 = {dim_t, dim_y, dim_x};
     const double fill = 9.96921e36;
     auto def3 = [&](const char* name, const std::string& units, const std::string& long_name) {
       const netcdf::Variable var = def(name, Type::kDouble, dims3, units, long_name);
       var.setFill(fill);
-      var.putText("grid_mapping", "crs");
-      if (mapped) var.putText("coordinates", "lat lon");
+      markCfRasterField(var, coordinates);
       return var;
     };
     const netcdf::Variable var_u =
@@ -236,8 +222,7 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
     const netcdf::Variable var_count =
         def("cell_count", Type::kInt, dims3, "1",
             "cells within the coverage radius of the grid point (0: not filled)");
-    var_count.putText("grid_mapping", "crs");
-    if (mapped) var_count.putText("coordinates", "lat lon");
+    markCfRasterField(var_count, coordinates);
     file.putText("Conventions", "CF-1.8");
     file.putText("title", "Daily gridded ice velocity and deformation of " + scene.info.name);
     file.putText("source", run_directory + "/cells.nc");
@@ -245,25 +230,10 @@ void writeGriddedDaily(const std::string& run_directory, const std::string& path
              std::vector<double>{settings.length, settings.coverage_radius});
     file.endDefinitions();
 
+    writeCfRaster(coordinates, grid, run.projection());
     std::vector<double> xs(grid.nx), ys(grid.ny);
     for (int i = 0; i < grid.nx; ++i) xs[i] = grid.x0 + i * grid.spacing;
     for (int j = 0; j < grid.ny; ++j) ys[j] = grid.y0 + j * grid.spacing;
-    var_x.write(xs);
-    var_y.write(ys);
-    var_crs.write(std::vector<int>{0});
-    if (mapped) {
-      const MapProjection projection(run.projection());
-      std::vector<double> lat(static_cast<std::size_t>(grid.nx) * grid.ny), lon(lat.size());
-      for (int j = 0; j < grid.ny; ++j) {
-        for (int i = 0; i < grid.nx; ++i) {
-          const LonLat ll = projection.inverse({xs[i], ys[j]});
-          lat[static_cast<std::size_t>(j) * grid.nx + i] = ll.lat_deg;
-          lon[static_cast<std::size_t>(j) * grid.nx + i] = ll.lon_deg;
-        }
-      }
-      var_lat->write(lat);
-      var_lon->write(lon);
-    }
     std::size_t record = 0;
     for (const auto& [day, field] : run.days()) {
       const GriddedFields f =

@@ -4,7 +4,9 @@
 // message naming the problem and leaves no assimilation.json.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -271,6 +273,30 @@ TEST(AssimilateCli, AnalysisWritesItsCycles) {
     EXPECT_LT(e[k], 0.2);
   }
   EXPECT_GT(filled, 100);
+  // corrections.nc: the fields of both cycles, the analysed ones with their error (between 0 and
+  // the prior's largest sd, 0.2 m/s for the current), and nothing beside the free run.
+  const seaice::netcdf::File corrections((out / "corrections.nc").string(),
+                                         seaice::netcdf::Mode::kRead);
+  EXPECT_EQ(corrections.text("analysis_mode").value_or(""), "filter");
+  EXPECT_EQ(corrections.requireVariable("time").read<double>().size(), 2u);
+  const auto current = corrections.requireVariable("current_correction_u").read<double>();
+  const auto current_error =
+      corrections.requireVariable("current_correction_error").readMissingAsNaN();
+  const auto analysed = corrections.requireVariable("analysed").read<int>();
+  double largest = 0.0, smallest_error = 1.0, largest_error = 0.0;
+  for (double c : current) largest = std::max(largest, std::abs(c));
+  const std::size_t per_cycle = current.size() / 2;
+  for (std::size_t k = 0; k < current_error.size(); ++k) {
+    if (analysed[k / per_cycle] == 0) continue;
+    smallest_error = std::min(smallest_error, current_error[k]);
+    largest_error = std::max(largest_error, current_error[k]);
+  }
+  EXPECT_GT(largest, 1e-3);
+  EXPECT_LT(largest, 1.0);
+  EXPECT_GE(smallest_error, 0.0);
+  EXPECT_LE(largest_error, 0.2 + 1e-9);
+  EXPECT_GT(largest_error, smallest_error) << "smaller near the buoys";
+  EXPECT_FALSE(fs::exists(out / "free" / "corrections.nc"));
   EXPECT_FALSE(fs::exists(out / "free" / "gridded_daily.nc") &&
                seaice::netcdf::File((out / "free" / "gridded_daily.nc").string(),
                                     seaice::netcdf::Mode::kRead)
@@ -299,6 +325,15 @@ TEST(AssimilateCli, SmootherWritesTheFilterAndTheSmoothedRun) {
   }
   EXPECT_GT(j["filter"]["withheld"]["count"].get<long>(), 5);
   EXPECT_GT(j["withheld_rms_analysis_m_per_s"].get<double>(), 0.0);
+  // Each run's corrections beside it: the smoothed ones differ from the filter's.
+  const seaice::netcdf::File smoothed((out / "corrections.nc").string(),
+                                      seaice::netcdf::Mode::kRead);
+  const seaice::netcdf::File filtered((out / "filter" / "corrections.nc").string(),
+                                      seaice::netcdf::Mode::kRead);
+  EXPECT_EQ(smoothed.text("analysis_mode").value_or(""), "smoother");
+  EXPECT_EQ(filtered.text("analysis_mode").value_or(""), "filter");
+  EXPECT_NE(smoothed.requireVariable("wind_correction_u").read<double>(),
+            filtered.requireVariable("wind_correction_u").read<double>());
   // --mode without the analysis, or an unknown mode, is refused before anything runs.
   for (const std::string& bad : {std::string(" --method nudging --mode smoother"),
                                  std::string(" --method analysis --mode x")}) {

@@ -24,6 +24,13 @@
 
 namespace seaice {
 
+// The analysed correction fields' own error variances on a raster, per component (m^2/s^2,
+// row-major [j * nx + i]): phi^T Re(P^a_ww) phi of the ocean current's (w) and phi^T Re(P^a_aa)
+// phi of the 10 m wind's (a) (corrections.nc, correction_fields_output.h).
+struct CorrectionVariances {
+  std::vector<double> current, wind;
+};
+
 class AnalysisErrorModel {
  public:
   // `posterior` and `no_information` are (2n x 2n) over [current; wind] coefficients of `grid`
@@ -38,11 +45,14 @@ class AnalysisErrorModel {
   double outsideVariance() const { return unresolved_ + background_; }
   // sigma_a^2 at every point of `raster`, row-major [j * nx + i].
   std::vector<double> onRaster(const GridSpec& raster) const;
+  // Each correction field's error variance at every point of `raster` (above).
+  CorrectionVariances correctionVariancesOnRaster(const GridSpec& raster) const;
 
  private:
   CurrentCorrectionGrid grid_;
-  Eigen::MatrixXd posterior_, no_information_;  // Re(E P E^*), E = [I, gamma I] (n x n)
-  double background_ = 0.0, unresolved_ = 0.0;  // m^2/s^2
+  Eigen::MatrixXd posterior_, no_information_;          // Re(E P E^*), E = [I, gamma I] (n x n)
+  Eigen::MatrixXd current_posterior_, wind_posterior_;  // Re of P^a's diagonal blocks (n x n)
+  double background_ = 0.0, unresolved_ = 0.0;          // m^2/s^2
 };
 
 // The raster the analysis keeps its error maps on: the grid's centres' box with 3 R around it,

@@ -44,6 +44,10 @@ struct CurrentCorrectionGrid {
   // phi_k(x, y) = exp(-|p - p_k|^2 / (2 R^2)) at p = (x, y) (m), the one evaluation of the basis:
   // the correction field (RadialBasisCurrent) and the twins' standard errors of it.
   double basis(int k, double x, double y) const;  // 1
+  // The centres within `reach` R of (x, y) and their phi there (the rest are below
+  // exp(-reach^2 / 2) of the peak): what a sum over the basis at one point needs.
+  void basisNear(double x, double y, double reach, std::vector<int>& centres,
+                 std::vector<double>& phi) const;
 };
 
 class RadialBasisCurrent final : public VectorField {

@@ -87,6 +87,8 @@
 #include <string>
 #include <vector>
 
+#include "seaice/assimilation/analysis_error_map.h"
+#include "seaice/assimilation/correction_fields_output.h"
 #include "seaice/assimilation/current_correction.h"
 #include "seaice/assimilation/gridded_daily.h"
 #include "seaice/assimilation/innovation_covariance.h"
@@ -316,6 +318,10 @@ class CycledAnalysis {
   // cycle, by the UTC day (since epoch; `start_epoch_day` is the day of the scene clock's 0) whose
   // noon the cycle holds.
   VelocityErrorMaps errorMaps(long start_epoch_day) const;
+  // The correction fields each cycle's run used, with the filter's error estimate of them
+  // (correction_fields_output.h): the filter's z^a, or with `smoothed` the smoother's result
+  // (throws std::logic_error before smooth()).
+  CorrectionFields correctionFields(bool smoothed) const;
   // The smoother (window_smoother.h) over every cycle so far: what the filter knew of each cycle
   // (z^a, z^f and its sd, A, B's sds, beta, gamma, R and the analysis run's misfits at the used
   // buoys), re-estimated over overlapping windows. Call after finish(); keeps the result for
@@ -374,9 +380,10 @@ class CycledAnalysis {
   std::vector<Innovation> forcing_innovations_;  // d + H z^f at the used buoys, for the fit
   GridSpec error_raster_;                        // analysisErrorRaster(grid_)
   struct ErrorMap {
-    double time = 0.0;             // s, t_k
-    std::vector<double> variance;  // m^2/s^2 on error_raster_
-    double outside = 0.0;          // m^2/s^2
+    double time = 0.0;                // s, t_k
+    std::vector<double> variance;     // m^2/s^2 on error_raster_
+    double outside = 0.0;             // m^2/s^2
+    CorrectionVariances corrections;  // each field's own, on error_raster_
   };
   std::vector<ErrorMap> error_maps_;            // analysed cycles
   std::vector<SmootherCycle> smoother_cycles_;  // every cycle, for smooth()
