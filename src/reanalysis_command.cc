@@ -20,7 +20,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
     int folds = 5, region_folds = 2, threads = 0, members = 0;
     double region_block_km = 500.0;
     double max_fix_interval_days = 0.0;
-    bool quiet = false;
+    bool quiet = false, no_figure = false;
     std::vector<std::string> sets;
   };
   auto args = std::make_shared<Args>();
@@ -57,6 +57,8 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--set", args->sets, "override a scene key: section.key=value (repeatable)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress lines");
+  cmd->add_flag("--no-figure", args->no_figure,
+                "no DIR/reanalysis_monthly.png and reanalysis_maps.png");
   cmd->callback([args, &exit_code] {
     exit_code = runCommand("reanalysis", [&] {
       ReanalysisOptions options;
@@ -72,6 +74,7 @@ void addReanalysisCommand(CLI::App& app, int& exit_code) {
       options.members = args->members;
       options.threads = args->threads;
       options.quiet = args->quiet;
+      options.figure = !args->no_figure;
       if (!args->exclude.empty()) options.selection.exclude = parseBuoyList(args->exclude);
       std::string error;
       if (!options.IsValid(&error)) throw std::invalid_argument(error);

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -289,6 +290,27 @@ std::string fixIntervalSection(const nlohmann::ordered_json& fix) {
   return md.str();
 }
 
+// The report's figures (experiments/scripts/reanalysis_figures.py, from reanalysis.json and the
+// product's gridded_daily.nc and corrections.nc), or a line saying why there are none.
+std::string figuresSection(const fs::path& dir) {
+  const std::string python = "/usr/bin/python3";
+  const std::string script =
+      std::string(SEAICE_SOURCE_DIR) + "/experiments/scripts/reanalysis_figures.py";
+  const std::string command =
+      "'" + python + "' '" + script + "' '" + dir.string() + "' >/dev/null 2>&1";
+  if (!fs::exists(python) || !fs::exists(script) || std::system(command.c_str()) != 0) {
+    return "\nNo figures: " + python + " with matplotlib and netCDF4 is needed for them.\n";
+  }
+  std::string out =
+      "\n## Figures\n\n![Monthly RMS at the withheld buoys](reanalysis_monthly.png)\n";
+  if (fs::exists(dir / "reanalysis_maps.png")) {
+    out +=
+        "\n![The product: mean speed, error estimate and current "
+        "correction](reanalysis_maps.png)\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions& options) {
@@ -497,8 +519,9 @@ ReanalysisResult runReanalysis(const Scene& scene_file, const ReanalysisOptions&
   j["runs_at_once"] = at_once;  // per MPI rank
   j["ranks"] = MpiSession::size();
   if (!writer) return result;
-  writeFileAtomically(dir / "report.md", md.str());
   writeFileAtomically(dir / "reanalysis.json", j.dump(2) + "\n");
+  if (options.figure) md << figuresSection(dir);
+  writeFileAtomically(dir / "report.md", md.str());
   spdlog::info(
       "reanalysis: {} folds, withheld RMS {:.4f} m/s (free {:.4f}, interpolation {:.4f}, "
       "free + interpolated innovations {:.4f}); {} region folds, {:.4f} m/s (free {:.4f}, "

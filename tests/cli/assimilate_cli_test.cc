@@ -8,8 +8,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -391,8 +393,21 @@ TEST(ReanalysisCli, TwoFoldsScoreEveryBuoyOnce) {
   for (const char* f :
        {"cells.nc", "summary.json", "assimilation.json", "gridded_daily.nc", "free/cells.nc",
         "report.md", "folds/1/assimilation.json", "folds/2/assimilation.json",
-        "regions/1/assimilation.json", "regions/2/assimilation.json"}) {
+        "regions/1/assimilation.json", "regions/2/assimilation.json", "corrections.nc",
+        "folds/1/corrections.nc"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  // The report's figures, where /usr/bin/python3 can draw them (the project's test machines can:
+  // scripts/packages.txt), and the report names them.
+  std::ifstream report_in(out / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(report_in)),
+                           std::istreambuf_iterator<char>());
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, netCDF4' 2>/dev/null") == 0) {
+    EXPECT_TRUE(fs::exists(out / "reanalysis_monthly.png"));
+    EXPECT_TRUE(fs::exists(out / "reanalysis_maps.png"));
+    EXPECT_NE(report.find("(reanalysis_maps.png)"), std::string::npos) << report;
+  } else {
+    EXPECT_NE(report.find("No figures"), std::string::npos) << report;
   }
   std::ifstream in(out / "reanalysis.json");
   const auto j = nlohmann::json::parse(in);
@@ -441,7 +456,7 @@ TEST(ReanalysisCli, PoolsTheFoldsFixIntervals) {
   const Result r = run("reanalysis " + kScene + " --buoys " + outageBuoys().string() +
                        " --output " + out.string() +
                        " --days 5 --folds 2 --region-folds 0 --max-fix-interval-days 3 -q "
-                       "--threads 2");
+                       "--threads 2 --no-figure");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(out / "reanalysis.json");
   const auto j = nlohmann::json::parse(in);
@@ -475,7 +490,7 @@ TEST(ReanalysisCli, PoolsTheFoldsFixIntervals) {
 
 TEST(ReanalysisCli, TwoRanksGiveTheThreadedResult) {
   const std::string args = "reanalysis " + kScene + " --buoys " + kBuoys +
-                           " --days 2 --folds 2 --region-folds 0 -q --threads 1";
+                           " --days 2 --folds 2 --region-folds 0 -q --threads 1 --no-figure";
   const fs::path threaded = scratch("reanalysis_threads"), ranks = scratch("reanalysis_ranks");
   const Result one = run(args + " --output " + threaded.string());
   ASSERT_EQ(one.exit_code, 0) << one.output;

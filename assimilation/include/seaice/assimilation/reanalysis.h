@@ -60,6 +60,9 @@ struct ReanalysisOptions {
   // fix intervals of 1 to D days (`seaice assimilate --max-fix-interval-days`), pooled over the
   // folds in reanalysis.json's "fix_intervals"; 0 (the default): daily velocities only.
   double max_fix_interval = 0.0;
+  // DIR/reanalysis_monthly.png and reanalysis_maps.png in report.md, through /usr/bin/python3
+  // with matplotlib and netCDF4 (experiments/scripts/reanalysis_figures.py).
+  bool figure = true;
   bool IsValid(std::string* error) const;
 };
 
