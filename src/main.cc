@@ -1,4 +1,5 @@
 // The `seaice` command-line program. Thin: parses arguments and calls the libraries.
+#include <malloc.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,14 @@ int main(int argc, char** argv) {
     setenv("GOMP_SPINCOUNT", "1000", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: then carry on as we are
   }
+  // Large blocks from the heap, kept once freed (docs/performance.md, "Memory allocation"): glibc
+  // serves a block above its mmap threshold (dynamic, at most 32 MiB) by mmap and unmaps it when
+  // freed, and returns the top of the heap to the system above its trim threshold, so the cycled
+  // analysis's covariance matrices (2n x 2n complex: 26 MiB on the season's grid), made and freed
+  // a dozen times a cycle, were faulted in page by page every time. Measured: a 20-day analysis
+  // of July 2024 in 15.7 s instead of 22.6 s, the same peak memory and bit-identical output.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #ifdef SEAICE_HAVE_ASSIMILATION
   // MPI only when started by mpirun (sweeps, estimation members across ranks); finalised on exit.
   seaice::MpiSession mpi(&argc, &argv);

@@ -57,28 +57,25 @@ double AnalysisErrorModel::variance(double x, double y) const {
   std::vector<int> near;
   std::vector<double> phi;
   grid_.basisNear(x, y, kReach, near, phi);
-  const double after = quadraticForm(posterior_, near, phi);        // m^2/s^2
-  const double before = quadraticForm(no_information_, near, phi);  // m^2/s^2
+  return fromQuadraticForms(quadraticForm(posterior_, near, phi),
+                            quadraticForm(no_information_, near, phi));
+}
+
+double AnalysisErrorModel::fromQuadraticForms(double after, double before) const {
   const double share = before > 0.0 ? std::clamp(after / before, 0.0, 1.0) : 1.0;
   return unresolved_ + background_ * share;
 }
 
 std::vector<double> AnalysisErrorModel::onRaster(const GridSpec& raster) const {
-  std::vector<double> out(static_cast<std::size_t>(raster.nx) * raster.ny);
-  for (int j = 0; j < raster.ny; ++j) {
-    for (int i = 0; i < raster.nx; ++i) {
-      out[static_cast<std::size_t>(j) * raster.nx + i] =
-          variance(raster.x0 + i * raster.spacing, raster.y0 + j * raster.spacing);
-    }
-  }
-  return out;
+  return rasters(raster).variance;
 }
 
-CorrectionVariances AnalysisErrorModel::correctionVariancesOnRaster(const GridSpec& raster) const {
-  CorrectionVariances out;
+AnalysisErrorRasters AnalysisErrorModel::rasters(const GridSpec& raster) const {
+  AnalysisErrorRasters out;
   const std::size_t points = static_cast<std::size_t>(raster.nx) * raster.ny;
-  out.current.resize(points);
-  out.wind.resize(points);
+  out.variance.resize(points);
+  out.corrections.current.resize(points);
+  out.corrections.wind.resize(points);
   std::vector<int> near;
   std::vector<double> phi;
   for (int j = 0; j < raster.ny; ++j) {
@@ -86,8 +83,10 @@ CorrectionVariances AnalysisErrorModel::correctionVariancesOnRaster(const GridSp
       grid_.basisNear(raster.x0 + i * raster.spacing, raster.y0 + j * raster.spacing, kReach, near,
                       phi);
       const std::size_t g = static_cast<std::size_t>(j) * raster.nx + i;
-      out.current[g] = std::max(0.0, quadraticForm(current_posterior_, near, phi));
-      out.wind[g] = std::max(0.0, quadraticForm(wind_posterior_, near, phi));
+      out.variance[g] = fromQuadraticForms(quadraticForm(posterior_, near, phi),
+                                           quadraticForm(no_information_, near, phi));
+      out.corrections.current[g] = std::max(0.0, quadraticForm(current_posterior_, near, phi));
+      out.corrections.wind[g] = std::max(0.0, quadraticForm(wind_posterior_, near, phi));
     }
   }
   return out;

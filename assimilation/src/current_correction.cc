@@ -2,6 +2,7 @@
 
 #include <ceres/cost_function.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -108,12 +109,43 @@ void CurrentCorrectionGrid::basisNear(double x, double y, double reach, std::vec
                                       std::vector<double>& phi) const {
   centres.clear();
   phi.clear();
-  const double cutoff2 = std::pow(reach * radius(), 2);  // m^2
-  for (int k = 0; k < nx * ny; ++k) {
-    const double dx = x - centreX(k), dy = y - centreY(k);
-    if (dx * dx + dy * dy > cutoff2) continue;
-    centres.push_back(k);
-    phi.push_back(basis(k, x, y));
+  const double r = radius();                          // m
+  const double cutoff2 = std::pow(reach * r, 2);      // m^2
+  const double inverse_two_r2 = 1.0 / (2.0 * r * r);  // 1/m^2
+  const double sx = spacingX(), sy = spacingY();      // m
+  // The columns and rows within reach R (the grid is regular): phi is separable, exp(-dx^2 /
+  // 2R^2) exp(-dy^2 / 2R^2), one exponential per column and per row.
+  const auto range = [&](double p, double origin, double step, int count, int& first, int& last) {
+    if (!(step > 0.0)) {
+      first = 0;
+      last = count - 1;
+      return;
+    }
+    first = std::max(0, static_cast<int>(std::ceil((p - reach * r - origin) / step)));
+    last = std::min(count - 1, static_cast<int>(std::floor((p + reach * r - origin) / step)));
+  };
+  int i0, i1, j0, j1;
+  range(x, x_min, sx, nx, i0, i1);
+  range(y, y_min, sy, ny, j0, j1);
+  if (i0 > i1 || j0 > j1) return;
+  double column_factor[64];
+  const bool cached = i1 - i0 < 64;
+  if (cached) {
+    for (int i = i0; i <= i1; ++i) {
+      const double dx = x - (x_min + i * sx);
+      column_factor[i - i0] = std::exp(-dx * dx * inverse_two_r2);
+    }
+  }
+  for (int j = j0; j <= j1; ++j) {
+    const double dy = y - (y_min + j * sy);
+    const double row_factor = std::exp(-dy * dy * inverse_two_r2);
+    for (int i = i0; i <= i1; ++i) {
+      const double dx = x - (x_min + i * sx);
+      if (dx * dx + dy * dy > cutoff2) continue;
+      centres.push_back(j * nx + i);
+      phi.push_back(row_factor *
+                    (cached ? column_factor[i - i0] : std::exp(-dx * dx * inverse_two_r2)));
+    }
   }
 }
 

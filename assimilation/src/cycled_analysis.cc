@@ -487,18 +487,31 @@ void CycledAnalysis::analyse(const Model& model) {
   }
   diag.observation_variance = observation_variance;
   const Eigen::MatrixXcd hb = response_ * h;  // (2) with beta
+  // H A P^a A and H Q: their traces against H^* give the spreads, and H P^f = H A P^a A + lambda H
+  // Q the update needs. H = beta [Phi, gamma Phi] with Phi real, and Q's blocks are k^2 v g (k =
+  // sqrt(1 - a^2) per field, 1 before the first cycle), so H Q = beta [k_w^2 v_w Phi g,
+  // gamma k_a^2 v_a Phi g]: one real product Phi g instead of a complex one of twice the size.
+  const Eigen::MatrixXcd h_carried = hb * carried;  // m x 2n
+  Eigen::MatrixXcd h_new(hb.rows(), hb.cols());     // m x 2n
   {
-    // Per component (m^2/s^2): a complex innovation holds two.
+    const Eigen::MatrixXcd phi_g = (h.leftCols(centres).real() * g).cast<std::complex<double>>();
+    h_new.leftCols(centres) = (response_ * keep(0) * keep(0) * current_variance) * phi_g;
+    h_new.rightCols(centres) =
+        (response_ * gamma * keep(centres) * keep(centres) * wind_variance) * phi_g;
+  }
+  {
+    // Per component (m^2/s^2): a complex innovation holds two. tr(X H^*) = sum(X .* conj(H)).
     const double md = static_cast<double>(m);
-    const double spread_carried = (hb * carried * hb.adjoint()).trace().real() / md;
-    const double spread_new = (hb * q * hb.adjoint()).trace().real() / md;
+    const double spread_carried = h_carried.cwiseProduct(hb.conjugate()).sum().real() / md;
+    const double spread_new = h_new.cwiseProduct(hb.conjugate()).sum().real() / md;
     const double seen = 0.5 * d.squaredNorm() / md - observation_variance - spread_carried;
     diag.inflation = spread_new > 0.0 ? std::clamp(seen / spread_new, 1.0, 10.0) : 1.0;
   }
   Eigen::MatrixXcd pf = carried + diag.inflation * q;
 
   // The Kalman update.
-  const KalmanUpdate update = kalmanUpdate(pf, hb, observation_variance, d);
+  const KalmanUpdate update =
+      kalmanUpdate(pf, hb, h_carried + diag.inflation * h_new, observation_variance, d);
   diag.chi2_per_observation = update.chi2_per_component;
   filter_->z = zf + update.gain * d;
   // Outer iterations (Gauss-Newton, the iterated Kalman filter): the forecast again with the
@@ -568,8 +581,9 @@ void CycledAnalysis::analyse(const Model& model) {
       CycleInnovation& e = innovations_[row];
       e.expected_analysis_variance = errors.variance(e.x, e.y) + fix_variance;
     }
-    error_maps_.push_back({t0, errors.onRaster(error_raster_), errors.outsideVariance(),
-                           errors.correctionVariancesOnRaster(error_raster_)});
+    AnalysisErrorRasters maps = errors.rasters(error_raster_);
+    error_maps_.push_back(
+        {t0, std::move(maps.variance), errors.outsideVariance(), std::move(maps.corrections)});
   }
   record.analysis = filter_->z;
   record.forecast_sd = pf.diagonal().real().cwiseMax(0.0).cwiseSqrt();

@@ -103,22 +103,36 @@ void CycledAnalysis::harvestAnalysisCycle() {
 
 KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
                           double observation_variance, const Eigen::VectorXcd& d) {
+  if (h.cols() != prior.rows()) throw std::invalid_argument("kalmanUpdate: inconsistent sizes");
+  return kalmanUpdate(prior, h, h * prior, observation_variance, d);
+}
+
+KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
+                          const Eigen::MatrixXcd& hp, double observation_variance,
+                          const Eigen::VectorXcd& d) {
   if (h.cols() != prior.rows() || prior.rows() != prior.cols() || d.size() != h.rows() ||
-      !(observation_variance > 0.0)) {
+      hp.rows() != h.rows() || hp.cols() != prior.cols() || !(observation_variance > 0.0)) {
     throw std::invalid_argument("kalmanUpdate: inconsistent sizes or a non-positive R");
   }
-  const Eigen::MatrixXcd hp = h * prior;  // m x n
   Eigen::MatrixXcd s = hp * h.adjoint();
   s.diagonal().array() += observation_variance;
   const Eigen::LLT<Eigen::MatrixXcd> llt(s);
   if (llt.info() != Eigen::Success) {
     throw std::runtime_error("cycled analysis: the innovation covariance is not positive definite");
   }
-  const Eigen::MatrixXcd s_inverse_hp = llt.solve(hp);  // S^{-1} H P^f
+  // S = L L^*: with W = L^{-1} H P^f, K = (L^{-*} W)^* and P^a = P^f - W^* W, a rank-m update of
+  // the lower triangle (half the products of P^f - (H P^f)^* S^{-1} H P^f), mirrored, so that
+  // P^a is Hermitian exactly.
+  const Eigen::MatrixXcd w = llt.matrixL().solve(hp);  // m x n
   KalmanUpdate out;
-  out.gain = s_inverse_hp.adjoint();  // P H^* S^{-1} (P and S Hermitian)
-  const Eigen::MatrixXcd posterior = prior - hp.adjoint() * s_inverse_hp;
-  out.posterior = 0.5 * (posterior + posterior.adjoint());
+  out.gain = llt.matrixU().solve(w).adjoint();  // P H^* S^{-1} (P and S Hermitian)
+  out.posterior = prior;
+  out.posterior.selfadjointView<Eigen::Lower>().rankUpdate(w.adjoint(), -1.0);
+  const Eigen::Index n = prior.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    out.posterior(j, j) = out.posterior(j, j).real();
+    for (Eigen::Index i = 0; i < j; ++i) out.posterior(i, j) = std::conj(out.posterior(j, i));
+  }
   // Per component: a complex innovation holds two.
   out.chi2_per_component = d.dot(llt.solve(d)).real() / (2.0 * static_cast<double>(d.size()));
   return out;

@@ -73,7 +73,7 @@ TEST(CorrectionFieldsOutput, ErrorVariancesAreEachFieldsQuadraticForm) {
   const GridSpec raster = analysisErrorRaster(grid);
   const Eigen::MatrixXcd p = randomCovariance(n, 3);
   const AnalysisErrorModel model(grid, p, p, {0.02, -0.01}, 1e-3, 1e-4);
-  const CorrectionVariances v = model.correctionVariancesOnRaster(raster);
+  const CorrectionVariances v = model.rasters(raster).corrections;
   ASSERT_EQ(v.current.size(), static_cast<std::size_t>(raster.nx * raster.ny));
   for (int j = 0; j < raster.ny; j += 3) {
     for (int i = 0; i < raster.nx; i += 3) {
@@ -102,7 +102,7 @@ CorrectionFields twoCycles() {
   analysed.time = 86400.0;
   analysed.analysed = true;
   analysed.coefficients = randomCoefficients(2 * n, 11, 0.05);
-  analysed.variances = model.correctionVariancesOnRaster(fields.raster);
+  analysed.variances = model.rasters(fields.raster).corrections;
   CorrectionFieldsCycle carried;
   carried.time = 129600.0;
   carried.coefficients = 0.5 * analysed.coefficients;

@@ -31,6 +31,11 @@ struct CorrectionVariances {
   std::vector<double> current, wind;
 };
 
+struct AnalysisErrorRasters {
+  std::vector<double> variance;     // sigma_a^2
+  CorrectionVariances corrections;  // the fields' own
+};
+
 class AnalysisErrorModel {
  public:
   // `posterior` and `no_information` are (2n x 2n) over [current; wind] coefficients of `grid`
@@ -45,12 +50,15 @@ class AnalysisErrorModel {
   double outsideVariance() const { return unresolved_ + background_; }
   // sigma_a^2 at every point of `raster`, row-major [j * nx + i].
   std::vector<double> onRaster(const GridSpec& raster) const;
-  // Each correction field's error variance at every point of `raster` (above).
-  CorrectionVariances correctionVariancesOnRaster(const GridSpec& raster) const;
+  // sigma_a^2 and each correction field's own error variance (above) at every point of `raster`,
+  // in one pass over the basis.
+  AnalysisErrorRasters rasters(const GridSpec& raster) const;
 
  private:
   CurrentCorrectionGrid grid_;
-  Eigen::MatrixXd posterior_, no_information_;          // Re(E P E^*), E = [I, gamma I] (n x n)
+  Eigen::MatrixXd posterior_, no_information_;  // Re(E P E^*), E = [I, gamma I] (n x n)
+  // sigma_a^2 from h P^a h^* and h lambda B h^* at a point.
+  double fromQuadraticForms(double after, double before) const;
   Eigen::MatrixXd current_posterior_, wind_posterior_;  // Re of P^a's diagonal blocks (n x n)
   double background_ = 0.0, unresolved_ = 0.0;          // m^2/s^2
 };

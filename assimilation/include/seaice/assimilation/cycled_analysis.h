@@ -279,6 +279,10 @@ struct KalmanUpdate {
 };
 KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
                           double observation_variance, const Eigen::VectorXcd& d);
+// The same with H P^f given (m x n: the analysis has it from its inflation estimate).
+KalmanUpdate kalmanUpdate(const Eigen::MatrixXcd& prior, const Eigen::MatrixXcd& h,
+                          const Eigen::MatrixXcd& hp, double observation_variance,
+                          const Eigen::VectorXcd& d);
 
 class CycledAnalysis {
  public:
