@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "seaice/model/numerics/voronoi.h"
@@ -85,7 +86,7 @@ std::vector<TriangleDeformation> triangleDeformations(const std::vector<Velocity
       if (!sides_ok || smallestAngle(x, y) < min_angle) continue;
       TriangleDeformation d;
       d.day = day;
-      for (int i = 0; i < 3; ++i) d.ids[i] = pairs[rows[t[i]]].id;
+      for (int i = 0; i < 3; ++i) d.ids.push_back(pairs[rows[t[i]]].id);
       d.area = 0.5 * std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
       const Deformation observed = linearDeformation(x, y, u, v);
       const Deformation model = linearDeformation(x, y, mu, mv);
@@ -94,6 +95,133 @@ std::vector<TriangleDeformation> triangleDeformations(const std::vector<Velocity
       d.model_divergence = model.divergence;
       d.model_shear = model.shear;
       out.push_back(std::move(d));
+    }
+  }
+  return out;
+}
+
+Deformation polygonDeformation(const std::vector<double>& x, const std::vector<double>& y,
+                               const std::vector<double>& u, const std::vector<double>& v) {
+  const std::size_t n = x.size();
+  if (n < 3 || y.size() != n || u.size() != n || v.size() != n) {
+    throw std::invalid_argument(
+        "polygonDeformation: need 3 or more vertices, each with x, y, u, v");
+  }
+  double area = 0.0, ux = 0.0, uy = 0.0, vx = 0.0, vy = 0.0, extent = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    area += 0.5 * (x[i] * y[j] - x[j] * y[i]);
+    ux += 0.5 * (u[i] + u[j]) * dy;
+    uy -= 0.5 * (u[i] + u[j]) * dx;
+    vx += 0.5 * (v[i] + v[j]) * dy;
+    vy -= 0.5 * (v[i] + v[j]) * dx;
+    extent = std::max(extent, std::hypot(dx, dy));
+  }
+  if (!(std::abs(area) > 1e-12 * extent * extent)) {
+    throw std::invalid_argument("polygonDeformation: the polygon has no area");
+  }
+  ux /= area;
+  uy /= area;
+  vx /= area;
+  vy /= area;
+  Deformation out;
+  out.divergence = ux + vy;
+  out.shear = std::hypot(ux - vy, uy + vx);
+  out.vorticity = vx - uy;
+  return out;
+}
+
+bool CellSettings::IsValid(std::string* error) const {
+  if (!(tolerance > 0.0 && tolerance < 0.5) || !(min_side > 0.0) || !(max_side > min_side)) {
+    if (error) *error = "cells: need 0 < tolerance < 0.5 and 0 < min_side < max_side";
+    return false;
+  }
+  return true;
+}
+
+std::vector<TriangleDeformation> cellDeformations(const std::vector<VelocityPair>& pairs,
+                                                  const CellSettings& settings) {
+  std::string error;
+  if (!settings.IsValid(&error)) throw std::invalid_argument(error);
+  std::map<long, std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < pairs.size(); ++i) groups[pairs[i].day].push_back(i);
+  std::vector<TriangleDeformation> out;
+  for (const auto& [day, rows] : groups) {
+    const std::size_t n = rows.size();
+    if (n < 4) continue;
+    const auto at = [&](std::size_t a) {
+      return Eigen::Vector2d(pairs[rows[a]].x, pairs[rows[a]].y);
+    };
+    // The lattice spacing: the median nearest-neighbour distance (brute force: an image pair's
+    // points of one validation are hundreds, not millions).
+    std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = 0; b < n; ++b) {
+        if (a != b) nearest[a] = std::min(nearest[a], (at(a) - at(b)).norm());
+      }
+    }
+    std::vector<double> sorted = nearest;
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double spacing = sorted[n / 2];  // m
+    if (!(spacing >= settings.min_side && spacing <= settings.max_side)) continue;
+    const double tol = settings.tolerance * spacing;
+    // Each point's lattice neighbours: at a side's length.
+    std::vector<std::vector<std::size_t>> neighbours(n);
+    for (std::size_t a = 0; a < n; ++a) {
+      for (std::size_t b = 0; b < n; ++b) {
+        const double d = (at(a) - at(b)).norm();
+        if (a != b && std::abs(d - spacing) <= tol) neighbours[a].push_back(b);
+      }
+    }
+    std::set<std::array<std::size_t, 4>> seen;
+    for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t q : neighbours[p]) {
+        for (std::size_t r : neighbours[p]) {
+          const Eigen::Vector2d e1 = at(q) - at(p), e2 = at(r) - at(p);
+          const double cross = e1.x() * e2.y() - e1.y() * e2.x();
+          const double angle = std::atan2(cross, e1.dot(e2));  // from q to r, counter-clockwise
+          if (!(angle >= M_PI / 3.0 && angle <= 2.0 * M_PI / 3.0)) continue;
+          const Eigen::Vector2d corner = at(q) + e2;
+          std::size_t t = n;
+          double best = tol;
+          for (std::size_t c : neighbours[q]) {
+            const double d = (at(c) - corner).norm();
+            if (c != p && c != r && d <= best) {
+              best = d;
+              t = c;
+            }
+          }
+          if (t == n) continue;
+          std::array<std::size_t, 4> key{p, q, t, r};
+          std::sort(key.begin(), key.end());
+          if (!seen.insert(key).second) continue;  // found from another corner
+          const std::array<std::size_t, 4> ring{p, q, t, r};
+          std::vector<double> x, y, u, v, mu, mv;
+          TriangleDeformation d;
+          d.day = day;
+          for (std::size_t k : ring) {
+            const VelocityPair& pair = pairs[rows[k]];
+            x.push_back(pair.x);
+            y.push_back(pair.y);
+            u.push_back(pair.buoy_u);
+            v.push_back(pair.buoy_v);
+            mu.push_back(pair.model_u);
+            mv.push_back(pair.model_v);
+            d.ids.push_back(pair.id);
+          }
+          double area = 0.0;
+          for (int i = 0; i < 4; ++i) area += 0.5 * (x[i] * y[(i + 1) % 4] - x[(i + 1) % 4] * y[i]);
+          d.area = std::abs(area);
+          const Deformation observed = polygonDeformation(x, y, u, v);
+          const Deformation model = polygonDeformation(x, y, mu, mv);
+          d.observed_divergence = observed.divergence;
+          d.observed_shear = observed.shear;
+          d.model_divergence = model.divergence;
+          d.model_shear = model.shear;
+          out.push_back(std::move(d));
+        }
+      }
     }
   }
   return out;

@@ -41,7 +41,8 @@ std::string plain(const nlohmann::ordered_json& v) {
 
 nlohmann::ordered_json deformationJson(const std::vector<std::vector<VelocityPair>>& run_pairs,
                                        const std::vector<std::string>& runs,
-                                       const TriangleSettings& settings) {
+                                       const TriangleSettings& settings,
+                                       const CellSettings* cells) {
   nlohmann::ordered_json j;
   j["method"] =
       "Delaunay triangles of each day's scored buoys, velocity linear over each (divergence and "
@@ -50,19 +51,28 @@ nlohmann::ordered_json deformationJson(const std::vector<std::vector<VelocityPai
   j["settings"] = {{"min_side_m", settings.min_side},
                    {"max_side_m", settings.max_side},
                    {"min_angle_deg", settings.min_angle_deg}};
+  if (cells != nullptr) {
+    j["settings"]["cell_tolerance"] = cells->tolerance;
+    j["settings"]["cell_min_side_m"] = cells->min_side;
+    j["settings"]["cell_max_side_m"] = cells->max_side;
+  }
+  const auto block = [](const std::vector<TriangleDeformation>& polygons, const char* count) {
+    const TriangleSkill skill = triangleSkill(polygons);
+    double area = 0.0;
+    for (const TriangleDeformation& t : polygons) area += t.area;
+    return nlohmann::ordered_json{
+        {count, static_cast<long>(polygons.size())},
+        {"mean_area_km2", polygons.empty() ? nlohmann::ordered_json(nullptr)
+                                           : nlohmann::ordered_json(area / polygons.size() / 1e6)},
+        {"divergence", skillJson(skill.divergence)},
+        {"shear", skillJson(skill.shear)}};
+  };
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (std::size_t r = 0; r < run_pairs.size(); ++r) {
-    const std::vector<TriangleDeformation> triangles = triangleDeformations(run_pairs[r], settings);
-    const TriangleSkill skill = triangleSkill(triangles);
-    double area = 0.0;
-    for (const TriangleDeformation& t : triangles) area += t.area;
-    list.push_back({{"run", r < runs.size() ? runs[r] : std::string()},
-                    {"triangles", static_cast<long>(triangles.size())},
-                    {"mean_area_km2", triangles.empty()
-                                          ? nlohmann::ordered_json(nullptr)
-                                          : nlohmann::ordered_json(area / triangles.size() / 1e6)},
-                    {"divergence", skillJson(skill.divergence)},
-                    {"shear", skillJson(skill.shear)}});
+    nlohmann::ordered_json run = {{"run", r < runs.size() ? runs[r] : std::string()}};
+    run.update(block(triangleDeformations(run_pairs[r], settings), "triangles"));
+    if (cells != nullptr) run["cells"] = block(cellDeformations(run_pairs[r], *cells), "cells");
+    list.push_back(run);
   }
   j["runs"] = list;
   return j;
@@ -82,15 +92,18 @@ std::string deformationSection(const nlohmann::ordered_json& deformation) {
   return md.str();
 }
 
-std::string deformationTable(const nlohmann::ordered_json& deformation) {
+std::string deformationTable(const nlohmann::ordered_json& deformation, const std::string& what) {
+  const bool cells = what == "cells";
   std::ostringstream md;
-  md << "| run | triangles | divergence: observed mean | model mean | RMS difference | "
+  md << "| run | " << what
+     << " | divergence: observed mean | model mean | RMS difference | "
         "correlation | shear: observed mean | model mean | RMS difference | correlation |\n"
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& run : deformation["runs"]) {
+  for (const auto& entry : deformation["runs"]) {
+    const auto& run = cells ? entry["cells"] : entry;
     const auto& d = run["divergence"];
     const auto& h = run["shear"];
-    md << "| `" << run["run"].get<std::string>() << "` | " << run["triangles"].get<long>() << " | "
+    md << "| `" << entry["run"].get<std::string>() << "` | " << run[what].get<long>() << " | "
        << perDay(d["mean_observed_per_s"]) << " | " << perDay(d["mean_model_per_s"]) << " | "
        << perDay(d["rms_difference_per_s"]) << " | " << plain(d["correlation"]) << " | "
        << perDay(h["mean_observed_per_s"]) << " | " << perDay(h["mean_model_per_s"]) << " | "

@@ -263,11 +263,13 @@ FixIntervalScores scoreFixIntervals(const std::vector<Trajectory>& trajectories,
   std::vector<std::vector<VelocityPair>> grouped;
   for (const auto& p : run_pairs)
     grouped.push_back(groupedByTimes(p, scored, in.same_time_tolerance));
-  nlohmann::ordered_json deformation = deformationJson(grouped, in.run_names, in.triangles);
+  const CellSettings cells;
+  nlohmann::ordered_json deformation = deformationJson(grouped, in.run_names, in.triangles, &cells);
   deformation["method"] =
       "Delaunay triangles of the intervals that share their start and end within "
       "same_time_tolerance, the interval mean velocities linear over each (the mean divergence "
-      "and shear over the interval; triangle_deformation.h)";
+      "and shear over the interval; triangle_deformation.h); and the RGPS-style cells among "
+      "them, the quadrilaterals of points on a lattice, by the line integral around each";
   j["deformation"] = deformation;
 
   // report.md
@@ -303,7 +305,11 @@ FixIntervalScores scoreFixIntervals(const std::vector<Trajectory>& trajectories,
      << in.same_time_tolerance / 3600.0
      << " h (an RGPS image pair's points); the mean divergence and shear over each interval, "
         "1/day.\n\n"
-     << deformationTable(deformation) << "\n";
+     << deformationTable(deformation)
+     << "\nRGPS-style cells among the same points: quadrilaterals of points on a lattice (sides "
+        "within 30% of the median nearest-neighbour distance, corners within 30 deg of square), "
+        "the gradient by the line integral around each (triangle_deformation.h):\n\n"
+     << deformationTable(deformation, "cells") << "\n";
   out.markdown = md.str();
 
   // fix_intervals.csv

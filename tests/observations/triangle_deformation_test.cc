@@ -103,5 +103,94 @@ TEST(TriangleDeformation, TrianglesAndSkillOfAHalfRateModel) {
   EXPECT_THROW(triangleDeformations(pairs, bad), std::invalid_argument);
 }
 
+// The line integral around a polygon: on a triangle the linear field's gradient, on a skewed
+// quadrilateral exact for linear fields, in either orientation.
+TEST(TriangleDeformation, PolygonLineIntegralIsExactForLinearFields) {
+  const std::vector<double> x{0.0, 12e3, 14e3, -1e3}, y{0.0, 1e3, 11e3, 9e3};
+  struct Case {
+    double ux, uy, vx, vy, divergence, shear, vorticity;
+  };
+  for (const Case& c : {Case{kRate, 0.0, 0.0, kRate, 2 * kRate, 0.0, 0.0},
+                        Case{0.0, -kRate, kRate, 0.0, 0.0, 0.0, 2 * kRate},
+                        Case{0.0, kRate, kRate, 0.0, 0.0, 2 * kRate, 0.0},
+                        Case{kRate, 0.3 * kRate, -0.2 * kRate, -kRate, 0.0,
+                             std::hypot(2 * kRate, 0.1 * kRate), -0.5 * kRate}}) {
+    std::vector<double> u, v;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      u.push_back(0.05 + c.ux * x[i] + c.uy * y[i]);
+      v.push_back(-0.02 + c.vx * x[i] + c.vy * y[i]);
+    }
+    const Deformation quad = polygonDeformation(x, y, u, v);
+    EXPECT_NEAR(quad.divergence, c.divergence, 1e-15);
+    EXPECT_NEAR(quad.shear, c.shear, 1e-15);
+    EXPECT_NEAR(quad.vorticity, c.vorticity, 1e-15);
+    const std::vector<double> rx(x.rbegin(), x.rend()), ry(y.rbegin(), y.rend()),
+        ru(u.rbegin(), u.rend()), rv(v.rbegin(), v.rend());
+    EXPECT_NEAR(polygonDeformation(rx, ry, ru, rv).divergence, c.divergence, 1e-15);
+    const Deformation triangle = polygonDeformation({x[0], x[1], x[2]}, {y[0], y[1], y[2]},
+                                                    {u[0], u[1], u[2]}, {v[0], v[1], v[2]});
+    const Deformation linear = linearDeformation({x[0], x[1], x[2]}, {y[0], y[1], y[2]},
+                                                 {u[0], u[1], u[2]}, {v[0], v[1], v[2]});
+    EXPECT_NEAR(triangle.divergence, linear.divergence, 1e-15);
+    EXPECT_NEAR(triangle.shear, linear.shear, 1e-15);
+  }
+  EXPECT_THROW(polygonDeformation({0.0, 1e3, 2e3}, {0.0, 1e3, 2e3}, {0, 0, 0}, {0, 0, 0}),
+               std::invalid_argument);
+  EXPECT_THROW(polygonDeformation({0.0, 1e3}, {0.0, 1e3}, {0, 0}, {0, 0}), std::invalid_argument);
+}
+
+// RGPS-style cells: a 5 x 5 lattice of points 10 km apart, turned by 20 deg and sheared by 10%
+// (a lattice as it deformed), in a field that diverges and shears; the model has half of each
+// gradient. Each group gives its (5 - 1)^2 = 16 cells, each with the field's deformation; a point
+// missing from the middle takes its 4 cells; a far point and a 100 km buoy triangle make none.
+TEST(TriangleDeformation, CellsOfADeformedLattice) {
+  std::vector<VelocityPair> pairs;
+  const double turn = 20.0 * M_PI / 180.0;
+  for (long group : {0L, 1L}) {
+    for (int i = 0; i < 5; ++i) {
+      for (int j = 0; j < 5; ++j) {
+        if (group == 1 && i == 2 && j == 2) continue;
+        const double a = i * 10e3 + 0.1 * j * 10e3, b = j * 10e3;
+        VelocityPair p;
+        p.id = std::to_string(i) + "-" + std::to_string(j);
+        p.day = group;
+        p.x = 500e3 + std::cos(turn) * a - std::sin(turn) * b;
+        p.y = -200e3 + std::sin(turn) * a + std::cos(turn) * b;
+        p.buoy_u = 0.1 + kRate * p.x + 0.5 * kRate * p.y;
+        p.buoy_v = 0.5 * kRate * p.x;
+        p.model_u = 0.05 + 0.5 * (p.buoy_u - 0.1);
+        p.model_v = 0.5 * p.buoy_v;
+        pairs.push_back(p);
+      }
+    }
+    for (const auto& [x, y] : {std::pair{900e3, 900e3}, {0.0, 0.0}, {100e3, 0.0}, {50e3, 90e3}}) {
+      VelocityPair far;
+      far.id = "far" + std::to_string(x);
+      far.day = group;
+      far.x = x;
+      far.y = y;
+      pairs.push_back(far);
+    }
+  }
+  const auto cells = cellDeformations(pairs);
+  long first = 0, second = 0;
+  for (const TriangleDeformation& c : cells) {
+    ASSERT_EQ(c.ids.size(), 4u);
+    for (const std::string& id : c.ids) EXPECT_EQ(id.find("far"), std::string::npos);
+    (c.day == 0 ? first : second) += 1;
+    EXPECT_NEAR(c.observed_divergence, kRate, 1e-14);
+    EXPECT_NEAR(c.observed_shear, std::hypot(kRate, kRate), 1e-14);
+    EXPECT_NEAR(c.model_divergence, 0.5 * kRate, 1e-14);
+    EXPECT_NEAR(c.model_shear, 0.5 * std::hypot(kRate, kRate), 1e-14);
+    EXPECT_NEAR(c.area, 10e3 * 10e3, 1.0);  // a shear keeps the area
+  }
+  EXPECT_EQ(first, 16);
+  EXPECT_EQ(second, 12);
+  EXPECT_EQ(triangleSkill(cells).divergence.triangles, 28);
+  CellSettings bad;
+  bad.tolerance = 0.6;
+  EXPECT_THROW(cellDeformations(pairs, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace seaice

@@ -223,6 +223,8 @@ TEST_F(ValidateTest, AnRgpsLagrangianProductIsScoredAtItsFixIntervals) {
   EXPECT_EQ(triangles["triangles"], 4);  // rgps-1, 2, 3 at each of their 4 intervals
   EXPECT_NEAR(triangles["divergence"]["mean_observed_per_s"].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(triangles["divergence"]["rms_difference_per_s"].get<double>(), 0.0, 1e-12);
+  // Three points 100 km apart are no lattice: no RGPS-style cell (cellDeformations' tests).
+  EXPECT_EQ(triangles["cells"]["cells"], 0);
 }
 
 TEST_F(ValidateTest, AFixIntervalLimitUnderADayIsRefused) {

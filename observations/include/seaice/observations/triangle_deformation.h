@@ -28,10 +28,11 @@ struct TriangleSettings {
   bool IsValid(std::string* error) const;
 };
 
+// A triangle's, or a lattice cell's (below), observed and model deformation.
 struct TriangleDeformation {
-  long day = 0;                                            // days since epoch
-  std::array<std::string, 3> ids;                          // the vertices' buoys
-  double area = 0.0;                                       // m^2
+  long day = 0;                  // days since epoch (or group)
+  std::vector<std::string> ids;  // the vertices' buoys (3; a cell's 4, counter-clockwise)
+  double area = 0.0;             // m^2
   double observed_divergence = 0.0, observed_shear = 0.0;  // 1/s
   double model_divergence = 0.0, model_shear = 0.0;        // 1/s
 };
@@ -43,6 +44,34 @@ struct Deformation {
 };
 Deformation linearDeformation(const std::array<double, 3>& x, const std::array<double, 3>& y,
                               const std::array<double, 3>& u, const std::array<double, 3>& v);
+
+// The velocity gradient of a polygon (x, y in m, counter-clockwise or clockwise, u, v in m/s at
+// its vertices) by the line integral around it (Green's theorem, the trapezoidal rule on each
+// side, as the RGPS deformation product computes its cells' gradients; Kwok et al. 2008, JGR
+// 113, C08010):
+//   du/dx = (1/A) sum_i (u_i + u_{i+1}) / 2 (y_{i+1} - y_i),
+//   du/dy = -(1/A) sum_i (u_i + u_{i+1}) / 2 (x_{i+1} - x_i),  the same for v,
+// A the polygon's signed area. Exact for a linear field; for a triangle it is linearDeformation.
+// Throws std::invalid_argument for fewer than 3 vertices, unequal sizes or a zero area.
+Deformation polygonDeformation(const std::vector<double>& x, const std::vector<double>& y,
+                               const std::vector<double>& u, const std::vector<double>& v);
+
+// RGPS-style cells: the quadrilaterals of points that lie on a lattice (RGPS's gridpoints start
+// on a 10 km grid and its deformation product follows the cells they bound). In a group, the
+// lattice spacing s is the median distance to the nearest neighbour; a cell is four points p, q,
+// t, r, counter-clockwise, with q - p and r - p sides of s (1 +- tolerance) at 90 +- 30 deg, and
+// t within tolerance s of p + (q - p) + (r - p) (a parallelogram: the lattice as it deformed).
+struct CellSettings {
+  double tolerance = 0.3;   // of s
+  double min_side = 1e3;    // m, lattices finer than this are not cells
+  double max_side = 100e3;  // m, nor coarser (buoy arrays are triangulated instead)
+  bool IsValid(std::string* error) const;
+};
+
+// The cells of every group (VelocityPair::day) of `pairs`, observed and model deformation by
+// polygonDeformation. Throws std::invalid_argument for invalid settings.
+std::vector<TriangleDeformation> cellDeformations(const std::vector<VelocityPair>& pairs,
+                                                  const CellSettings& settings = {});
 
 // The triangles of every day of `pairs` (one entry per buoy-day), observed and model deformation.
 // Throws std::invalid_argument for invalid settings.
