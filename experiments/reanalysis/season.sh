@@ -6,7 +6,7 @@
 # folds (500 km blocks), THREADS threads in all (2: the shared free run on two, then two analyses
 # at a time), then its report.md with the commit and the load.
 #
-# From the repository root, after building; about 29 minutes on the project's 2 cores.
+# From the repository root, after building; about 18 minutes on the project's 2 cores.
 #
 #   experiments/reanalysis/season.sh
 #   DAYS=4 OUT=runs/tmp-season REPORT=runs/tmp-season/season.md experiments/reanalysis/season.sh
@@ -39,4 +39,8 @@ commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
   cat "$OUT/report.md"
 } > "$REPORT.tmp"
 mv "$REPORT.tmp" "$REPORT"
+# The report's figures beside it (its links are relative).
+for figure in reanalysis_monthly.png reanalysis_maps.png; do
+  if [ -f "$OUT/$figure" ]; then cp "$OUT/$figure" "$(dirname "$REPORT")/$figure"; fi
+done
 echo "report: $REPORT"
