@@ -41,6 +41,22 @@ std::string command(const std::string& args) {
   return "assimilate " + kScene + " " + args + " -q --threads 1";
 }
 
+// Debian's cdo and xarray (scripts/packages.txt) read a gridded file on the map: cdo finds the
+// grid mapping and a curvilinear grid, xarray the 2-D lat/lon as coordinates of `field`.
+void expectMappedForCdoAndXarray(const fs::path& path, const std::string& field) {
+  const Result cdo = seaice::testing::shell("cdo sinfo " + path.string() + " 2>&1");
+  ASSERT_EQ(cdo.exit_code, 0) << cdo.output;
+  EXPECT_NE(cdo.output.find("mapping : polar_stereographic"), std::string::npos) << cdo.output;
+  EXPECT_NE(cdo.output.find("curvilinear"), std::string::npos) << cdo.output;
+  const Result xr = seaice::testing::shell(
+      "/usr/bin/python3 -c \"import xarray; d = xarray.open_dataset('" + path.string() +
+      "'); print(sorted(d." + field + ".coords), d." + field + ".dims)\" 2>&1");
+  ASSERT_EQ(xr.exit_code, 0) << xr.output;
+  EXPECT_NE(xr.output.find("['lat', 'lon', 'time', 'x', 'y'] ('time', 'y', 'x')"),
+            std::string::npos)
+      << xr.output;
+}
+
 TEST(AssimilateCli, OneDayWritesEveryOutput) {
   const fs::path out = scratch("good");
   const Result r =
@@ -85,18 +101,7 @@ TEST(AssimilateCli, OneDayWritesEveryOutput) {
   }
   // ... and Debian's cdo and xarray (scripts/packages.txt) read it so: cdo finds the mapping, and
   // xarray the 2-D lat/lon as coordinates of u.
-  const std::string grid = (out / "gridded_daily.nc").string();
-  const Result cdo = seaice::testing::shell("cdo sinfo " + grid + " 2>&1");
-  ASSERT_EQ(cdo.exit_code, 0) << cdo.output;
-  EXPECT_NE(cdo.output.find("mapping : polar_stereographic"), std::string::npos) << cdo.output;
-  EXPECT_NE(cdo.output.find("curvilinear"), std::string::npos) << cdo.output;
-  const Result xr = seaice::testing::shell(
-      "/usr/bin/python3 -c \"import xarray; d = xarray.open_dataset('" + grid +
-      "'); print(sorted(d.u.coords), d.u.dims, float(d.lat.max()))\" 2>&1");
-  ASSERT_EQ(xr.exit_code, 0) << xr.output;
-  EXPECT_NE(xr.output.find("['lat', 'lon', 'time', 'x', 'y'] ('time', 'y', 'x')"),
-            std::string::npos)
-      << xr.output;
+  expectMappedForCdoAndXarray(out / "gridded_daily.nc", "u");
   // The nudged scene is written with its [assimilation] settings.
   std::ifstream scene(out / "scene.toml");
   const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());
@@ -299,6 +304,7 @@ TEST(AssimilateCli, AnalysisWritesItsCycles) {
   EXPECT_LE(largest_error, 0.2 + 1e-9);
   EXPECT_GT(largest_error, smallest_error) << "smaller near the buoys";
   EXPECT_FALSE(fs::exists(out / "free" / "corrections.nc"));
+  expectMappedForCdoAndXarray(out / "corrections.nc", "current_correction_u");
   EXPECT_FALSE(fs::exists(out / "free" / "gridded_daily.nc") &&
                seaice::netcdf::File((out / "free" / "gridded_daily.nc").string(),
                                     seaice::netcdf::Mode::kRead)
