@@ -53,6 +53,40 @@ double smallestAngle(const std::array<double, 3>& x, const std::array<double, 3>
   return smallest;
 }
 
+// The observed and model deformation of the polygon of pairs[vertices[i]] (in order) of one day
+// or group, by `gradient` (x, y, u, v of the vertices -> Deformation), and its area.
+template <class Gradient>
+TriangleDeformation polygonRecord(const std::vector<VelocityPair>& pairs,
+                                  const std::vector<std::size_t>& vertices, long day,
+                                  const Gradient& gradient) {
+  std::vector<double> x, y, u, v, mu, mv;
+  TriangleDeformation d;
+  d.day = day;
+  for (std::size_t k : vertices) {
+    const VelocityPair& pair = pairs[k];
+    x.push_back(pair.x);
+    y.push_back(pair.y);
+    u.push_back(pair.buoy_u);
+    v.push_back(pair.buoy_v);
+    mu.push_back(pair.model_u);
+    mv.push_back(pair.model_v);
+    d.ids.push_back(pair.id);
+  }
+  double area = 0.0;  // m^2, signed
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const std::size_t j = (i + 1) % x.size();
+    area += 0.5 * (x[i] * y[j] - x[j] * y[i]);
+  }
+  d.area = std::abs(area);
+  const Deformation observed = gradient(x, y, u, v);
+  const Deformation model = gradient(x, y, mu, mv);
+  d.observed_divergence = observed.divergence;
+  d.observed_shear = observed.shear;
+  d.model_divergence = model.divergence;
+  d.model_shear = model.shear;
+  return d;
+}
+
 }  // namespace
 
 std::vector<TriangleDeformation> triangleDeformations(const std::vector<VelocityPair>& pairs,
@@ -68,33 +102,25 @@ std::vector<TriangleDeformation> triangleDeformations(const std::vector<Velocity
     std::vector<Point2> points;
     for (std::size_t r : rows) points.push_back({pairs[r].x, pairs[r].y});
     for (const std::array<int, 3>& t : delaunayTriangles(points)) {
-      std::array<double, 3> x, y, u, v, mu, mv;
-      bool sides_ok = true;
+      const std::vector<std::size_t> vertices{rows[t[0]], rows[t[1]], rows[t[2]]};
+      std::array<double, 3> x, y;
       for (int i = 0; i < 3; ++i) {
-        const VelocityPair& p = pairs[rows[t[i]]];
-        x[i] = p.x;
-        y[i] = p.y;
-        u[i] = p.buoy_u;
-        v[i] = p.buoy_v;
-        mu[i] = p.model_u;
-        mv[i] = p.model_v;
+        x[i] = pairs[vertices[i]].x;
+        y[i] = pairs[vertices[i]].y;
       }
+      bool sides_ok = true;
       for (int i = 0; i < 3; ++i) {
         const double side = std::hypot(x[(i + 1) % 3] - x[i], y[(i + 1) % 3] - y[i]);
         if (side < settings.min_side || side > settings.max_side) sides_ok = false;
       }
       if (!sides_ok || smallestAngle(x, y) < min_angle) continue;
-      TriangleDeformation d;
-      d.day = day;
-      for (int i = 0; i < 3; ++i) d.ids.push_back(pairs[rows[t[i]]].id);
-      d.area = 0.5 * std::abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]));
-      const Deformation observed = linearDeformation(x, y, u, v);
-      const Deformation model = linearDeformation(x, y, mu, mv);
-      d.observed_divergence = observed.divergence;
-      d.observed_shear = observed.shear;
-      d.model_divergence = model.divergence;
-      d.model_shear = model.shear;
-      out.push_back(std::move(d));
+      out.push_back(polygonRecord(pairs, vertices, day,
+                                  [](const std::vector<double>& px, const std::vector<double>& py,
+                                     const std::vector<double>& pu, const std::vector<double>& pv) {
+                                    return linearDeformation(
+                                        {px[0], px[1], px[2]}, {py[0], py[1], py[2]},
+                                        {pu[0], pu[1], pu[2]}, {pv[0], pv[1], pv[2]});
+                                  }));
     }
   }
   return out;
@@ -196,30 +222,8 @@ std::vector<TriangleDeformation> cellDeformations(const std::vector<VelocityPair
           std::array<std::size_t, 4> key{p, q, t, r};
           std::sort(key.begin(), key.end());
           if (!seen.insert(key).second) continue;  // found from another corner
-          const std::array<std::size_t, 4> ring{p, q, t, r};
-          std::vector<double> x, y, u, v, mu, mv;
-          TriangleDeformation d;
-          d.day = day;
-          for (std::size_t k : ring) {
-            const VelocityPair& pair = pairs[rows[k]];
-            x.push_back(pair.x);
-            y.push_back(pair.y);
-            u.push_back(pair.buoy_u);
-            v.push_back(pair.buoy_v);
-            mu.push_back(pair.model_u);
-            mv.push_back(pair.model_v);
-            d.ids.push_back(pair.id);
-          }
-          double area = 0.0;
-          for (int i = 0; i < 4; ++i) area += 0.5 * (x[i] * y[(i + 1) % 4] - x[(i + 1) % 4] * y[i]);
-          d.area = std::abs(area);
-          const Deformation observed = polygonDeformation(x, y, u, v);
-          const Deformation model = polygonDeformation(x, y, mu, mv);
-          d.observed_divergence = observed.divergence;
-          d.observed_shear = observed.shear;
-          d.model_divergence = model.divergence;
-          d.model_shear = model.shear;
-          out.push_back(std::move(d));
+          out.push_back(
+              polygonRecord(pairs, {rows[p], rows[q], rows[t], rows[r]}, day, polygonDeformation));
         }
       }
     }
