@@ -116,6 +116,7 @@ struct CycledAnalysisSettings {
   int iterations = 2;             // outer iterations of the update (1: linear)
   double current_sd_max = 0.2;    // m/s, the current correction's largest prior sd
   double wind_sd_max = 5.0;       // m/s, the wind correction's
+  double nugget_floor = 0.1;      // 1, least share of C(0) in R
   double max_gap = 6.0 * 3600.0;  // s, longest gap between fixes bridged
   double max_fix_interval = 0.0;  // s, D of (1'): longest fix interval analysed (0: none)
   // Is a gap between two fixes an interval of (1')? Longer than max_gap, at least a cycle (a
@@ -349,7 +350,23 @@ class CycledAnalysis {
   const SmootherResult* smoothed() const { return smoothed_ready_ ? &smoothed_ : nullptr; }
 
  private:
-  struct Filter;  // the coefficients and their covariance (Eigen)
+  struct Filter;  // the coefficients and their covariance (analysis_cycle.h)
+  // The steps of analyse(), in order, on one cycle's working data (analysis_cycle.h): the forecast
+  // over the cycle and its innovations (cycled_analysis.cc), then the covariances, the update and
+  // what the cycle keeps (cycled_analysis_update.cc).
+  struct Cycle;
+  Cycle beginCycle(const Model& model);  // z^f set, the displacements to compare
+  // The forecast over the cycle from the cycle's state with the fields as set: each segment's
+  // model position at t1 (valid false where it left the ice); with `gamma`, the wind factor
+  // regressed over the forecast's cells at every full step.
+  std::vector<TrackedPosition> runCycleForecast(const Cycle& cycle, std::complex<double>* gamma);
+  void takeInnovations(Cycle& cycle, const std::vector<TrackedPosition>& forecast_ends);
+  bool fitCycleCovariance(Cycle& cycle);  // false: the cycle cannot be analysed
+  void keepUnanalysedCycle(Cycle& cycle, SmootherCycle record);
+  void fitBackground(Cycle& cycle);      // f, g, B
+  void updateCorrections(Cycle& cycle);  // R, lambda, the Kalman update and outer iterations
+  void keepAnalysedCycle(Cycle& cycle, SmootherCycle record);
+  void setCorrectionFields(const Eigen::VectorXcd& z);
   ObservationSet observations_;
   CycledAnalysisSettings settings_;
   Scene scene_;
