@@ -24,7 +24,8 @@ struct CycledAnalysis::Cycle {
   double t0 = 0.0, t1 = 0.0, length = 0.0;  // s
   long index = 0;                           // k
   double a_current = 1.0, a_wind = 1.0;     // e^{-T/tau_w}, e^{-T/tau_a}
-  Eigen::VectorXcd zf;                      // m/s, z^f = A z^a of the last cycle
+  double a_scale = 1.0;                     // e^{-T/tau_s}, of the wind scale
+  Eigen::VectorXcd zf;                      // m/s (epsilon: 1), z^f = A z^a of the last cycle
   ModelState state;                         // the analysis model's at t0: each forecast's start
   // The displacements compared (geometry only), and the forecast's wind factor gamma.
   std::vector<CycleInnovation> segments;

@@ -24,6 +24,11 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
       {"width_factor", s.width_factor},      {"current_days", s.current_time / 86400.0},
       {"wind_days", s.wind_time / 86400.0},  {"current_fraction", s.current_fraction},
       {"history_days", s.history / 86400.0}, {"covariance", s.covariance}};
+  j["settings"]["nugget_floor"] = s.nugget_floor;
+  if (s.wind_scale_sd > 0.0) {
+    j["settings"]["wind_scale_sd"] = s.wind_scale_sd;
+    j["settings"]["wind_scale_days"] = s.wind_scale_time / 86400.0;
+  }
   j["grid"] = {
       {"nx", g.nx},         {"ny", g.ny},         {"x_min_m", g.x_min},    {"x_max_m", g.x_max},
       {"y_min_m", g.y_min}, {"y_max_m", g.y_max}, {"radius_m", g.radius()}};
@@ -63,6 +68,13 @@ nlohmann::ordered_json cycledAnalysisJson(const CycledAnalysis& analysis) {
     e["current_correction_rms_m_per_s"] = c.current_rms;
     e["wind_correction_rms_m_per_s"] = c.wind_rms;
     e["inflation"] = c.inflation;
+    if (s.wind_scale_sd > 0.0) {
+      // The analysed wind scale 1 + epsilon: the stress's drag factor |1 + epsilon|^2 and the
+      // wind's rotation (clockwise positive, as the turning above).
+      e["wind_scale_drag_factor"] = std::norm(c.wind_scale);
+      e["wind_scale_turning_deg"] = -std::arg(c.wind_scale) * 180.0 / M_PI;
+      e["wind_scale_sd"] = number(c.wind_scale_sd);
+    }
     e["outer_misfit_rms_m_per_s"] = c.outer_misfit_rms;
     e["outer_iterations_worse"] = c.outer_iterations_worse;
     e["response"] = std::abs(c.response);

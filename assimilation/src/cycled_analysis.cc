@@ -51,9 +51,14 @@ CycledAnalysis::CycledAnalysis(const Scene& scene, const ObservationSet& observa
                                  settings_.width_factor);
   current_ = std::make_shared<CycledCorrectionField>("analysed-current-correction", grid_);
   wind_ = std::make_shared<CycledCorrectionField>("analysed-wind-correction", grid_);
-  inputs_ = ModelInputs::withForcingCorrections(base, wind_, current_);
-  const int n = 2 * grid_.centres();
-  filter_->z = Eigen::VectorXcd::Zero(n);
+  std::shared_ptr<const VectorField> wind_correction = wind_;
+  if (settings_.wind_scale_sd > 0.0) {
+    base_wind_ = base->sharedWind();
+    wind_scale_ = std::make_shared<WindScaleField>(base_wind_);
+    wind_correction = std::make_shared<SumField>(wind_, wind_scale_);
+  }
+  inputs_ = ModelInputs::withForcingCorrections(base, wind_correction, current_);
+  filter_->z = Eigen::VectorXcd::Zero(coefficients());
   error_raster_ = analysisErrorRaster(grid_);
 }
 
@@ -84,6 +89,10 @@ void CycledAnalysis::setForecastCorrections(int cycles_ahead) {
   }
   current_->set(c);
   wind_->set(w);
+  if (wind_scale_) {
+    wind_scale_->set(std::exp(-n * settings_.cycle / settings_.wind_scale_time) *
+                     filter_->z(2 * centres));
+  }
 }
 
 void CycledAnalysis::finish() {
@@ -106,7 +115,7 @@ void CycledAnalysis::analyse(const Model& model) {
   // What the smoother needs of this cycle (the misfits after the analysis run, in smooth()).
   SmootherCycle record;
   record.time = cycle.t0;
-  record.forecast = cycle.zf;
+  record.forecast = cycle.zf.head(2 * grid_.centres());
   record.a_current = cycle.a_current;
   record.a_wind = cycle.a_wind;
   record.response = response_;
@@ -126,6 +135,7 @@ void CycledAnalysis::setCorrectionFields(const Eigen::VectorXcd& z) {
   std::vector<std::complex<double>> w(z.data() + centres, z.data() + 2 * centres);
   current_->set(c);
   wind_->set(w);
+  if (wind_scale_) wind_scale_->set(z(2 * centres));
 }
 
 CycledAnalysis::Cycle CycledAnalysis::beginCycle(const Model& model) {
@@ -137,11 +147,13 @@ CycledAnalysis::Cycle CycledAnalysis::beginCycle(const Model& model) {
   c.index = static_cast<long>(std::lround((c.t0 - start_) / settings_.cycle));
   c.a_current = std::exp(-c.length / settings_.current_time);
   c.a_wind = std::exp(-c.length / settings_.wind_time);
+  c.a_scale = std::exp(-c.length / settings_.wind_scale_time);
 
   // z^f = A z^a: the corrections the forecast (and, without observations, the cycle) runs with.
   c.zf = filter_->z;
   c.zf.head(centres) *= c.a_current;
-  c.zf.tail(centres) *= c.a_wind;
+  c.zf.segment(centres, centres) *= c.a_wind;
+  if (wind_scale_) c.zf(2 * centres) *= c.a_scale;
   setCorrectionFields(c.zf);
 
   // The forecast over the cycle, with a passive point at every buoy observed at both ends, and
@@ -245,7 +257,8 @@ void CycledAnalysis::takeInnovations(Cycle& c, const std::vector<TrackedPosition
   c.diag.forecast_rms_withheld = rmsOf(innovations_, c.first, false);
 
   const std::size_t m = c.used_rows.size();
-  c.h.resize(static_cast<Eigen::Index>(m), 2 * centres);
+  const int n = coefficients();
+  c.h.resize(static_cast<Eigen::Index>(m), n);
   c.d.resize(static_cast<Eigen::Index>(m));
   // (1'): what the past cycles' corrections, where they differ from today's, made of a fix
   // interval's misfit (removed from d, so that d observes today's forcing error).
@@ -259,7 +272,7 @@ void CycledAnalysis::takeInnovations(Cycle& c, const std::vector<TrackedPosition
     // overshoots by 1 / sum_j s_j a^(k-j) wherever the error lives longer than the filter's
     // tau: measured, the steady wind twin of the tests was made worse than the free run.)
     // 0 for a displacement over the cycle.
-    Eigen::VectorXcd past = Eigen::VectorXcd::Zero(2 * centres);  // sum_j s_j (z^f - z^a_j)
+    Eigen::VectorXcd past = Eigen::VectorXcd::Zero(n);  // sum_j s_j (z^f - z^a_j)
     const double ta = e.end_time - e.interval;
     for (long j = c.index - 1; j >= 0; --j) {
       const double s0 = start_ + static_cast<double>(j) * settings_.cycle;
@@ -267,7 +280,9 @@ void CycledAnalysis::takeInnovations(Cycle& c, const std::vector<TrackedPosition
       if (s1 <= ta + 1e-6) break;
       if (static_cast<std::size_t>(j) >= smoother_cycles_.size()) continue;
       const double sj = (std::min(s1, e.end_time) - std::max(s0, ta)) / e.interval;
-      past += sj * (c.zf - smoother_cycles_[static_cast<std::size_t>(j)].analysis);
+      const std::size_t cj = static_cast<std::size_t>(j);
+      past.head(2 * centres) += sj * (c.zf.head(2 * centres) - smoother_cycles_[cj].analysis);
+      if (wind_scale_) past(2 * centres) += sj * (c.zf(2 * centres) - wind_scales_[cj]);
     }
     std::complex<double> offset(0.0, 0.0);
     for (int k = 0; k < centres; ++k) {
@@ -276,9 +291,23 @@ void CycledAnalysis::takeInnovations(Cycle& c, const std::vector<TrackedPosition
       c.h(r, centres + k) = c.gamma * phi;
       offset += phi * (past(k) + c.gamma * past(centres + k));
     }
+    if (wind_scale_) {
+      // The scene's wind at the innovation, averaged over the cycle's full steps: epsilon's row.
+      std::complex<double> wind_sum(0.0, 0.0);
+      int steps = 0;
+      for (double t = c.t0; t < c.t1 - 1e-6; ++steps) {
+        t = std::min(t + full_step_, c.t1);
+        const Eigen::Vector2d w = base_wind_->at(e.x, e.y, t);
+        wind_sum += std::complex<double>(w.x(), w.y());
+      }
+      c.h(r, 2 * centres) = c.gamma * wind_sum / static_cast<double>(std::max(steps, 1));
+      offset += c.h(r, 2 * centres) * past(2 * centres);
+    }
     c.past_offset[r] = response_ * offset;
     c.d(r) = std::complex<double>(e.u, e.v) - c.past_offset[r];
-    const std::complex<double> forcing_error = c.d(r) + (c.h.row(r) * c.zf)(0);
+    // The forcing error the fields' covariances describe: without epsilon's part.
+    const std::complex<double> forcing_error =
+        c.d(r) + (c.h.row(r).head(2 * centres) * c.zf.head(2 * centres))(0);
     forcing_innovations_.push_back(
         {c.index, e.trajectory, e.x, e.y, forcing_error.real(), forcing_error.imag()});
   }

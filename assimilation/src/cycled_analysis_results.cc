@@ -250,6 +250,9 @@ void CycledAnalysis::setSmoothedCorrections(double time) {
   const int centres = grid_.centres();
   current_->set(std::vector<std::complex<double>>(z.data(), z.data() + centres));
   wind_->set(std::vector<std::complex<double>>(z.data() + centres, z.data() + 2 * centres));
+  if (wind_scale_ && static_cast<std::size_t>(k) < wind_scales_.size()) {
+    wind_scale_->set(wind_scales_[static_cast<std::size_t>(k)]);
+  }
 }
 
 void CycledAnalysis::beginSmoothedCycle(const Model& model) {

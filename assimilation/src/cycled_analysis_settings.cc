@@ -23,6 +23,9 @@ bool CycledAnalysisSettings::IsValid(std::string* error) const {
   if (iterations < 1) return fail("at least one iteration");
   if (!(current_sd_max > 0.0) || !(wind_sd_max > 0.0)) return fail("the sd caps must be > 0");
   if (!(nugget_floor >= 0.0 && nugget_floor <= 1.0)) return fail("the nugget floor is in [0, 1]");
+  if (!(wind_scale_sd >= 0.0) || !(wind_scale_time > 0.0)) {
+    return fail("the wind scale's sd must be >= 0 and its time > 0");
+  }
   if (!(max_gap > 0.0) || !(position_error > 0.0)) return fail("gap and error must be > 0");
   if (!(max_fix_interval >= 0.0)) return fail("the longest fix interval must be >= 0");
   if (mode != "filter" && mode != "smoother") return fail("mode " + mode + ": filter or smoother");
@@ -48,6 +51,8 @@ CycledAnalysisSettings CycledAnalysisSettings::fromScene(const Scene& scene) {
   s.current_sd_max = scene.number("assimilation.analysis_current_sd_max_m_per_s");
   s.wind_sd_max = scene.number("assimilation.analysis_wind_sd_max_m_per_s");
   s.nugget_floor = scene.number("assimilation.analysis_nugget_floor");
+  s.wind_scale_sd = scene.number("assimilation.analysis_wind_scale_sd");
+  s.wind_scale_time = scene.number("assimilation.analysis_wind_scale_days") * 86400.0;
   s.max_gap = scene.number("assimilation.max_gap_hours") * 3600.0;
   s.max_fix_interval = scene.number("assimilation.analysis_max_fix_interval_days") * 86400.0;
   s.position_error = scene.number("assimilation.position_error_m");

@@ -73,8 +73,12 @@ void CycledAnalysis::keepUnanalysedCycle(Cycle& c, SmootherCycle record) {
   c.diag.analysed = false;
   c.diag.chi2_per_observation = kNaN;
   filter_->z = c.zf;
+  if (wind_scale_) {
+    c.diag.wind_scale = 1.0 + c.zf(2 * centres);
+    wind_scales_.push_back(c.zf(2 * centres));
+  }
   cycles_.push_back(c.diag);
-  record.analysis = c.zf;
+  record.analysis = c.zf.head(2 * centres);
   // The priors alone: the last cycle's variances and modes carried (wide ones before any).
   const SmootherCycle* last = smoother_cycles_.empty() ? nullptr : &smoother_cycles_.back();
   record.current_variance = last ? last->current_variance : std::pow(settings_.current_sd_max, 2);
@@ -124,14 +128,16 @@ void CycledAnalysis::fitBackground(Cycle& c) {
   addGaussian(fit.short_variance, fit.short_length);
   addGaussian(fit.background_variance - fit.short_variance - fit.uniform_variance, fit.length);
   c.g.array() += fit.uniform_variance / fit.background_variance / std::pow(phi.sum(), 2);
-  c.b = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
+  c.b = Eigen::MatrixXcd::Zero(coefficients(), coefficients());
   // Each field's variance, at most its largest plausible one.
   c.current_variance =
       std::min(f * fit.background_variance, std::pow(settings_.current_sd_max, 2));  // m^2/s^2
   c.wind_variance = std::min((1.0 - f) * fit.background_variance / std::norm(c.gamma),
                              std::pow(settings_.wind_sd_max, 2));  // m^2/s^2
   c.b.topLeftCorner(centres, centres) = c.current_variance * c.g.cast<std::complex<double>>();
-  c.b.bottomRightCorner(centres, centres) = c.wind_variance * c.g.cast<std::complex<double>>();
+  c.b.block(centres, centres, centres, centres) =
+      c.wind_variance * c.g.cast<std::complex<double>>();
+  if (wind_scale_) c.b(2 * centres, 2 * centres) = std::pow(settings_.wind_scale_sd, 2);  // 1
 }
 
 void CycledAnalysis::updateCorrections(Cycle& c) {
@@ -144,11 +150,13 @@ void CycledAnalysis::updateCorrections(Cycle& c) {
   // (tr(H Q H^*) / m), in [1, 10]. Inflating Q, not P^f, keeps the variance of a field no buoy
   // sees bounded by lambda B (an AR(1) process's stationary variance), where a multiplicative
   // inflation of P^f would let it grow without end.
-  Eigen::VectorXd a(2 * centres);
+  const int n = coefficients();
+  Eigen::VectorXd a(n);
   a.head(centres).setConstant(c.a_current);
-  a.tail(centres).setConstant(c.a_wind);
-  Eigen::MatrixXcd carried = Eigen::MatrixXcd::Zero(2 * centres, 2 * centres);
-  Eigen::VectorXd keep = Eigen::VectorXd::Ones(2 * centres);
+  a.segment(centres, centres).setConstant(c.a_wind);
+  if (wind_scale_) a(2 * centres) = c.a_scale;
+  Eigen::MatrixXcd carried = Eigen::MatrixXcd::Zero(n, n);
+  Eigen::VectorXd keep = Eigen::VectorXd::Ones(n);
   if (filter_->p.size() != 0) {
     carried = a.asDiagonal() * filter_->p * a.asDiagonal();
     keep = (1.0 - a.array().square()).sqrt().matrix();
@@ -186,8 +194,10 @@ void CycledAnalysis::updateCorrections(Cycle& c) {
     const Eigen::MatrixXcd phi_g =
         (c.h.leftCols(centres).real() * c.g).cast<std::complex<double>>();
     h_new.leftCols(centres) = (response_ * keep(0) * keep(0) * c.current_variance) * phi_g;
-    h_new.rightCols(centres) =
+    h_new.middleCols(centres, centres) =
         (response_ * c.gamma * keep(centres) * keep(centres) * c.wind_variance) * phi_g;
+    // epsilon is independent of the fields in B: its column is H's times its own Q.
+    if (wind_scale_) h_new.col(2 * centres) = hb.col(2 * centres) * q(2 * centres, 2 * centres);
   }
   {
     // Per component (m^2/s^2): a complex innovation holds two. tr(X H^*) = sum(X .* conj(H)).
@@ -252,10 +262,27 @@ void CycledAnalysis::updateCorrections(Cycle& c) {
   }
   filter_->p = c.update.posterior;
   setCorrectionFields(filter_->z);
+  if (wind_scale_) {
+    c.diag.wind_scale = 1.0 + filter_->z(2 * centres);
+    c.diag.wind_scale_sd = std::sqrt(std::max(filter_->p(2 * centres, 2 * centres).real(), 0.0));
+  }
 }
 
 void CycledAnalysis::keepAnalysedCycle(Cycle& c, SmootherCycle record) {
   const std::size_t m = c.used_rows.size();
+  const int fields = 2 * grid_.centres();
+  // The error maps and the smoother take the fields' coefficients; the wind scale stays the
+  // filter's in the smoother's runs (setSmoothedCorrections).
+  Eigen::MatrixXcd pf_fields, posterior_fields, b_fields;
+  if (wind_scale_) {
+    wind_scales_.push_back(filter_->z(fields));
+    pf_fields = c.pf.topLeftCorner(fields, fields);
+    posterior_fields = c.update.posterior.topLeftCorner(fields, fields);
+    b_fields = c.b.topLeftCorner(fields, fields);
+  }
+  const Eigen::MatrixXcd& pf = wind_scale_ ? pf_fields : c.pf;
+  const Eigen::MatrixXcd& posterior = wind_scale_ ? posterior_fields : c.update.posterior;
+  const Eigen::MatrixXcd& b = wind_scale_ ? b_fields : c.b;
   c.diag.analysed = true;
   double sum_current = 0.0, sum_wind = 0.0;
   for (std::size_t r = 0; r < m; ++r) {
@@ -269,7 +296,7 @@ void CycledAnalysis::keepAnalysedCycle(Cycle& c, SmootherCycle record) {
   {
     const double fix_variance =
         2.0 * settings_.position_error * settings_.position_error / (c.length * c.length);
-    const AnalysisErrorModel errors(grid_, c.update.posterior, c.diag.inflation * c.b, c.gamma,
+    const AnalysisErrorModel errors(grid_, posterior, c.diag.inflation * b, c.gamma,
                                     c.diag.covariance.background_variance,
                                     std::max(c.observation_variance - fix_variance, 0.0));
     for (std::size_t row = c.first; row < innovations_.size(); ++row) {
@@ -280,14 +307,14 @@ void CycledAnalysis::keepAnalysedCycle(Cycle& c, SmootherCycle record) {
     error_maps_.push_back(
         {c.t0, std::move(maps.variance), errors.outsideVariance(), std::move(maps.corrections)});
   }
-  record.analysis = filter_->z;
-  record.forecast_sd = c.pf.diagonal().real().cwiseMax(0.0).cwiseSqrt();
+  record.analysis = filter_->z.head(fields);
+  record.forecast_sd = pf.diagonal().real().cwiseMax(0.0).cwiseSqrt();
   // B with this cycle's inflation: the spread the filter let the corrections have.
   record.current_variance = c.diag.inflation * c.current_variance;
   record.wind_variance = c.diag.inflation * c.wind_variance;
   record.observation_variance = c.observation_variance;
   record.analysed = true;
-  keepSmootherCycle(std::move(record), &c.g, &c.diag.covariance, &c.pf);
+  keepSmootherCycle(std::move(record), &c.g, &c.diag.covariance, &pf);
   cycles_.push_back(c.diag);
 }
 

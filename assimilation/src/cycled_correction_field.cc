@@ -1,10 +1,11 @@
 // The analysed correction fields (cycled_analysis.h): CycledCorrectionField on its raster, the
-// grid of an analysis and its coefficients' correlation and draw factor.
+// grid of an analysis and its coefficients' correlation and draw factor, and the wind scale.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "seaice/assimilation/cycled_analysis.h"
 
@@ -113,6 +114,16 @@ Eigen::MatrixXd coefficientDrawFactor(const CurrentCorrectionGrid& grid, double 
   const CoefficientCorrelation c = coefficientCorrelation(grid, spacing, field_length);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c.term / c.centre_variance);
   return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+WindScaleField::WindScaleField(std::shared_ptr<const VectorField> wind) : wind_(std::move(wind)) {
+  if (!wind_) throw std::invalid_argument("WindScaleField: no wind");
+}
+
+Eigen::Vector2d WindScaleField::at(double x, double y, double t) const {
+  const Eigen::Vector2d w = wind_->at(x, y, t);
+  const std::complex<double> scaled = epsilon_ * std::complex<double>(w.x(), w.y());
+  return {scaled.real(), scaled.imag()};
 }
 
 }  // namespace seaice

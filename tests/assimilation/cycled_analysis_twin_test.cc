@@ -237,6 +237,58 @@ TEST(CycledAnalysisTwin, AnalysesFixesAtIrregularTimes) {
       -100.0 * r.reduction_withheld, twin.error_rms, twin.truth_rms);
 }
 
+// A wind whose drag and turning are wrong: the truth's wind is (1 + epsilon) W, scaled by 0.85 and
+// turned 11.5 deg anticlockwise, in the box's cyclone-driven wind W, which changes direction
+// through the run. The analysis of the wind scale (analysis_wind_scale_sd 0.3) recovers 1 +
+// epsilon within 0.05 by the last cycle and cuts the withheld error by at least 50%; it does
+// better than the same analysis without it, whose additive wind correction must be re-learnt as
+// the wind turns.
+TEST(CycledAnalysisTwin, RecoversAWindScaleThatFollowsTheWeather) {
+  const Scene scene = boxScene();
+  const auto base = ModelInputs::load(scene);
+  const std::complex<double> truth = std::polar(0.85, 0.2);  // 1 + epsilon
+  auto error = std::make_shared<WindScaleField>(base->sharedWind());
+  error->set(truth - 1.0);
+  const ObservationSet observations = truthObservations(scene, base, error, true);
+  const auto run = [&](const std::string& name, const std::string& scale_sd) {
+    const Scene model_scene = boxScene(
+        {"assimilation.method=analysis", "assimilation.analysis_wind_scale_sd=" + scale_sd});
+    AssimilateOptions options;
+    options.method = "analysis";
+    options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
+    fs::remove_all(options.output);
+    options.days = kDays;
+    options.threads = 1;
+    options.selection = halfSplit();
+    return runAssimilation(model_scene, observations, options, base);
+  };
+  const AssimilationResult with = run("scale", "0.3");
+  const AssimilationResult without = run("no_scale", "0");
+  ASSERT_GT(with.free_withheld.count, 40);
+  EXPECT_GT(with.free_withheld.rms, 0.01);
+  const CycleDiagnostics& last = with.analysis->cycles().back();
+  ASSERT_TRUE(last.analysed);
+  EXPECT_LT(std::abs(last.wind_scale - truth), 0.05) << last.wind_scale << " against " << truth;
+  EXPECT_GT(last.wind_scale_sd, 0.0);
+  EXPECT_LT(last.wind_scale_sd, 0.3);
+  EXPECT_GE(with.reduction_withheld, 0.5)
+      << with.free_withheld.rms << " -> " << with.nudged_withheld.rms;
+  EXPECT_LT(with.nudged_withheld.rms, without.nudged_withheld.rms);
+  for (const CycleDiagnostics& c : without.analysis->cycles()) {
+    EXPECT_EQ(c.wind_scale, std::complex<double>(1.0, 0.0));  // not analysed: absent
+  }
+  std::printf(
+      "wind scale twin: 1 + epsilon %.3f at %.1f deg (truth 0.850 at 11.5), sd %.3f; withheld RMS "
+      "free %.4f, analysis %.4f, without the scale %.4f m/s\n",
+      std::abs(last.wind_scale), std::arg(last.wind_scale) * 180.0 / M_PI, last.wind_scale_sd,
+      with.free_withheld.rms, with.nudged_withheld.rms, without.nudged_withheld.rms);
+  std::ifstream in(fs::temp_directory_path() / "seaice_analysis_twin_scale" / "assimilation.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["analysis"]["cycles"].back()["wind_scale_drag_factor"].get<double>(),
+              std::norm(last.wind_scale), 1e-12);
+  EXPECT_DOUBLE_EQ(j["analysis"]["settings"]["wind_scale_sd"].get<double>(), 0.3);
+}
+
 // Forecasts from the analysis of the current-error twin (forecast.h): the error is steady, so the
 // analysed current carries over and every lead beats the free run by far; persistence of a
 // rotating wind's drift does worse than both. The table's rows score the same buoy-days.

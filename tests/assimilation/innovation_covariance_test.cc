@@ -162,5 +162,19 @@ TEST(CycledCorrectionField, RasterMatchesTheExactField) {
   EXPECT_THROW(field.set({}), std::invalid_argument);
 }
 
+// The wind scale is the complex product epsilon W: at epsilon = 0.2 i a wind of (3, 4) m/s gives
+// (-0.8, 0.6) m/s (0.2 times the wind turned 90 degrees anticlockwise), exactly; 0 gives nothing.
+TEST(WindScaleField, IsTheComplexProductWithTheWind) {
+  WindScaleField scale(std::make_shared<UniformField>(3.0, 4.0));
+  EXPECT_EQ(scale.at(1e5, 2e5, 3600.0), Eigen::Vector2d(0.0, 0.0));
+  scale.set({0.0, 0.2});
+  const Eigen::Vector2d v = scale.at(1e5, 2e5, 3600.0);
+  EXPECT_NEAR(v.x(), -0.8, 1e-15);
+  EXPECT_NEAR(v.y(), 0.6, 1e-15);
+  scale.set({-0.1, 0.0});
+  EXPECT_NEAR(scale.at(0.0, 0.0, 0.0).y(), -0.4, 1e-15);
+  EXPECT_THROW(WindScaleField(nullptr), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace seaice

@@ -61,7 +61,8 @@
 // Gaussian length and nugget that best predict each used buoy's innovation from the others' of
 // the same cycle; or by the Hollingsworth-Loennberg fit of binned pair covariances (two scales
 // and a constant, its shortest length S: a shorter error is one the corrections cannot hold),
-// with Desroziers' R. Either way sigma_o^2 is at least a tenth of the innovations' variance and
+// with Desroziers' R. Either way sigma_o^2 is at least the share analysis_nugget_floor (0.1) of
+// the innovations' variance and
 // the fixes' own error. And the lag-one correlation rho_b of their correlated part. rho_b splits
 // sigma_b^2 between the fields: a mixture of the two AR(1) processes has rho_b = f a_w + (1 - f)
 // a_a, so the persistent (current) share is f = (rho_b - a_a) / (a_w - a_a) (clipped to [0.05,
@@ -70,6 +71,12 @@
 // squared, G the coefficients' Gaussian correlation with length L_c = sqrt(max(L^2 - 2 R^2,
 // (S/2)^2)) (the basis adds 2 R^2 to the field's squared length), scaled so that a field at the
 // grid's centre has unit variance.
+//
+// Optionally (analysis_wind_scale_sd > 0) the state has one more coefficient, the complex scale
+// epsilon of the scene's wind (WindScaleField), AR(1) with tau_s = analysis_wind_scale_days and
+// prior sd analysis_wind_scale_sd, independent of the fields in B; its row of (2) at a buoy is
+// beta gamma Wbar, Wbar the scene's wind there averaged over the cycle's full steps. The
+// covariance fit sees the forcing error without epsilon's part, d + H_fields z^f_fields.
 //
 // Analysis (the Kalman filter on the coefficients): S = H P^f H^* + sigma_o^2 I,
 //   K = P^f H^* S^{-1},  z^a = z^f + K d,  P^a = P^f - K H P^f.
@@ -113,12 +120,16 @@ struct CycledAnalysisSettings {
   // How B and R are estimated from them (innovation_covariance.h): "cross-validation" or
   // "hollingsworth-loennberg" (with Desroziers' R).
   std::string covariance = "cross-validation";
-  int iterations = 2;             // outer iterations of the update (1: linear)
-  double current_sd_max = 0.2;    // m/s, the current correction's largest prior sd
-  double wind_sd_max = 5.0;       // m/s, the wind correction's
-  double nugget_floor = 0.1;      // 1, least share of C(0) in R
-  double max_gap = 6.0 * 3600.0;  // s, longest gap between fixes bridged
-  double max_fix_interval = 0.0;  // s, D of (1'): longest fix interval analysed (0: none)
+  int iterations = 2;           // outer iterations of the update (1: linear)
+  double current_sd_max = 0.2;  // m/s, the current correction's largest prior sd
+  double wind_sd_max = 5.0;     // m/s, the wind correction's
+  double nugget_floor = 0.1;    // 1, least share of C(0) in R
+  // The analysed scale of the wind (WindScaleField): prior sd of epsilon (0: not analysed) and
+  // its decorrelation time.
+  double wind_scale_sd = 0.1;               // 1
+  double wind_scale_time = 30.0 * 86400.0;  // s, tau_s
+  double max_gap = 6.0 * 3600.0;            // s, longest gap between fixes bridged
+  double max_fix_interval = 0.0;            // s, D of (1'): longest fix interval analysed (0: none)
   // Is a gap between two fixes an interval of (1')? Longer than max_gap, at least a cycle (a
   // shorter interval's mean velocity holds sub-daily motion that R does not describe), at most D.
   bool isFixInterval(double gap) const;
@@ -154,6 +165,28 @@ class CycledCorrectionField final : public VectorField {
   double x0_ = 0.0, y0_ = 0.0, step_ = 1.0;  // m, the raster's origin and spacing
   int nx_ = 0, ny_ = 0;
   std::vector<std::complex<double>> raster_;  // m/s, row-major, nx_ * ny_
+};
+
+// The analysed scale of the scene's wind: epsilon W(x, t), epsilon complex, added to the wind W,
+// so that the corrected wind is (1 + epsilon) W: rotated by arg(1 + epsilon) and scaled by
+// |1 + epsilon|, which changes the air stress's drag by |1 + epsilon|^2 and its turning by the
+// rotation. Unlike the additive wind correction it follows the weather: an error of the drag or
+// the turning that lasts while the wind changes direction (a season's bias of speed or angle).
+class WindScaleField final : public VectorField {
+ public:
+  explicit WindScaleField(std::shared_ptr<const VectorField> wind);
+  std::string name() const override { return "analysed-wind-scale"; }
+  Eigen::Vector2d at(double x, double y, double t) const override;
+  void checkCoverage(double t_begin, double t_end) const override {
+    wind_->checkCoverage(t_begin, t_end);
+  }
+  bool isThreadSafe() const override { return wind_->isThreadSafe(); }
+  void set(std::complex<double> epsilon) { epsilon_ = epsilon; }
+  std::complex<double> epsilon() const { return epsilon_; }
+
+ private:
+  std::shared_ptr<const VectorField> wind_;
+  std::complex<double> epsilon_{0.0, 0.0};
 };
 
 // The scene's full step (s), after checking that `cycle` (s) is a whole number of them; throws
@@ -228,6 +261,9 @@ struct CycleDiagnostics {
   double current_rms = 0.0, wind_rms = 0.0;  // m/s, the analysed fields' RMS at the used buoys
   std::complex<double> response{1.0, 0.0};   // beta in (2) this cycle's analysis used
   double inflation = 1.0;                    // lambda, Q's inflation
+  // With the wind scale analysed: 1 + epsilon^a the analysis run used, and epsilon's sd.
+  std::complex<double> wind_scale{1.0, 0.0};
+  double wind_scale_sd = kNotKnown;
   // The RMS of y - h(z) at the used buoys for the forecast (z^f) and after each outer iteration's
   // forecast with the iterate (m/s); iterations whose misfit exceeds the forecast's are counted.
   std::vector<double> outer_misfit_rms;
@@ -374,6 +410,12 @@ class CycledAnalysis {
   int threads_ = 1;
   CurrentCorrectionGrid grid_;
   std::shared_ptr<CycledCorrectionField> current_, wind_;
+  // With settings_.wind_scale_sd > 0: epsilon, the coefficient after the fields' (index
+  // 2 centres), of every cycle as the analysis run used it.
+  std::shared_ptr<const VectorField> base_wind_;
+  std::shared_ptr<WindScaleField> wind_scale_;
+  std::vector<std::complex<double>> wind_scales_;
+  int coefficients() const { return 2 * grid_.centres() + (wind_scale_ ? 1 : 0); }
   std::shared_ptr<const ModelInputs> inputs_;
   void harvestAnalysisCycle();  // the analysis run's points of the cycle that just ended
   std::unique_ptr<Model> forecast_;

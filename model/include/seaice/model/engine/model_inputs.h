@@ -39,6 +39,8 @@ class ModelInputs {
   const PiomasThickness* piomas() const { return piomas_.get(); }        // PIOMAS scenes only
   const Shore& shore() const { return *shore_; }
   const VectorField& wind() const { return *wind_; }
+  // The wind shared, for a correction that scales it (the cycled analysis's wind scale).
+  const std::shared_ptr<const VectorField>& sharedWind() const { return wind_; }
   const VectorField& current() const { return *current_; }
   const std::vector<Point2>& coastalCellPositions() const { return coast_; }  // m
 
