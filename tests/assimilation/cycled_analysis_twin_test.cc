@@ -116,11 +116,21 @@ Twin runTwin(bool wind_error, const std::string& name, bool irregular = false,
   const CycledCorrectionField& analysed =
       wind_error ? analysis.windCorrection() : analysis.currentCorrection();
   const long last = analysis.innovations().back().cycle;
+  // The analysed wind error is the additive field plus the wind scale's part epsilon W (the
+  // scene's wind at the middle of the last cycle).
+  const std::complex<double> epsilon = analysis.cycles().back().wind_scale - 1.0;
+  const double t_mid = (static_cast<double>(last) + 0.5) * analysis.settings().cycle;
   double s_truth = 0.0, s_error = 0.0;
   long n = 0;
   for (const CycleInnovation& e : analysis.innovations()) {
     if ((!irregular && e.cycle != last) || !e.used) continue;
-    const Eigen::Vector2d t = error->exactAt(e.x, e.y), a = analysed.exactAt(e.x, e.y);
+    Eigen::Vector2d a = analysed.exactAt(e.x, e.y);
+    if (wind_error) {
+      const Eigen::Vector2d w = base->wind().at(e.x, e.y, t_mid);
+      const std::complex<double> scaled = epsilon * std::complex<double>(w.x(), w.y());
+      a += Eigen::Vector2d(scaled.real(), scaled.imag());
+    }
+    const Eigen::Vector2d t = error->exactAt(e.x, e.y);
     s_truth += t.squaredNorm();
     s_error += (a - t).squaredNorm();
     ++n;
@@ -177,8 +187,8 @@ TEST(CycledAnalysisTwin, RecoversACurrentError) {
 // The wind twin with the used buoys observed every 1.5-3 days at any hour: without fix intervals
 // (the default) no cycle has a used buoy observed at both its ends, so nothing is analysed; with
 // intervals of up to 4 days every fix interval is analysed in the cycle it ends in, and the
-// analysis cuts the withheld daily-velocity error by at least 30% (measured 46%; hourly buoys
-// 72%, above) and recovers the wind error within 40% RMS over the cycles' used buoys (0.47 of
+// analysis cuts the withheld daily-velocity error by at least 30% (measured 44%; hourly buoys
+// 72%, above) and recovers the wind error within 40% RMS over the cycles' used buoys (0.54 of
 // 1.84 m/s, the first cycle's unanalysed error included).
 TEST(CycledAnalysisTwin, AnalysesFixesAtIrregularTimes) {
   const Twin none = runTwin(true, "irregular_off", true, 0.0);
