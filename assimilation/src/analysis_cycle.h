@@ -36,14 +36,14 @@ struct CycledAnalysis::Cycle {
   // corrections made of a fix interval's misfit (past_offset).
   std::size_t first = 0;
   std::vector<std::size_t> used_rows, point_of_row;
-  Eigen::MatrixXcd h;                             // m x 2n
+  Eigen::MatrixXcd h;                             // m x coefficients() (2n, or 2n + 1)
   Eigen::VectorXcd d;                             // m/s
   std::vector<std::complex<double>> past_offset;  // m/s
   long oldest = 0;                                // the newest cycle out of the history window
   InnovationCovarianceSettings fit_settings;      // with the cycle's floors of R
   // The background: the coefficients' correlation g, B, and each field's variance.
   Eigen::MatrixXd g;                                   // 1
-  Eigen::MatrixXcd b;                                  // m^2/s^2
+  Eigen::MatrixXcd b;                                  // m^2/s^2 (epsilon's entry: 1)
   double current_variance = 0.0, wind_variance = 0.0;  // m^2/s^2
   // The update: P^f and the Kalman update with R.
   Eigen::MatrixXcd pf;  // m^2/s^2
