@@ -2,6 +2,7 @@
 #include "seaice/assimilation/correction_fields_output.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "cf_raster.h"
@@ -69,6 +70,18 @@ void writeCorrectionFields(const std::string& path, const CorrectionFields& fiel
     var_analysed.putText("long_name",
                          "1: the cycle was analysed; 0: too few innovations, the fields carried "
                          "over and no error estimate");
+    std::optional<netcdf::Variable> scale_drag, scale_turning;
+    if (fields.wind_scaled) {
+      scale_drag = file.defineVariable("wind_scale_drag_factor", Type::kDouble, {dim_t});
+      scale_drag->putText("units", "1");
+      scale_drag->putText("long_name",
+                          "|1 + epsilon|^2: the factor of the air stress's drag from the analysed "
+                          "scale of the wind, (1 + epsilon) W");
+      scale_turning = file.defineVariable("wind_scale_turning", Type::kDouble, {dim_t});
+      scale_turning->putText("units", "degree");
+      scale_turning->putText(
+          "long_name", "-arg(1 + epsilon): the analysed turn of the wind, clockwise positive");
+    }
     const CfRaster coordinates = defineCfRaster(file, dim_y, dim_x, projection);
     const double fill = 9.96921e36;
     auto def = [&](const char* name, const std::string& long_name) {
@@ -126,6 +139,12 @@ void writeCorrectionFields(const std::string& path, const CorrectionFields& fiel
       var_bounds.write({record, 0}, {1, 2}, bounds);
       const int analysed = c.analysed ? 1 : 0;
       var_analysed.write({record}, {1}, &analysed);
+      if (fields.wind_scaled) {
+        const double drag = std::norm(c.wind_scale);
+        const double turning = -std::arg(c.wind_scale) * 180.0 / M_PI;
+        scale_drag->write({record}, {1}, &drag);
+        scale_turning->write({record}, {1}, &turning);
+      }
       const std::vector<std::size_t> start = {record, 0, 0};
       for (int field = 0; field < 2; ++field) {
         const std::vector<std::complex<double>> values =

@@ -162,12 +162,14 @@ CorrectionFields CycledAnalysis::correctionFields(bool smoothed) const {
   out.raster = error_raster_;
   out.cycle = settings_.cycle;
   out.mode = smoothed ? "smoother" : "filter";
+  out.wind_scaled = wind_scale_ != nullptr;
   std::size_t next_map = 0;  // error_maps_ holds the analysed cycles, in time order
   for (std::size_t k = 0; k < smoother_cycles_.size(); ++k) {
     const SmootherCycle& cycle = smoother_cycles_[k];
     CorrectionFieldsCycle c;
     c.time = cycle.time;
     c.coefficients = smoothed ? smoothed_.smoothed[k] : cycle.analysis;
+    if (wind_scale_ && k < wind_scales_.size()) c.wind_scale = 1.0 + wind_scales_[k];
     if (next_map < error_maps_.size() && error_maps_[next_map].time == cycle.time) {
       c.analysed = true;
       c.variances = error_maps_[next_map++].corrections;

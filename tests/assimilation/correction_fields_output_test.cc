@@ -1,6 +1,7 @@
 // corrections.nc (correction_fields_output.h): the fields on the raster against the basis summed
 // over every centre, each field's error variance against phi^T Re(P) phi by brute force, and the
-// file read back (values, fill where a cycle was not analysed, CF time bounds and grid mapping),
+// file read back (values, fill where a cycle was not analysed, CF time bounds and grid mapping, the
+// wind's scale where it was analysed),
 // with bad sizes refused before anything is written.
 #include "seaice/assimilation/correction_fields_output.h"
 
@@ -146,11 +147,23 @@ TEST(CorrectionFieldsOutput, FileHoldsTheFieldsTheirErrorsAndCfCoordinates) {
     EXPECT_DOUBLE_EQ(current_error[g], std::sqrt(fields.cycles[0].variances.current[g]));
     EXPECT_TRUE(std::isnan(current_error[points + g])) << "no error for a cycle not analysed";
   }
-  // An idealized plane has no grid mapping and no lat/lon.
-  writeCorrectionFields(path.string(), fields, "cartesian", "2024-01-01", "test");
+  EXPECT_FALSE(file.variable("wind_scale_drag_factor").has_value());  // not analysed: absent
+  // An idealized plane has no grid mapping and no lat/lon; the wind's scale 0.9 turned 10 deg
+  // anticlockwise is a drag factor 0.81 and a turning of -10 deg (clockwise positive).
+  CorrectionFields scaled = fields;
+  scaled.wind_scaled = true;
+  scaled.cycles[0].wind_scale = std::polar(0.9, 10.0 * M_PI / 180.0);
+  writeCorrectionFields(path.string(), scaled, "cartesian", "2024-01-01", "test");
   const netcdf::File plane(path.string(), netcdf::Mode::kRead);
   EXPECT_FALSE(plane.requireVariable("crs").text("grid_mapping_name").has_value());
   EXPECT_FALSE(plane.variable("lat").has_value());
+  const std::vector<double> drag = plane.requireVariable("wind_scale_drag_factor").read<double>();
+  const std::vector<double> turning = plane.requireVariable("wind_scale_turning").read<double>();
+  ASSERT_EQ(drag.size(), 2u);
+  EXPECT_NEAR(drag[0], 0.81, 1e-12);
+  EXPECT_NEAR(turning[0], -10.0, 1e-12);
+  EXPECT_DOUBLE_EQ(drag[1], 1.0);
+  EXPECT_DOUBLE_EQ(turning[1], 0.0);
   fs::remove(path);
 }
 

@@ -286,6 +286,11 @@ TEST(AssimilateCli, AnalysisWritesItsCycles) {
                                          seaice::netcdf::Mode::kRead);
   EXPECT_EQ(corrections.text("analysis_mode").value_or(""), "filter");
   EXPECT_EQ(corrections.requireVariable("time").read<double>().size(), 2u);
+  // The wind's analysed scale (on by default): a drag factor near 1 for each cycle.
+  for (double drag : corrections.requireVariable("wind_scale_drag_factor").read<double>()) {
+    EXPECT_GT(drag, 0.5);
+    EXPECT_LT(drag, 1.5);
+  }
   const auto current = corrections.requireVariable("current_correction_u").read<double>();
   const auto current_error =
       corrections.requireVariable("current_correction_error").readMissingAsNaN();

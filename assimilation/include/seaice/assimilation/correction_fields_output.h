@@ -13,7 +13,9 @@
 // smoother's product the fields are the smoothed ones and the errors still the filter's: the
 // smoother's own covariance is not computed (for a linear-Gaussian model it is at most the
 // filter's). A cycle that was not analysed (too few innovations) has its carried-over fields and
-// no error (fill values).
+// no error (fill values). With the wind's analysed scale (cycled_analysis.h, WindScaleField), the
+// wind the run used was (1 + epsilon) W + the wind correction: wind_scale_drag_factor(time) =
+// |1 + epsilon|^2 and wind_scale_turning(time) = -arg(1 + epsilon) (degrees, clockwise positive).
 #include <Eigen/Core>
 #include <complex>
 #include <string>
@@ -30,6 +32,7 @@ struct CorrectionFieldsCycle {
   bool analysed = false;          // false: no error estimate
   Eigen::VectorXcd coefficients;  // m/s, 2n: the current's, then the wind's
   CorrectionVariances variances;  // m^2/s^2 per component on the raster (empty: not analysed)
+  std::complex<double> wind_scale{1.0, 0.0};  // 1 + epsilon (with CorrectionFields::wind_scaled)
 };
 
 struct CorrectionFields {
@@ -37,6 +40,7 @@ struct CorrectionFields {
   GridSpec raster;
   double cycle = 86400.0;       // s, T
   std::string mode = "filter";  // or "smoother": which analysis made the fields
+  bool wind_scaled = false;     // the wind's scale was analysed: write it
   std::vector<CorrectionFieldsCycle> cycles;
 };
 
