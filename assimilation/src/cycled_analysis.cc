@@ -78,21 +78,16 @@ void CycledAnalysis::observe(const SubstepView& view) {
 }
 
 void CycledAnalysis::setForecastCorrections(int cycles_ahead) {
+  setCorrectionFields(propagated(std::max(0, cycles_ahead) * settings_.cycle));
+}
+
+Eigen::VectorXcd CycledAnalysis::propagated(double time) const {
   const int centres = grid_.centres();
-  const double n = std::max(0, cycles_ahead);
-  const double a_current = std::exp(-n * settings_.cycle / settings_.current_time);
-  const double a_wind = std::exp(-n * settings_.cycle / settings_.wind_time);
-  std::vector<std::complex<double>> c(centres), w(centres);
-  for (int k = 0; k < centres; ++k) {
-    c[k] = a_current * filter_->z(k);
-    w[k] = a_wind * filter_->z(centres + k);
-  }
-  current_->set(c);
-  wind_->set(w);
-  if (wind_scale_) {
-    wind_scale_->set(std::exp(-n * settings_.cycle / settings_.wind_scale_time) *
-                     filter_->z(2 * centres));
-  }
+  Eigen::VectorXcd z = filter_->z;
+  z.head(centres) *= std::exp(-time / settings_.current_time);
+  z.segment(centres, centres) *= std::exp(-time / settings_.wind_time);
+  if (wind_scale_) z(2 * centres) *= std::exp(-time / settings_.wind_scale_time);
+  return z;
 }
 
 void CycledAnalysis::finish() {
@@ -143,17 +138,13 @@ CycledAnalysis::Cycle CycledAnalysis::beginCycle(const Model& model) {
   c.t0 = model.time();
   c.t1 = std::min(c.t0 + settings_.cycle, end_);
   c.length = c.t1 - c.t0;
-  const int centres = grid_.centres();
   c.index = static_cast<long>(std::lround((c.t0 - start_) / settings_.cycle));
   c.a_current = std::exp(-c.length / settings_.current_time);
   c.a_wind = std::exp(-c.length / settings_.wind_time);
   c.a_scale = std::exp(-c.length / settings_.wind_scale_time);
 
   // z^f = A z^a: the corrections the forecast (and, without observations, the cycle) runs with.
-  c.zf = filter_->z;
-  c.zf.head(centres) *= c.a_current;
-  c.zf.segment(centres, centres) *= c.a_wind;
-  if (wind_scale_) c.zf(2 * centres) *= c.a_scale;
+  c.zf = propagated(c.length);
   setCorrectionFields(c.zf);
 
   // The forecast over the cycle, with a passive point at every buoy observed at both ends, and

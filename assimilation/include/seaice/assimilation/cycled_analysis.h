@@ -403,6 +403,7 @@ class CycledAnalysis {
   void updateCorrections(Cycle& cycle);  // R, lambda, the Kalman update and outer iterations
   void keepAnalysedCycle(Cycle& cycle, SmootherCycle record);
   void setCorrectionFields(const Eigen::VectorXcd& z);
+  Eigen::VectorXcd propagated(double time) const;  // A z^a over `time` (s): the AR(1) decay (A2)
   ObservationSet observations_;
   CycledAnalysisSettings settings_;
   Scene scene_;
