@@ -72,7 +72,7 @@
 // (S/2)^2)) (the basis adds 2 R^2 to the field's squared length), scaled so that a field at the
 // grid's centre has unit variance.
 //
-// Optionally (analysis_wind_scale_sd > 0) the state has one more coefficient, the complex scale
+// With analysis_wind_scale_sd > 0 (0.1 by default) the state has one more coefficient, the scale
 // epsilon of the scene's wind (WindScaleField), AR(1) with tau_s = analysis_wind_scale_days and
 // prior sd analysis_wind_scale_sd, independent of the fields in B; its row of (2) at a buoy is
 // beta gamma Wbar, Wbar the scene's wind there averaged over the cycle's full steps. The
