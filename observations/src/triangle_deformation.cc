@@ -87,14 +87,20 @@ TriangleDeformation polygonRecord(const std::vector<VelocityPair>& pairs,
   return d;
 }
 
+// The rows of `pairs` by UTC day: the observations one polygon's vertices can share.
+std::map<long, std::vector<std::size_t>> rowsByDay(const std::vector<VelocityPair>& pairs) {
+  std::map<long, std::vector<std::size_t>> by_day;
+  for (std::size_t i = 0; i < pairs.size(); ++i) by_day[pairs[i].day].push_back(i);
+  return by_day;
+}
+
 }  // namespace
 
 std::vector<TriangleDeformation> triangleDeformations(const std::vector<VelocityPair>& pairs,
                                                       const TriangleSettings& settings) {
   std::string error;
   if (!settings.IsValid(&error)) throw std::invalid_argument(error);
-  std::map<long, std::vector<std::size_t>> by_day;
-  for (std::size_t i = 0; i < pairs.size(); ++i) by_day[pairs[i].day].push_back(i);
+  const std::map<long, std::vector<std::size_t>> by_day = rowsByDay(pairs);
   const double min_angle = settings.min_angle_deg * M_PI / 180.0;
   std::vector<TriangleDeformation> out;
   for (const auto& [day, rows] : by_day) {
@@ -170,10 +176,8 @@ std::vector<TriangleDeformation> cellDeformations(const std::vector<VelocityPair
                                                   const CellSettings& settings) {
   std::string error;
   if (!settings.IsValid(&error)) throw std::invalid_argument(error);
-  std::map<long, std::vector<std::size_t>> groups;
-  for (std::size_t i = 0; i < pairs.size(); ++i) groups[pairs[i].day].push_back(i);
   std::vector<TriangleDeformation> out;
-  for (const auto& [day, rows] : groups) {
+  for (const auto& [day, rows] : rowsByDay(pairs)) {
     const std::size_t n = rows.size();
     if (n < 4) continue;
     const auto at = [&](std::size_t a) {

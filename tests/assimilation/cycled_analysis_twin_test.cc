@@ -82,6 +82,21 @@ ObservationSet truthObservations(const Scene& scene, const std::shared_ptr<const
   return observations;
 }
 
+// `seaice assimilate`'s analysis of `observations` with `model_scene` over the twin's days, half
+// the buoys used (halfSplit), output in the temporary folder seaice_analysis_twin_NAME.
+AssimilationResult runAnalysis(const Scene& model_scene, const ObservationSet& observations,
+                               const std::string& name,
+                               const std::shared_ptr<const ModelInputs>& base) {
+  AssimilateOptions options;
+  options.method = "analysis";
+  options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
+  fs::remove_all(options.output);
+  options.days = kDays;
+  options.threads = 1;
+  options.selection = halfSplit();
+  return runAssimilation(model_scene, observations, options, base);
+}
+
 struct Twin {
   AssimilationResult result;
   double truth_rms = 0.0, error_rms = 0.0;  // m/s, at the used buoys' last-cycle positions
@@ -102,15 +117,8 @@ Twin runTwin(bool wind_error, const std::string& name, bool irregular = false,
       {"assimilation.method=analysis",
        std::string("assimilation.analysis_current_fraction=") + (wind_error ? "0" : "1"),
        "assimilation.analysis_max_fix_interval_days=" + std::to_string(max_fix_interval_days)});
-  AssimilateOptions options;
-  options.method = "analysis";
-  options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
-  fs::remove_all(options.output);
-  options.days = kDays;
-  options.threads = 1;
-  options.selection = halfSplit();
   Twin twin;
-  twin.result = runAssimilation(model_scene, observations, options, base);
+  twin.result = runAnalysis(model_scene, observations, name, base);
   // The analysed field against the truth's at the used buoys of the last cycle.
   const CycledAnalysis& analysis = *twin.result.analysis;
   const CycledCorrectionField& analysed =
@@ -261,16 +269,9 @@ TEST(CycledAnalysisTwin, RecoversAWindScaleThatFollowsTheWeather) {
   error->set(truth - 1.0);
   const ObservationSet observations = truthObservations(scene, base, error, true);
   const auto run = [&](const std::string& name, const std::string& scale_sd) {
-    const Scene model_scene = boxScene(
-        {"assimilation.method=analysis", "assimilation.analysis_wind_scale_sd=" + scale_sd});
-    AssimilateOptions options;
-    options.method = "analysis";
-    options.output = (fs::temp_directory_path() / ("seaice_analysis_twin_" + name)).string();
-    fs::remove_all(options.output);
-    options.days = kDays;
-    options.threads = 1;
-    options.selection = halfSplit();
-    return runAssimilation(model_scene, observations, options, base);
+    return runAnalysis(boxScene({"assimilation.method=analysis",
+                                 "assimilation.analysis_wind_scale_sd=" + scale_sd}),
+                       observations, name, base);
   };
   const AssimilationResult with = run("scale", "0.3");
   const AssimilationResult without = run("no_scale", "0");
